@@ -1,0 +1,26 @@
+# chuteflow: DEM reproduction of Pouliquen & Gutfraind, Phys. Rev. E 53, 552 (1996).
+# Stages: pack -> simulate -> profile -> fit -> model -> figures (see README.md).
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+configfile: "config/config.yaml"
+
+validate(config, "config/schema/config.schema.yaml")
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/pack.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/profile.smk"
+include: "workflow/rules/fit.smk"
+include: "workflow/rules/model.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        ALL_FIGURES,
+        "results/summary.csv",
+        "results/model/predictions.nc",
+        "results/fits/beta_vs_width.nc",
+    default_target: True

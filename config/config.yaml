@@ -1,0 +1,74 @@
+# Full reproduction of Pouliquen & Gutfraind (1996): four widths, four tilts.
+# Every key is documented in config/schema/config.schema.yaml (types, ranges, defaults).
+scenes:
+  widths: [10, 16, 28, 44]      # 2b in mean grain diameters d (paper Fig. 5)
+  tilts: [0, 33, 45, 59.2]      # theta in degrees, at tilt_width (paper Fig. 13)
+  tilt_width: 16
+  seeds: [1, 2]
+  column: lid                   # lid: short column under the saturated Janssen stress
+  blocked_widths: [16]          # rotation-blocked variant (paper section IV)
+
+physics:
+  grain_diameters: [0.8, 1.2]   # 2 mm and 3 mm rods over d = 2.5 mm
+  fraction_small: 0.5           # by number
+  friction_angle_deg: 19.5      # grain-grain contact friction (aluminium)
+  wall_friction_angle_deg: 19.5 # grain-wall-rod contact friction
+  plate_friction_angle_deg: 19.5
+  restitution: 0.0
+
+pack:
+  packed_fraction: 0.82
+  loose_fraction: 0.45
+  measure_height: 20            # height of the measured band (d)
+  margin_min: 10                # band-to-lid and band-to-plate distance: max(margin_min,
+  margin_widths: 1.0            #   margin_widths * 2b)
+  full_height: 480              # the experiment's column, for column: full
+  check_interval: 0.5
+  max_settle_time: 400
+  ke_tol: 1.0e-7
+  calm_checks: 3
+  overlap_max: 0.1
+  numerics: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}
+
+simulate:
+  plate_speed: 0.05             # V in sqrt(g d)
+  numerics: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}
+  sample_travel: 0.25           # plate travel between samples (d)
+  window_travel: 10.0           # plate travel per measurement window (d)
+  min_travel: 20.0              # the paper's 5 cm before steady state can be declared
+  measure_windows: 3
+  max_travel: 150.0
+  steady_flux_tol: 0.02
+  steady_profile_tol: 0.08
+  steady_bin_width: 1.0
+  janssen_k_mu: 0.35            # K tan(delta_eff) measured at 2b = 16 (README, issue 3)
+  overlap_max: 0.1
+  ke_max: 1.0
+  no_flow_flux: 0.3
+  progress_seconds: 15
+
+profile:
+  kernel: gaussian
+  kernel_width: 0.5
+  bin_width: 1.0
+  grid_spacing: 0.25
+  box_width: 1.5                # the experiment's sliding box for C(y)
+  fluct_cells: [1.5, 3.0, 6.0]
+  allow_unsteady: false
+  flux_tol: 0.02
+  wall_exclusion: 2.0
+
+fit:
+  n_boot: 200
+  bootstrap_seed: 0
+
+model:
+  calibration_width: 16
+  calibration_tilt: 0
+  phi_source: config            # config: phi_deg; measured: the DEM's wall friction angle
+  phi_deg: 18.0
+  global_fit: false
+
+figures:
+  dpi: 150
+  snapshot_seed: 1

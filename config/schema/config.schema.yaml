@@ -1,0 +1,136 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: chuteflow configuration
+description: >
+  Every key of config/config.yaml with its type, range and default. Unknown keys are
+  refused (additionalProperties: false) so a typo never runs silently.
+type: object
+additionalProperties: false
+required: [scenes, physics, pack, simulate, profile, fit, model, figures]
+$defs:
+  numerics:
+    type: object
+    additionalProperties: false
+    properties:
+      dt: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.01, description: "time step in sqrt(d/g)"}
+      iterations: {type: integer, minimum: 1, maximum: 1000, default: 20, description: "pymunk solver iterations"}
+      collision_slop: {type: number, minimum: 0, maximum: 0.1, default: 0.005, description: "overlap tolerated before correction (d)"}
+      collision_bias: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.001, description: "fraction of overlap left after one time unit"}
+    required: [dt, iterations, collision_slop, collision_bias]
+properties:
+  scenes:
+    type: object
+    additionalProperties: false
+    required: [widths, seeds]
+    properties:
+      widths:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: 4, maximum: 400}
+        description: "vertical bin widths 2b in d; below 4 d (about 3 grains) no bulk exists"
+      tilts:
+        type: array
+        default: []
+        uniqueItems: true
+        items: {type: number, minimum: 0, exclusiveMaximum: 90}
+        description: "tilts theta from the vertical (deg), simulated at tilt_width"
+      tilt_width: {type: number, minimum: 4, maximum: 400, default: 16}
+      seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
+      column: {type: string, enum: [lid, full], default: lid}
+      blocked_widths:
+        type: array
+        default: []
+        uniqueItems: true
+        items: {type: number, minimum: 4, maximum: 400}
+  physics:
+    type: object
+    additionalProperties: false
+    properties:
+      grain_diameters:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number, exclusiveMinimum: 0, maximum: 10}
+        default: [0.8, 1.2]
+      fraction_small: {type: number, minimum: 0, maximum: 1, default: 0.5}
+      friction_angle_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90, default: 19.5}
+      wall_friction_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 19.5}
+      plate_friction_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 19.5}
+      restitution: {type: number, minimum: 0, maximum: 1, default: 0.0}
+  pack:
+    type: object
+    additionalProperties: false
+    properties:
+      packed_fraction: {type: number, exclusiveMinimum: 0.3, maximum: 0.91, default: 0.82}
+      loose_fraction: {type: number, exclusiveMinimum: 0.05, maximum: 0.5, default: 0.45}
+      measure_height: {type: number, exclusiveMinimum: 0, default: 20}
+      margin_min: {type: number, minimum: 0, default: 10}
+      margin_widths: {type: number, minimum: 0, default: 1.0}
+      full_height: {type: number, exclusiveMinimum: 0, default: 480}
+      check_interval: {type: number, exclusiveMinimum: 0, default: 0.5}
+      max_settle_time: {type: number, exclusiveMinimum: 0, default: 400}
+      ke_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-7}
+      calm_checks: {type: integer, minimum: 1, default: 3}
+      overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}
+      numerics: {$ref: "#/$defs/numerics", default: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}}
+  simulate:
+    type: object
+    additionalProperties: false
+    properties:
+      plate_speed: {type: number, exclusiveMinimum: 0, maximum: 5, default: 0.05}
+      numerics: {$ref: "#/$defs/numerics", default: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}}
+      sample_travel: {type: number, exclusiveMinimum: 0, default: 0.25}
+      window_travel: {type: number, exclusiveMinimum: 0, default: 10.0}
+      min_travel: {type: number, minimum: 0, default: 20.0}
+      measure_windows: {type: integer, minimum: 1, default: 3}
+      max_travel: {type: number, exclusiveMinimum: 0, default: 150.0}
+      steady_flux_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02}
+      steady_profile_tol: {type: number, exclusiveMinimum: 0, default: 0.08}
+      steady_bin_width: {type: number, exclusiveMinimum: 0, default: 1.0}
+      janssen_k_mu: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.35}
+      overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}
+      ke_max: {type: number, exclusiveMinimum: 0, default: 1.0}
+      no_flow_flux: {type: number, minimum: 0, maximum: 1, default: 0.3}
+      progress_seconds: {type: number, exclusiveMinimum: 0, default: 15}
+  profile:
+    type: object
+    additionalProperties: false
+    properties:
+      kernel: {type: string, enum: [gaussian, lucy], default: gaussian}
+      kernel_width: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.5}
+      bin_width: {type: number, exclusiveMinimum: 0, default: 1.0}
+      grid_spacing: {type: number, exclusiveMinimum: 0, default: 0.25}
+      box_width: {type: number, exclusiveMinimum: 0, default: 1.5}
+      fluct_cells:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0}
+        default: [1.5, 3.0, 6.0]
+      allow_unsteady: {type: boolean, default: false}
+      flux_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02}
+      wall_exclusion: {type: number, minimum: 0, default: 2.0}
+  fit:
+    type: object
+    additionalProperties: false
+    properties:
+      n_boot: {type: integer, minimum: 0, maximum: 100000, default: 200}
+      bootstrap_seed: {type: integer, minimum: 0, default: 0}
+  model:
+    type: object
+    additionalProperties: false
+    properties:
+      calibration_width: {type: number, minimum: 4, default: 16}
+      calibration_tilt: {type: number, minimum: 0, exclusiveMaximum: 90, default: 0}
+      phi_source: {type: string, enum: [config, measured], default: config}
+      phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 18.0}
+      global_fit: {type: boolean, default: false}
+  figures:
+    type: object
+    additionalProperties: false
+    properties:
+      dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}
+      snapshot_seed: {type: integer, minimum: 0, default: 1}

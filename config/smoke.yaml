@@ -1,0 +1,73 @@
+# CI smoke: every stage for real on tiny scenes (two widths, one tilt), 2 cores, < 3 min.
+scenes:
+  widths: [8, 10]
+  tilts: [0, 45]
+  tilt_width: 8
+  seeds: [1]
+  column: lid
+  blocked_widths: []
+
+physics:
+  grain_diameters: [0.8, 1.2]
+  fraction_small: 0.5
+  friction_angle_deg: 19.5
+  wall_friction_angle_deg: 19.5
+  plate_friction_angle_deg: 19.5
+  restitution: 0.0
+
+pack:
+  packed_fraction: 0.82
+  loose_fraction: 0.45
+  measure_height: 6
+  margin_min: 4
+  margin_widths: 0.5
+  full_height: 480
+  check_interval: 0.5
+  max_settle_time: 200
+  ke_tol: 1.0e-6
+  calm_checks: 2
+  overlap_max: 0.1
+  numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001}
+
+simulate:
+  plate_speed: 0.1
+  numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001}
+  sample_travel: 0.25
+  window_travel: 2.0
+  min_travel: 4.0
+  measure_windows: 2
+  max_travel: 20.0
+  steady_flux_tol: 0.05
+  steady_profile_tol: 0.2
+  steady_bin_width: 1.0
+  janssen_k_mu: 0.35
+  overlap_max: 0.1
+  ke_max: 1.0
+  no_flow_flux: 0.3
+  progress_seconds: 5
+
+profile:
+  kernel: gaussian
+  kernel_width: 0.5
+  bin_width: 1.0
+  grid_spacing: 0.25
+  box_width: 1.5
+  fluct_cells: [1.5, 3.0]
+  allow_unsteady: false
+  flux_tol: 0.05
+  wall_exclusion: 1.5
+
+fit:
+  n_boot: 50
+  bootstrap_seed: 0
+
+model:
+  calibration_width: 8
+  calibration_tilt: 0
+  phi_source: config
+  phi_deg: 18.0
+  global_fit: false
+
+figures:
+  dpi: 80
+  snapshot_seed: 1

@@ -1,0 +1,92 @@
+"""Config checks beyond the JSON schema, scene lists, and per-stage code versions."""
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+from .scene import Scene, scenes_from_config, fmt_num
+
+
+class ConfigError(ValueError):
+    pass
+
+
+# Which package modules each stage's results depend on: a change to one reruns that
+# stage and everything downstream, nothing upstream (io/config are plumbing only).
+STAGE_MODULES = {
+    "pack": ("dem.py", "pack.py", "scene.py"),
+    "simulate": ("dem.py", "simulate.py", "scene.py"),
+    "profile": ("profile.py",),
+    "fit": ("fits.py",),
+    "model": ("model.py",),
+    "figures": ("figures.py",),
+}
+
+
+def code_version(stage: str) -> str:
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for name in STAGE_MODULES[stage]:
+        h.update(name.encode())
+        h.update((here / name).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def check(config: dict) -> None:
+    """Cross-key checks the schema cannot express; messages name the keys."""
+    sc, ph, mo = config["scenes"], config["physics"], config["model"]
+    d_large = max(ph["grain_diameters"])
+    for key in ("widths", "blocked_widths"):
+        for w in sc.get(key, []):
+            if w < 3 * d_large:
+                raise ConfigError(
+                    f"scenes.{key}: width 2b = {w:g} is impossible geometry — it must be at "
+                    f"least 3 large grains (3 x physics.grain_diameters max = {3 * d_large:g})")
+    if sc.get("tilts") and sc["tilt_width"] < 3 * d_large:
+        raise ConfigError(f"scenes.tilt_width = {sc['tilt_width']:g} must be >= {3 * d_large:g}")
+    d = ph["grain_diameters"]
+    if d[0] > d[1]:
+        raise ConfigError(f"physics.grain_diameters must be [small, large], got {d}")
+    limit = 90.0 - ph["wall_friction_angle_deg"]
+    for t in sc.get("tilts", []):
+        if t >= limit and ph["wall_friction_angle_deg"] > 0:
+            raise ConfigError(
+                f"scenes.tilts: tilt {t:g} deg is at or beyond the flow limit 90 - "
+                f"physics.wall_friction_angle_deg = {limit:g} deg (no flow possible)")
+    sim = config["simulate"]
+    if sim["max_travel"] < sim["min_travel"] + sim["window_travel"] * sim["measure_windows"]:
+        raise ConfigError(
+            "simulate.max_travel must be >= simulate.min_travel + window_travel x "
+            f"measure_windows = {sim['min_travel'] + sim['window_travel'] * sim['measure_windows']:g}")
+    if sim["window_travel"] < 2 * sim["sample_travel"]:
+        raise ConfigError("simulate.window_travel must hold at least two samples "
+                          "(>= 2 x simulate.sample_travel)")
+    pk = config["pack"]
+    if pk["loose_fraction"] >= pk["packed_fraction"]:
+        raise ConfigError("pack.loose_fraction must be below pack.packed_fraction")
+    groups = {scene_group(s) for s in scenes_from_config(sc)}
+    cal = calibration_group(config)
+    if cal not in groups:
+        raise ConfigError(
+            f"model.calibration_width/calibration_tilt = {mo['calibration_width']:g}/"
+            f"{mo['calibration_tilt']:g} name no scene in `scenes` (have: {sorted(groups)})")
+    if config["profile"]["bin_width"] > min(sc["widths"]) / 2:
+        raise ConfigError("profile.bin_width must be at most half the narrowest width")
+
+
+def scene_group(scene: Scene) -> str:
+    """A scene without its seed: the unit that profiles and fits combine seeds over."""
+    return scene.id.rsplit("_s", 1)[0]
+
+
+def calibration_group(config: dict) -> str:
+    mo, sc = config["model"], config["scenes"]
+    return (f"w{fmt_num(mo['calibration_width'])}_t{fmt_num(mo['calibration_tilt'])}_"
+            f"{sc['column']}_free")
+
+
+def groups(config: dict) -> dict[str, list[Scene]]:
+    out: dict[str, list[Scene]] = {}
+    for s in scenes_from_config(config["scenes"]):
+        out.setdefault(scene_group(s), []).append(s)
+    return out

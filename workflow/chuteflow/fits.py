@@ -1,0 +1,205 @@
+"""Fit stage: shear-zone thickness from the plug-plus-parabolic-layers profile (section III).
+
+    u(y) = U_inf - (U_s/2) (|y| - b + beta)^2 [1 + sgn(|y| - b + beta)]
+
+i.e. a plug U_inf in the centre and parabolic layers of thickness beta at the
+walls; the wall velocity is U_inf - U_s beta^2.  For tilted bins each wall gets
+its own (U_s, beta).  Uncertainties come from resampling whole windows (and
+seeds), never from the fit's covariance alone.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import optimize
+
+
+class FitError(RuntimeError):
+    pass
+
+
+def plug_parabola(y, half_width, u_inf, us_lo, beta_lo, us_up=None, beta_up=None):
+    us_up = us_lo if us_up is None else us_up
+    beta_up = beta_lo if beta_up is None else beta_up
+    y = np.asarray(y, float)
+    b = half_width
+    d_up = np.clip(y - b + beta_up, 0, None)
+    d_lo = np.clip(-y - b + beta_lo, 0, None)
+    return u_inf - us_up * d_up ** 2 - us_lo * d_lo ** 2
+
+
+def fit_shear_zone(y, u, half_width, u_se=None, symmetric=True, n_starts=8):
+    """Fit the paper's plug-parabola profile; returns beta, U_inf, U_s (per wall if not
+    symmetric), the wall velocity, and flags.
+
+    beta is bounded to (0.05, 2b]; a beta above 0.9 b means the two layers merge
+    (no plug left, as at 2b = 10 in the paper) and is flagged `merged`; a fit that
+    sits on a bound or fails to converge is flagged, never returned silently.
+    """
+    y = np.asarray(y, float)
+    u = np.asarray(u, float)
+    b = float(half_width)
+    se = np.ones_like(u) if u_se is None else np.maximum(np.asarray(u_se, float), 1e-3)
+    ok = np.isfinite(u) & np.isfinite(se)
+    if ok.sum() < (4 if symmetric else 6):
+        raise FitError(f"fit_shear_zone: only {int(ok.sum())} finite points across 2b = {2*b:g}")
+    y, u, se = y[ok], u[ok], se[ok]
+
+    def model(th):
+        if symmetric:
+            return plug_parabola(y, b, th[0], th[1], th[2])
+        return plug_parabola(y, b, th[0], th[1], th[2], th[3], th[4])
+
+    def resid(th):
+        return (model(th) - u) / se
+
+    umax = float(np.nanmax(u))
+    lo = [0.0, 0.0, 0.05] + ([0.0, 0.05] if not symmetric else [])
+    hi = [3.0 * max(umax, 1.0), 10.0, 2 * b] + ([10.0, 2 * b] if not symmetric else [])
+    best = None
+    for beta0 in np.linspace(0.15, 1.6, n_starts) * b:
+        us0 = max(umax - float(np.nanmin(u)), 0.05) / beta0 ** 2
+        th0 = [umax, min(us0, 9.9), beta0] + ([min(us0, 9.9), beta0] if not symmetric else [])
+        r = optimize.least_squares(resid, th0, bounds=(lo, hi), method="trf")
+        if r.success and (best is None or r.cost < best.cost):
+            best = r
+    if best is None:
+        raise FitError("fit_shear_zone: no start converged")
+    th = best.x
+    dof = max(1, len(u) - len(th))
+    res = {"u_inf": float(th[0]), "us": float(th[1]), "beta": float(th[2]),
+           "chi2_per_dof": float(2 * best.cost / dof)}
+    if symmetric:
+        res.update(beta_lower=res["beta"], beta_upper=res["beta"], us_lower=res["us"],
+                   us_upper=res["us"])
+    else:
+        res.update(beta_lower=float(th[2]), us_lower=float(th[1]),
+                   beta_upper=float(th[4]), us_upper=float(th[3]))
+        res["beta"] = 0.5 * (res["beta_lower"] + res["beta_upper"])
+    res["u_wall_lower"] = res["u_inf"] - res["us_lower"] * res["beta_lower"] ** 2
+    res["u_wall_upper"] = res["u_inf"] - res["us_upper"] * res["beta_upper"] ** 2
+    res["merged"] = bool(res["beta_lower"] + res["beta_upper"] > 1.8 * b)
+    res["at_bound"] = bool(np.any(np.isclose(th, lo, atol=1e-6) | np.isclose(th, hi, rtol=1e-6)))
+    res["rms"] = float(np.sqrt(np.mean((model(th) - u) ** 2)))
+    return res
+
+
+def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, seed=0):
+    """Fit the mean profile and resample windows (within seeds, stratified) for a CI."""
+    rng = np.random.default_rng(seed)
+    u_windows = np.asarray(u_windows, float)
+    mean = np.nanmean(u_windows, axis=0)
+    n = u_windows.shape[0]
+    se = np.nanstd(u_windows, axis=0, ddof=1) / math.sqrt(n) if n > 1 else None
+    central = fit_shear_zone(y, mean, half_width, se, symmetric)
+    groups = np.asarray(groups)
+    keys = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wall_upper")
+    samples = {k: [] for k in keys}
+    ug = np.unique(groups)
+    for _ in range(n_boot if n > 1 else 0):
+        # Resample seeds if there are several (independent), else windows.
+        if len(ug) >= 2:
+            pick = rng.choice(ug, len(ug))
+            rows = np.concatenate([np.nonzero(groups == g)[0] for g in pick])
+        else:
+            rows = rng.integers(0, n, n)
+        try:
+            r = fit_shear_zone(y, np.nanmean(u_windows[rows], axis=0), half_width, se, symmetric)
+        except FitError:
+            continue
+        for k in keys:
+            samples[k].append(r[k])
+    for k in keys:
+        s = np.array(samples[k])
+        if len(s) >= 10:
+            central[k + "_lo"], central[k + "_hi"] = (float(np.percentile(s, 2.5)),
+                                                      float(np.percentile(s, 97.5)))
+            central[k + "_se"] = float(np.std(s, ddof=1))
+        else:
+            central[k + "_lo"] = central[k + "_hi"] = central[k + "_se"] = math.nan
+    return central
+
+
+# --- I/O edges ------------------------------------------------------------------
+def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
+    import sys
+    import time
+
+    import xarray as xr
+
+    from .io import open_dataset, provenance, write_dataset
+
+    log = log or sys.stderr
+    t0 = time.perf_counter()
+    p = cfg["fit"]
+    prof = open_dataset(profile_path, stage="profile", require=("u_window", "seed"))
+    b, tilt = float(prof.attrs["half_width"]), float(prof.attrs["tilt_deg"])
+    symmetric = tilt == 0.0
+    res = bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
+                        prof["seed"].values, symmetric, p["n_boot"], p["bootstrap_seed"])
+    print(f"[fit] {profile_path}: beta = {res['beta']:.2f} d "
+          f"[{res['beta_lo']:.2f}, {res['beta_hi']:.2f}], U_inf = {res['u_inf']:.3f}, "
+          f"wall u = {res['u_wall_lower']:.3f}/{res['u_wall_upper']:.3f}"
+          f"{' (layers merged)' if res['merged'] else ''}", file=log, flush=True)
+    units = {"beta": "d", "u_inf": "1", "us": "1/d^2", "u_wall": "1", "chi2": "1", "rms": "1"}
+    names = {
+        "beta": "shear-zone thickness (mean of both walls)",
+        "beta_lower": "shear-zone thickness at the wall y = -b",
+        "beta_upper": "shear-zone thickness at the wall y = +b",
+        "u_inf": "plug velocity U_inf over plate speed",
+        "us": "curvature U_s of the parabolic layer", "us_lower": "U_s at y = -b",
+        "us_upper": "U_s at y = +b",
+        "u_wall_lower": "fitted velocity at the wall y = -b (slip)",
+        "u_wall_upper": "fitted velocity at the wall y = +b (slip)",
+        "chi2_per_dof": "reduced chi-square of the fit", "rms": "rms residual of the fit",
+    }
+    data = {}
+    for k, v in res.items():
+        base = k.rsplit("_", 1)[0] if k.endswith(("_lo", "_hi", "_se")) else k
+        if base not in names:
+            continue
+        suffix = {"lo": " (2.5% bootstrap)", "hi": " (97.5% bootstrap)", "se": " (bootstrap sd)"}
+        extra = suffix.get(k.rsplit("_", 1)[1], "") if base != k else ""
+        unit = next((u for key, u in units.items() if base.startswith(key)), "1")
+        data[k] = ((), float(v), {"units": unit, "long_name": names[base] + extra})
+    for flag in ("merged", "at_bound"):
+        data[flag] = ((), int(res[flag]), {"units": "1", "long_name": {
+            "merged": "1: the two layers merge (beta_lower + beta_upper > 1.8 b), no plug",
+            "at_bound": "1: a fitted parameter sits on its bound"}[flag]})
+    ds = xr.Dataset(data, attrs={"title": f"shear-zone fit {prof.attrs['title']}",
+                                 "half_width": b, "width": 2 * b, "tilt_deg": tilt,
+                                 "variant": prof.attrs["variant"], "group": str(profile_path)})
+    ds.attrs.update(provenance("fit", cfg, time.perf_counter() - t0, profile=str(profile_path)))
+    write_dataset(ds, out_path)
+
+
+def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
+    import time
+
+    import xarray as xr
+
+    from .io import open_dataset, provenance, var, write_dataset
+
+    t0 = time.perf_counter()
+    fits = sorted((open_dataset(f, stage="fit", require=("beta",)) for f in fit_paths),
+                  key=lambda d: d.attrs["width"])
+    widths = np.array([f.attrs["width"] for f in fits])
+    get = lambda k: np.array([float(f[k]) for f in fits])  # noqa: E731
+    ds = xr.Dataset(
+        {
+            "beta": var(get("beta"), ("width",), "d", "shear-zone thickness"),
+            "beta_lo": var(get("beta_lo"), ("width",), "d", "2.5% bootstrap bound of beta"),
+            "beta_hi": var(get("beta_hi"), ("width",), "d", "97.5% bootstrap bound of beta"),
+            "beta_se": var(get("beta_se"), ("width",), "d", "bootstrap sd of beta"),
+            "u_inf": var(get("u_inf"), ("width",), "1", "plug velocity over plate speed"),
+            "u_wall": var(0.5 * (get("u_wall_lower") + get("u_wall_upper")), ("width",), "1",
+                          "wall slip velocity over plate speed"),
+            "merged": var(get("merged").astype(int), ("width",), "1", "1: layers merge"),
+        },
+        coords={"width": var(widths, ("width",), "d", "bin width 2b")},
+        attrs={"title": "shear-zone thickness against bin width (paper Fig. 6)"},
+    )
+    ds.attrs.update(provenance("fit", cfg, time.perf_counter() - t0,
+                               fits=[str(f) for f in fit_paths]))
+    write_dataset(ds, out_path)

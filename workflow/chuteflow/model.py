@@ -1,0 +1,332 @@
+"""The stress-fluctuation model (paper sections V-VI).
+
+    du/dy = -sgn(tau) alpha exp(-(tau_s - |tau|) / dtau)            (eq. 4)
+
+with the flow-rate condition  int_{-b}^{b} u dy = 2b                (eq. 1).
+
+Closed forms.  With the stresses of eq. 8 the barrier tau_s - |tau| is linear on
+each side of y0 = tan(theta) tan(phi) b:
+    y > y0:  (b - y) s_p dtau,   s_p = (cos th + tan phi sin th) / dtau = S_+
+    y < y0:  (b + y) s_m dtau,   s_m = (cos th - tan phi sin th) / dtau = -S_-
+Integrating from y0 gives eq. 9-10 rewritten so that every exponential has a
+non-positive argument and the 1/S_- poles cancel analytically:
+    u(y) = u0 - alpha (y0 - y) e^{-s_m (y + b)} p(s_m (y0 - y))     (y < y0)
+    u(y) = u0 - alpha (y - y0) e^{-s_p (b - y)} p(s_p (y - y0))     (y > y0)
+    u0   = 1 + alpha [L_m^2 q(s_m L_m) + L_p^2 q(s_p L_p)] / (2b)
+with p(c) = (1 - e^-c)/c, q(a) = (1 - e^-a - a e^-a)/a^2, L_m = y0 + b, L_p = b - y0.
+At theta = 0 this is exactly eq. 6; it stays finite for b/dtau -> infinity and is
+continuous as s_m -> 0 (theta -> 90 deg - phi), beyond which no flow is possible.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy import integrate, optimize
+
+
+class ModelError(ValueError):
+    """Parameters outside the model's domain (e.g. tilt beyond the flow limit)."""
+
+
+def _p(c):
+    """(1 - e^-c)/c, stable near 0 (c >= 0)."""
+    c = np.asarray(c, float)
+    small = np.abs(c) < 1e-8
+    safe = np.where(small, 1.0, c)
+    return np.where(small, 1.0 - c / 2.0, -np.expm1(-safe) / safe)
+
+
+def _q(a):
+    """(1 - e^-a - a e^-a)/a^2, stable near 0 (-> 1/2) and for large a (-> 1/a^2)."""
+    a = np.asarray(a, float)
+    small = np.abs(a) < 1e-3
+    safe = np.where(small, 1.0, a)
+    direct = (-np.expm1(-safe) - safe * np.exp(-safe)) / safe ** 2
+    series = 0.5 - a / 3.0 + a ** 2 / 8.0 - a ** 3 / 30.0
+    return np.where(small, series, direct)
+
+
+def check_domain(half_width, tilt_deg, alpha, dtau, phi_deg):
+    if not (half_width > 0):
+        raise ModelError(f"half_width must be > 0, got {half_width}")
+    if not (alpha > 0 and np.isfinite(alpha)):
+        raise ModelError(f"alpha must be finite and > 0, got {alpha}")
+    if not (dtau > 0 and np.isfinite(dtau)):
+        raise ModelError(f"dtau must be finite and > 0, got {dtau}")
+    if not (0 <= phi_deg < 90):
+        raise ModelError(f"phi_deg must be in [0, 90), got {phi_deg}")
+    limit = 90.0 - phi_deg
+    if not (0 <= tilt_deg <= limit):
+        raise ModelError(
+            f"tilt_deg = {tilt_deg:g} is beyond the model's flow limit 90 - phi = {limit:g} deg "
+            "(tau_s - |tau| would be negative at the lower wall: no quasi-static flow)")
+
+
+def slopes(tilt_deg, dtau, phi_deg):
+    th, ph = math.radians(tilt_deg), math.radians(phi_deg)
+    s_p = (math.cos(th) + math.tan(ph) * math.sin(th)) / dtau
+    s_m = max(0.0, (math.cos(th) - math.tan(ph) * math.sin(th)) / dtau)
+    return s_p, s_m
+
+
+def velocity_profile(y, half_width, tilt_deg=0.0, alpha=0.43, dtau=0.9, phi_deg=18.0):
+    """u(y) from the closed forms (eq. 6 for theta = 0, eq. 9-10 otherwise)."""
+    check_domain(half_width, tilt_deg, alpha, dtau, phi_deg)
+    y = np.asarray(y, float)
+    b = float(half_width)
+    s_p, s_m = slopes(tilt_deg, dtau, phi_deg)
+    y0 = min(b, math.tan(math.radians(tilt_deg)) * math.tan(math.radians(phi_deg)) * b)
+    L_m, L_p = y0 + b, b - y0
+    u0 = 1.0 + alpha * (L_m ** 2 * _q(s_m * L_m) + L_p ** 2 * _q(s_p * L_p)) / (2.0 * b)
+    left = y < y0
+    dl = np.where(left, y0 - y, 0.0)
+    dr = np.where(left, 0.0, y - y0)
+    u_left = u0 - alpha * dl * np.exp(-s_m * np.clip(y + b, 0, None)) * _p(s_m * dl)
+    u_right = u0 - alpha * dr * np.exp(-s_p * np.clip(b - y, 0, None)) * _p(s_p * dr)
+    return np.where(left, u_left, u_right)
+
+
+def stresses(y, half_width, tilt_deg=0.0, phi_deg=18.0):
+    """Mean shear stress tau and yield stress tau_s across the bin (eq. 3 and 8)."""
+    th, ph = math.radians(tilt_deg), math.radians(phi_deg)
+    y = np.asarray(y, float)
+    tau = math.cos(th) * y - math.tan(ph) * math.sin(th) * half_width
+    tau_s = math.cos(th) * half_width - math.tan(ph) * math.sin(th) * y
+    return tau, tau_s
+
+
+def solve_profile(y, tau, tau_s, alpha, dtau, n_fine=4001):
+    """Numerical solution of eq. 4 + eq. 1 for arbitrary tau(y), tau_s(y).
+
+    `tau` and `tau_s` are sampled at the (increasing) points `y`, which span the
+    section [-b, b]; they are interpolated linearly on a fine grid that contains
+    the zero of tau, integrated with Simpson's rule, and the constant is fixed by
+    the flow-rate condition over [y[0], y[-1]].
+    """
+    y = np.asarray(y, float)
+    tau = np.asarray(tau, float)
+    tau_s = np.asarray(tau_s, float)
+    if not (np.all(np.diff(y) > 0)):
+        raise ModelError("solve_profile: y must be strictly increasing")
+    if not (alpha > 0 and dtau > 0):
+        raise ModelError(f"solve_profile: alpha and dtau must be > 0 (got {alpha}, {dtau})")
+    sign_change = np.nonzero(np.diff(np.sign(tau)) != 0)[0]
+    roots = [y[i] - tau[i] * (y[i + 1] - y[i]) / (tau[i + 1] - tau[i]) for i in sign_change]
+    knots = sorted(set([y[0]] + [r for r in roots if y[0] < r < y[-1]] + [y[-1]]))
+    width = y[-1] - y[0]
+    # Uniform Simpson grid on each piece between zeros of tau (the kink of sgn(tau)).
+    grids, us = [], []
+    u_start, total = 0.0, 0.0
+    for k0, k1 in zip(knots[:-1], knots[1:]):
+        n = max(5, int(n_fine * (k1 - k0) / width) | 1)
+        g = np.linspace(k0, k1, n)
+        t = np.interp(g, y, tau)
+        ts = np.interp(g, y, tau_s)
+        mid_sign = np.sign(np.interp(0.5 * (k0 + k1), y, tau))
+        barrier = np.maximum(ts - np.abs(t), 0.0)
+        dudy = -mid_sign * alpha * np.exp(-barrier / dtau)
+        seg = u_start + integrate.cumulative_simpson(dudy, x=g, initial=0.0)
+        total += integrate.simpson(seg, x=g)
+        grids.append(g)
+        us.append(seg)
+        u_start = seg[-1]
+    grid = np.concatenate(grids)
+    u = np.concatenate(us) - total / width + 1.0
+    return np.interp(y, grid, u)
+
+
+def lower_wall_velocity(half_width, tilt_deg, alpha, dtau, phi_deg):
+    return float(velocity_profile(np.array([-half_width]), half_width, tilt_deg, alpha, dtau,
+                                  phi_deg)[0])
+
+
+def validity_limit_deg(half_width, alpha=0.43, dtau=0.9, phi_deg=18.0):
+    """Smallest tilt at which the model predicts u < 0 at the lower wall (NaN if none)."""
+    limit = 90.0 - phi_deg
+    f = lambda th: lower_wall_velocity(half_width, th, alpha, dtau, phi_deg)  # noqa: E731
+    if f(0.0) < 0:
+        return 0.0
+    if f(limit) >= 0:
+        return math.nan
+    return float(optimize.brentq(f, 0.0, limit, xtol=1e-10))
+
+
+def binned_profile(y_centres, bin_width, half_width, tilt_deg, alpha, dtau, phi_deg, sub=9):
+    """The model averaged over each bin, as the DEM's u(y) is (binned displacements)."""
+    yc = np.asarray(y_centres, float)
+    off = (np.arange(sub) + 0.5) / sub - 0.5
+    pts = np.clip(yc[:, None] + bin_width * off[None, :], -half_width, half_width)
+    return velocity_profile(pts, half_width, tilt_deg, alpha, dtau, phi_deg).mean(axis=1)
+
+
+def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), (1e-3, 50.0))):
+    """Least-squares fit of (alpha, dtau) to one or more measured profiles.
+
+    `profiles`: list of dicts with y, u, u_se, half_width, tilt_deg.  Residuals are
+    weighted by the standard errors; the fit runs from several starting points and
+    raises if none converges (never a silent default).
+    """
+    ys = [(np.asarray(p["y"]), np.asarray(p["u"]), np.asarray(p["u_se"]), p) for p in profiles]
+
+    def resid(theta):
+        a, dt = np.exp(theta)
+        out = []
+        for y, u, se, p in ys:
+            ok = np.isfinite(u) & np.isfinite(se)
+            um = binned_profile(y[ok], p.get("bin_width", 1.0), p["half_width"], p["tilt_deg"],
+                                a, dt, phi_deg)
+            out.append((um - u[ok]) / np.maximum(se[ok], 1e-3))
+        return np.concatenate(out)
+
+    lo = np.log([bounds[0][0], bounds[1][0]])
+    hi = np.log([bounds[0][1], bounds[1][1]])
+    best = None
+    starts = [x0, (0.1, 0.3), (2.0, 3.0), (0.3, 5.0), (5.0, 0.2)]
+    for s in starts:
+        try:
+            r = optimize.least_squares(resid, np.log(s), bounds=(lo, hi), method="trf")
+        except ModelError:
+            continue
+        if r.success and (best is None or r.cost < best.cost):
+            best = r
+    if best is None:
+        raise ModelError("fit_alpha_dtau: no start converged")
+    a, dt = np.exp(best.x)
+    J = best.jac
+    dof = max(1, len(best.fun) - 2)
+    try:
+        cov_log = np.linalg.inv(J.T @ J) * (2 * best.cost / dof)
+        se = np.sqrt(np.diag(cov_log)) * np.array([a, dt])
+    except np.linalg.LinAlgError:
+        se = np.array([np.nan, np.nan])
+    at_bound = bool(np.any(np.isclose(best.x, lo, atol=1e-6) | np.isclose(best.x, hi, atol=1e-6)))
+    return {"alpha": float(a), "dtau": float(dt), "alpha_se": float(se[0]),
+            "dtau_se": float(se[1]), "chi2_per_dof": float(2 * best.cost / dof),
+            "at_bound": at_bound, "n_points": int(len(best.fun))}
+
+
+# --- I/O edges ------------------------------------------------------------------
+def _profile_dict(ds):
+    yb = ds["y_bin"].values
+    return {"y": yb, "u": ds["u"].values, "u_se": ds["u_se"].values,
+            "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
+            "bin_width": float(yb[1] - yb[0]) if len(yb) > 1 else 1.0}
+
+
+def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
+    import sys
+    import time
+
+    import xarray as xr
+
+    from .io import open_dataset, provenance, write_dataset
+
+    log = log or sys.stderr
+    t0 = time.perf_counter()
+    p = cfg["model"]
+    cal = open_dataset(calibration_path, stage="profile", require=("u", "u_se"))
+    phi = (float(cal["wall_friction_angle_deg"]) if p["phi_source"] == "measured"
+           else float(p["phi_deg"]))
+    sources = ([open_dataset(f, stage="profile", require=("u", "u_se")) for f in profile_paths]
+               if p["global_fit"] else [cal])
+    profs = [_profile_dict(d) for d in sources if d.attrs["variant"] == "free"]
+    res = fit_alpha_dtau(profs, phi_deg=phi)
+    b = float(cal.attrs["half_width"])
+    limit = validity_limit_deg(b, res["alpha"], res["dtau"], phi)
+    print(f"[model] alpha = {res['alpha']:.3f} +- {res['alpha_se']:.3f}, dtau = "
+          f"{res['dtau']:.3f} +- {res['dtau_se']:.3f} (phi = {phi:g} deg, chi2/dof = "
+          f"{res['chi2_per_dof']:.2f}); u < 0 at the lower wall from {limit:.1f} deg",
+          file=log, flush=True)
+    scal = lambda v, u, n: ((), float(v), {"units": u, "long_name": n})  # noqa: E731
+    ds = xr.Dataset({
+        "alpha": scal(res["alpha"], "1", "alpha of eq. 4 (velocity gradient at the wall)"),
+        "alpha_se": scal(res["alpha_se"], "1", "standard error of alpha"),
+        "dtau": scal(res["dtau"], "rho g d", "stress fluctuation dtau of eq. 4"),
+        "dtau_se": scal(res["dtau_se"], "rho g d", "standard error of dtau"),
+        "phi_deg": scal(phi, "degree", "internal friction angle used in eq. 8"),
+        "chi2_per_dof": scal(res["chi2_per_dof"], "1", "reduced chi-square of the fit"),
+        "validity_limit_deg": scal(limit, "degree",
+                                   "smallest tilt with u < 0 at the lower wall (at the "
+                                   "calibration width)"),
+        "at_bound": ((), int(res["at_bound"]), {"units": "1",
+                     "long_name": "1: a parameter sits on its bound"}),
+    }, attrs={"title": "stress-fluctuation model parameters (eq. 4)",
+              "calibration": str(calibration_path), "global_fit": int(p["global_fit"]),
+              "calibration_half_width": b})
+    ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
+    write_dataset(ds, out_path)
+
+
+def run_predict(params_path, profile_paths, cfg, out_path, log=None):
+    import sys
+    import time
+
+    import xarray as xr
+
+    from .io import open_dataset, provenance, write_dataset
+
+    log = log or sys.stderr
+    t0 = time.perf_counter()
+    par = open_dataset(params_path, stage="model", require=("alpha", "dtau", "phi_deg"))
+    a, dt, phi = float(par["alpha"]), float(par["dtau"]), float(par["phi_deg"])
+    profs = [open_dataset(f, stage="profile", require=("u", "tau", "sigma_y")) for f in profile_paths]
+    nmax = max(d.sizes["y_bin"] for d in profs)
+    ns = len(profs)
+    Y = np.full((ns, nmax), np.nan)
+    U = np.full((ns, nmax), np.nan)
+    USE = np.full((ns, nmax), np.nan)
+    P = np.full((ns, nmax), np.nan)
+    PN = np.full((ns, nmax), np.nan)
+    rms, rms_num, limit, flagged, uwall = [], [], [], [], []
+    labels = []
+    for i, d in enumerate(profs):
+        pr = _profile_dict(d)
+        n = len(pr["y"])
+        b, tilt = pr["half_width"], pr["tilt_deg"]
+        Y[i, :n], U[i, :n], USE[i, :n] = pr["y"], pr["u"], pr["u_se"]
+        try:
+            P[i, :n] = binned_profile(pr["y"], pr["bin_width"], b, tilt, a, dt, phi)
+        except ModelError as exc:
+            print(f"[model] {profile_paths[i]}: {exc}", file=log)
+        # Eq. 4 integrated with the DEM's own measured stresses: tau(y) and
+        # tau_s(y) = tan(phi) sigma_y(y) (Coulomb on vertical planes, section IV).
+        yg = d["y"].values
+        tau_m = d["tau"].values
+        taus_m = math.tan(math.radians(phi)) * d["sigma_y"].values
+        PN[i, :n] = np.interp(pr["y"], yg, solve_profile(yg, tau_m, taus_m, a, dt))
+        ok = np.isfinite(U[i, :n])
+        rms.append(float(np.sqrt(np.nanmean((P[i, :n] - U[i, :n])[ok] ** 2))))
+        rms_num.append(float(np.sqrt(np.nanmean((PN[i, :n] - U[i, :n])[ok] ** 2))))
+        lim = validity_limit_deg(b, a, dt, phi)
+        limit.append(lim)
+        flagged.append(int(np.isfinite(lim) and tilt >= lim))
+        uwall.append(float(P[i, 0]))
+        labels.append(str(Path(profile_paths[i]).stem))
+        print(f"[model] {labels[-1]}: rms error closed form {rms[-1]:.3f}, with measured "
+              f"stresses {rms_num[-1]:.3f}{'  (beyond validity limit: u<0 at lower wall)' if flagged[-1] else ''}",
+              file=log, flush=True)
+    v = lambda arr, dims, u, n: (dims, np.asarray(arr), {"units": u, "long_name": n})  # noqa: E731
+    ds = xr.Dataset({
+        "y_bin": v(Y, ("scene", "k"), "d", "bin centre across the channel"),
+        "u_dem": v(U, ("scene", "k"), "1", "DEM velocity profile (relative displacement)"),
+        "u_dem_se": v(USE, ("scene", "k"), "1", "standard error of the DEM profile"),
+        "u_model": v(P, ("scene", "k"), "1", "model prediction, closed forms eq. 6/9"),
+        "u_model_measured_stress": v(PN, ("scene", "k"), "1",
+                                     "model prediction, eq. 4 with the DEM's measured stresses"),
+        "rms_error": v(rms, ("scene",), "1", "rms error of the closed-form prediction"),
+        "rms_error_measured_stress": v(rms_num, ("scene",), "1",
+                                       "rms error with the DEM's measured stresses"),
+        "validity_limit_deg": v(limit, ("scene",), "degree",
+                                "smallest tilt with predicted u < 0 at the lower wall"),
+        "beyond_validity": v(flagged, ("scene",), "1", "1: the tilt is beyond the validity limit"),
+        "width": v([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
+        "tilt_deg": v([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
+        "u_model_lower_wall": v(uwall, ("scene",), "1", "predicted u in the bin at y = -b"),
+    }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
+               "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
+       attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dt,
+              "phi_deg": phi})
+    ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
+    write_dataset(ds, out_path)

@@ -1,0 +1,158 @@
+"""Pack stage: a random bidisperse packing of a width, settled under vertical gravity.
+
+Grains are placed by random sequential addition in a loose box (no lattice),
+then rain onto the fixed bottom plate and settle until the mean kinetic energy
+per grain stays below `ke_tol` (in m g d).  One packing per (width, column, seed)
+is reused by every tilt and variant of that width.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+import xarray as xr
+
+from . import dem
+from .io import provenance, var, write_dataset
+from .scene import Scene
+
+
+def grain_count(width: float, height: float, area_fraction: float, diameters, fraction_small):
+    d_s, d_l = diameters
+    mean_area = math.pi / 4 * (fraction_small * d_s ** 2 + (1 - fraction_small) * d_l ** 2)
+    return max(2, int(round(area_fraction * width * height / mean_area)))
+
+
+def column_height(scene: Scene, p: dict) -> float:
+    """Packed column height: the experiment's full height, or measured band + margins."""
+    if scene.column == "full":
+        return float(p["full_height"])
+    return float(p["measure_height"] + 2 * measurement_margin(scene.width, p))
+
+
+def measurement_margin(width: float, p: dict) -> float:
+    """Distance kept between the measured band and the lid or plate (in d)."""
+    return float(max(p["margin_min"], p["margin_widths"] * width))
+
+
+def random_deposition(width: float, n: int, diameters, fraction_small: float,
+                      loose_fraction: float, rng: np.random.Generator):
+    """Random sequential addition of n disks in a box of the channel's width.
+
+    Returns radii and positions (x down the channel, plate side at x = 0, so x < 0).
+    """
+    b = 0.5 * width
+    n_small = int(round(fraction_small * n))
+    radii = np.array([0.5 * diameters[0]] * n_small + [0.5 * diameters[1]] * (n - n_small))
+    rng.shuffle(radii)
+    area = np.sum(math.pi * radii ** 2)
+    box_h = area / (loose_fraction * width)
+    cell = max(diameters)
+    grid: dict[tuple[int, int], list[int]] = {}
+    xs = np.empty(n)
+    ys = np.empty(n)
+    for i, r in enumerate(radii):
+        for attempt in range(20000):
+            if attempt and attempt % 200 == 0:
+                box_h *= 1.05  # RSA jams near the walls of narrow boxes: loosen, never fail
+
+            x = -rng.uniform(r, box_h - r)
+            y = rng.uniform(-b + r, b - r)
+            cx, cy = int(math.floor(x / cell)), int(math.floor(y / cell))
+            ok = True
+            for gx in (cx - 1, cx, cx + 1):
+                for gy in (cy - 1, cy, cy + 1):
+                    for j in grid.get((gx, gy), ()):
+                        if (xs[j] - x) ** 2 + (ys[j] - y) ** 2 < (radii[j] + r) ** 2:
+                            ok = False
+                            break
+                    if not ok:
+                        break
+                if not ok:
+                    break
+            if ok:
+                break
+        else:
+            raise RuntimeError("random deposition failed to place a grain; lower loose_fraction")
+        xs[i], ys[i] = x, y
+        grid.setdefault((cx, cy), []).append(i)
+    return radii, xs, ys
+
+
+def make_packing(scene_like: Scene, params: dict, physics_p: dict, log=sys.stderr) -> xr.Dataset:
+    """Deposit and settle the grains of one width; returns the packing dataset."""
+    p = params
+    diam, frac = physics_p["grain_diameters"], physics_p["fraction_small"]
+    t_start = time.perf_counter()
+    rng = np.random.default_rng([int(scene_like.seed), int(round(scene_like.width * 1000))])
+    width, b = scene_like.width, scene_like.half_width
+    if width < 2 * max(diam):
+        raise ValueError(f"pack: width 2b = {width:g} is smaller than two large grains")
+    height = column_height(scene_like, p)
+    n = grain_count(width, height, p["packed_fraction"], diam, frac)
+    radius, x, y = random_deposition(width, n, diam, frac, p["loose_fraction"], rng)
+    physics = dem.Physics.from_params(physics_p)
+    numerics = dem.Numerics.from_params(p["numerics"])
+    chute = dem.Chute(b, radius, x, y, (1.0, 0.0), physics, numerics,
+                      wall_x_range=(x.min() - 2, 2.0), plate_x=0.0)
+    check_every = max(1, int(round(p["check_interval"] / numerics.dt)))
+    max_checks = int(math.ceil(p["max_settle_time"] / (check_every * numerics.dt)))
+    calm = 0
+    for k in range(max_checks):
+        chute.step(check_every)
+        st = chute.state()
+        ct = chute.contacts()
+        diag = dem.check_state(st, ct, chute, f"pack {scene_like.packing_id} t={chute.time:.1f}",
+                               overlap_max=p["overlap_max"], ke_max=10.0)
+        calm = calm + 1 if diag["ke_mean"] < p["ke_tol"] else 0
+        if k % 20 == 0:
+            print(f"[pack {scene_like.packing_id}] t={chute.time:.1f} KE/grain="
+                  f"{diag['ke_mean']:.2e} overlap_max={diag['overlap_max']:.4f}",
+                  file=log, flush=True)
+        if calm >= p["calm_checks"]:
+            break
+    else:
+        raise dem.DEMError(f"pack {scene_like.packing_id}: not at rest after "
+                           f"{p['max_settle_time']} time units (KE/grain {diag['ke_mean']:.2e}"
+                           f" > ke_tol {p['ke_tol']:g})")
+    top = float(np.min(st["x"] - radius))
+    area_fraction = float(np.sum(math.pi * radius ** 2) / (width * (0.0 - top)))
+    print(f"[pack {scene_like.packing_id}] settled at t={chute.time:.1f}: {n} grains, "
+          f"height {-top:.1f} d, area fraction {area_fraction:.3f}", file=log, flush=True)
+    ds = xr.Dataset(
+        {
+            "radius": var(radius, ("grain",), "d", "grain radius"),
+            "x": var(st["x"], ("grain",), "d", "grain centre along the channel (plate at 0)"),
+            "y": var(st["y"], ("grain",), "d", "grain centre across the channel"),
+        },
+        coords={"grain": var(np.arange(n), ("grain",), "1", "grain index")},
+        attrs={
+            "title": f"chuteflow packing {scene_like.packing_id}",
+            "width": width, "half_width": b, "column": scene_like.column,
+            "seed": int(scene_like.seed), "n_grains": n,
+            "column_height": -top, "area_fraction": area_fraction,
+            "measure_height": float(p["measure_height"]),
+            "measure_margin": measurement_margin(width, p),
+            "settle_time": chute.time, "final_ke_per_grain": diag["ke_mean"],
+            "settle_overlap_max": diag["overlap_max"],
+            "wall_seconds": time.perf_counter() - t_start,
+        },
+    )
+    return ds
+
+
+def packing_scene(packing_id: str) -> Scene:
+    """A representative Scene for a packing id 'w{2b}_{column}_s{seed}'."""
+    w, column, s = packing_id.split("_")
+    return Scene(float(w[1:]), 0.0, int(s[1:]), "free", column)
+
+
+def run(packing_id: str, cfg: dict, out_path: str, log=sys.stderr) -> None:
+    """I/O edge of the pack stage: make the packing and write it atomically."""
+    t0 = time.perf_counter()
+    ds = make_packing(packing_scene(packing_id), cfg["pack"], cfg["physics"], log)
+    ds.attrs.update(provenance("pack", cfg, time.perf_counter() - t0,
+                               scene=packing_scene(packing_id).as_dict()))
+    write_dataset(ds, out_path)

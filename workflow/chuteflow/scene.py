@@ -1,0 +1,131 @@
+"""Scenes: what one DEM run is, how it is named, and the geometry it implies.
+
+Channel frame (DESIGN section 1): x along the channel axis pointing down the flow,
+y across, walls at y = -b and y = +b.  For a bin tilted by theta from the vertical,
+gravity is g (cos theta, -sin theta), so the wall at y = -b is the lower one.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, asdict
+
+VARIANTS = ("free", "blocked")  # "blocked": grain rotation blocked (paper section IV)
+COLUMNS = ("lid", "full")       # short column under a lid, or the experiment's 480 d
+
+_SCENE_RE = re.compile(
+    r"^w(?P<width>\d+(?:\.\d+)?)_t(?P<tilt>\d+(?:\.\d+)?)_(?P<column>lid|full)"
+    r"_(?P<variant>free|blocked)_s(?P<seed>\d+)$"
+)
+SCENE_PATTERN = r"w\d+(\.\d+)?_t\d+(\.\d+)?_(lid|full)_(free|blocked)_s\d+"
+
+
+class SceneError(ValueError):
+    """A scene that cannot be simulated (bad name or impossible geometry)."""
+
+
+def fmt_num(x: float) -> str:
+    """Compact, filename-safe and round-trippable number: 16 -> '16', 59.2 -> '59.2'."""
+    return f"{float(x):g}"
+
+
+@dataclass(frozen=True)
+class Scene:
+    width: float          # 2b, inner gap between the two layers of wall rods, in d
+    tilt_deg: float       # theta, tilt of the bin from the vertical
+    seed: int
+    variant: str = "free"
+    column: str = "lid"
+
+    def __post_init__(self):
+        if not (self.width > 0):
+            raise SceneError(f"scene width 2b must be > 0, got {self.width}")
+        if not (0.0 <= self.tilt_deg < 90.0):
+            raise SceneError(f"scene tilt_deg must be in [0, 90), got {self.tilt_deg}")
+        if self.variant not in VARIANTS:
+            raise SceneError(f"scene variant must be one of {VARIANTS}, got {self.variant!r}")
+        if self.column not in COLUMNS:
+            raise SceneError(f"scene column must be one of {COLUMNS}, got {self.column!r}")
+
+    @property
+    def half_width(self) -> float:
+        return 0.5 * self.width
+
+    @property
+    def id(self) -> str:
+        return (f"w{fmt_num(self.width)}_t{fmt_num(self.tilt_deg)}_{self.column}"
+                f"_{self.variant}_s{self.seed}")
+
+    @property
+    def packing_id(self) -> str:
+        """The packing is shared by every tilt and variant of a width, column and seed."""
+        return f"w{fmt_num(self.width)}_{self.column}_s{self.seed}"
+
+    @property
+    def gravity(self) -> tuple[float, float]:
+        t = math.radians(self.tilt_deg)
+        return (math.cos(t), -math.sin(t))
+
+    @classmethod
+    def parse(cls, scene_id: str) -> "Scene":
+        m = _SCENE_RE.match(scene_id)
+        if not m:
+            raise SceneError(
+                f"scene name {scene_id!r} does not match "
+                "w<2b>_t<tilt>_<lid|full>_<free|blocked>_s<seed>, e.g. w16_t0_lid_free_s1")
+        return cls(width=float(m["width"]), tilt_deg=float(m["tilt"]), seed=int(m["seed"]),
+                   variant=m["variant"], column=m["column"])
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["id"] = self.id
+        d["half_width"] = self.half_width
+        return d
+
+
+def scenes_from_config(scenes_cfg: dict) -> list[Scene]:
+    """Expand the `scenes` config section into the list of scenes to run.
+
+    Vertical bins of every width; tilted bins at `tilt_width`; every seed; plus
+    the optional rotation-blocked variant scenes.
+    """
+    column = scenes_cfg["column"]
+    seeds = scenes_cfg["seeds"]
+    out: list[Scene] = []
+    for w in scenes_cfg["widths"]:
+        for s in seeds:
+            out.append(Scene(w, 0.0, s, "free", column))
+    for t in scenes_cfg.get("tilts", []):
+        if float(t) == 0.0 and scenes_cfg["tilt_width"] in scenes_cfg["widths"]:
+            continue
+        for s in seeds:
+            out.append(Scene(scenes_cfg["tilt_width"], float(t), s, "free", column))
+    for w in scenes_cfg.get("blocked_widths", []):
+        for s in seeds:
+            out.append(Scene(w, 0.0, s, "blocked", column))
+    ids = [sc.id for sc in out]
+    return [sc for i, sc in enumerate(out) if sc.id not in ids[:i]]
+
+
+def shape_friction(contact_mu: float, partner_shape_friction: float) -> float:
+    """Shape friction that makes the *contact* coefficient equal `contact_mu`.
+
+    pymunk (Chipmunk) uses the product of the two shapes' friction values for a
+    contact, so a grain shape carries sqrt(mu_gg) and every other shape carries
+    mu_contact / sqrt(mu_gg).
+    """
+    if partner_shape_friction <= 0:
+        if contact_mu > 0:
+            raise SceneError("grain-grain friction must be > 0 to set other contact frictions")
+        return 0.0
+    return contact_mu / partner_shape_friction
+
+
+def wall_rod_positions(half_width: float, x_min: float, x_max: float,
+                       rod_diameter: float = 1.0):
+    """Centres of the touching wall rods: two rows whose inner edges are at y = -b, +b."""
+    import numpy as np
+
+    xs = np.arange(math.floor(x_min), math.ceil(x_max) + rod_diameter, rod_diameter)
+    yc = half_width + 0.5 * rod_diameter
+    return xs, yc

@@ -1,0 +1,32 @@
+rule fit_scene:
+    """Plug-plus-parabola fit (section III): beta, U_inf, U_s per wall, bootstrap CI."""
+    input:
+        "results/profiles/{group}.nc",
+    output:
+        "results/fits/{group}.nc",
+    params:
+        cfg=params_of("fit"),
+        code=code_version("fit"),
+    log:
+        "results/logs/fit/{group}.log",
+    benchmark:
+        "results/benchmarks/fit/{group}.tsv"
+    script:
+        "../scripts/fit_scene.py"
+
+
+rule beta_vs_width:
+    """Shear-zone thickness against bin width (paper Fig. 6)."""
+    input:
+        [f"results/fits/{g}.nc" for g in VERTICAL_FREE],
+    output:
+        "results/fits/beta_vs_width.nc",
+    params:
+        cfg=params_of("fit"),
+        code=code_version("fit"),
+    log:
+        "results/logs/fit/beta_vs_width.log",
+    benchmark:
+        "results/benchmarks/fit/beta_vs_width.tsv"
+    script:
+        "../scripts/beta_vs_width.py"

@@ -1,0 +1,6 @@
+from _log import to_log
+from chuteflow import model
+
+log = to_log(snakemake)  # noqa: F821
+model.run_predict(snakemake.input.params, list(snakemake.input.profiles),  # noqa: F821
+                  snakemake.params.cfg, snakemake.output[0], log)  # noqa: F821
