@@ -100,12 +100,15 @@ def make_packing(scene_like: Scene, params: dict, physics_p: dict, log=sys.stder
     check_every = max(1, int(round(p["check_interval"] / numerics.dt)))
     max_checks = int(math.ceil(p["max_settle_time"] / (check_every * numerics.dt)))
     calm = 0
+    # Falling grains may carry at most the potential energy of their drop (g = 1):
+    # anything above twice that is a blow-up.
+    ke_bound = 2.0 * float(chute.mass.mean()) * float(-x.min()) + 1.0
     for k in range(max_checks):
         chute.step(check_every)
         st = chute.state()
         ct = chute.contacts()
         diag = dem.check_state(st, ct, chute, f"pack {scene_like.packing_id} t={chute.time:.1f}",
-                               overlap_max=p["overlap_max"], ke_max=10.0)
+                               overlap_max=p["overlap_max"], ke_max=ke_bound)
         calm = calm + 1 if diag["ke_mean"] < p["ke_tol"] else 0
         if k % 20 == 0:
             print(f"[pack {scene_like.packing_id}] t={chute.time:.1f} KE/grain="
