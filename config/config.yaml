@@ -19,6 +19,7 @@ physics:
 pack:
   packed_fraction: 0.82
   loose_fraction: 0.45
+  damping: 0.5                  # velocity kept per time unit while raining down
   measure_height: 20            # height of the measured band (d)
   margin_min: 10                # band-to-lid and band-to-plate distance: max(margin_min,
   margin_widths: 1.0            #   margin_widths * 2b)

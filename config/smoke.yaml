@@ -18,6 +18,7 @@ physics:
 pack:
   packed_fraction: 0.82
   loose_fraction: 0.45
+  damping: 0.5
   measure_height: 6
   margin_min: 4
   margin_widths: 0.5

@@ -67,6 +67,7 @@ properties:
     properties:
       packed_fraction: {type: number, exclusiveMinimum: 0.3, maximum: 0.91, default: 0.82}
       loose_fraction: {type: number, exclusiveMinimum: 0.05, maximum: 0.5, default: 0.45}
+      damping: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "velocity kept per time unit while the grains rain down (1: no damping)"}
       measure_height: {type: number, exclusiveMinimum: 0, default: 20}
       margin_min: {type: number, minimum: 0, default: 10}
       margin_widths: {type: number, minimum: 0, default: 1.0}

@@ -63,7 +63,7 @@ class Chute:
                  gravity: tuple[float, float], physics: Physics, numerics: Numerics,
                  wall_x_range: tuple[float, float], plate_x: float,
                  rotation_blocked: bool = False, lid_x: float | None = None,
-                 lid_force: float = 0.0, angle=None, velocity=None):
+                 lid_force: float = 0.0, angle=None, velocity=None, damping: float = 1.0):
         self.b = float(half_width)
         self.radius = np.asarray(radius, float)
         self.n = len(self.radius)
@@ -74,6 +74,7 @@ class Chute:
         s.iterations = numerics.iterations
         s.collision_slop = numerics.collision_slop
         s.collision_bias = numerics.collision_bias
+        s.damping = damping  # fraction of velocity kept per time unit (1: none)
         f_grain = math.sqrt(physics.friction)
         e_grain = math.sqrt(physics.restitution)
 

@@ -1,7 +1,8 @@
 """Pack stage: a random bidisperse packing of a width, settled under vertical gravity.
 
 Grains are placed by random sequential addition in a loose box (no lattice),
-then rain onto the fixed bottom plate and settle until the mean kinetic energy
+then rain through a viscous background (pymunk velocity damping, so that impacts
+stay gentle: terminal speed g / ln(1/damping)) onto the fixed bottom plate and settle until the mean kinetic energy
 per grain stays below `ke_tol` (in m g d).  One packing per (width, column, seed)
 is reused by every tilt and variant of that width.
 """
@@ -96,7 +97,7 @@ def make_packing(scene_like: Scene, params: dict, physics_p: dict, log=sys.stder
     physics = dem.Physics.from_params(physics_p)
     numerics = dem.Numerics.from_params(p["numerics"])
     chute = dem.Chute(b, radius, x, y, (1.0, 0.0), physics, numerics,
-                      wall_x_range=(x.min() - 2, 2.0), plate_x=0.0)
+                      wall_x_range=(x.min() - 2, 2.0), plate_x=0.0, damping=p["damping"])
     check_every = max(1, int(round(p["check_interval"] / numerics.dt)))
     max_checks = int(math.ceil(p["max_settle_time"] / (check_every * numerics.dt)))
     calm = 0
