@@ -1,0 +1,424 @@
+"""Figures in the paper's form, and the claims table. Each reads only netCDF results."""
+from __future__ import annotations
+
+import csv
+import math
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import fits as fitmod  # noqa: E402
+from . import model  # noqa: E402
+from .io import open_dataset  # noqa: E402
+
+plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 7,
+                     "figure.constrained_layout.use": True})
+
+
+def _save(fig, outputs, dpi):
+    for out in outputs:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(out).with_name(f".{Path(out).name}.tmp{os.getpid()}{Path(out).suffix}")
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, out)
+    plt.close(fig)
+
+
+def _profiles(paths):
+    return [open_dataset(p, stage="profile") for p in paths]
+
+
+def _label(ds):
+    t = float(ds.attrs["tilt_deg"])
+    return (f"2b = {ds.attrs['width']:g}" if t == 0 else f"θ = {t:g}°") + (
+        " (rot. blocked)" if ds.attrs.get("variant") == "blocked" else "")
+
+
+def _grid(n):
+    cols = min(n, 4)
+    rows = int(math.ceil(n / cols))
+    return rows, cols
+
+
+def fig_velocity(inp, outputs, cfg):
+    """Fig. 5: velocity profiles with the plug-parabola fits."""
+    profs = sorted(_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
+    fitd = {float(f.attrs["width"]): f for f in (open_dataset(p, stage="fit") for p in inp["fits"])}
+    rows, cols = _grid(len(profs))
+    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.4 * rows), squeeze=False,
+                             sharey=True)
+    for ax, d in zip(axes.flat, profs):
+        b = float(d.attrs["half_width"])
+        y = d["y_bin"].values
+        ax.errorbar(y, d["u"].values, yerr=d["u_se"].values, fmt="o", mfc="none", ms=3.5,
+                    color="k", lw=0.8, label="DEM")
+        f = fitd.get(2 * b)
+        if f is not None:
+            yy = np.linspace(-b, b, 400)
+            ax.plot(yy, fitmod.plug_parabola(yy, b, float(f["u_inf"]), float(f["us_lower"]),
+                                             float(f["beta_lower"]), float(f["us_upper"]),
+                                             float(f["beta_upper"])), "r-", lw=1,
+                    label=f"fit, β = {float(f['beta']):.1f} d")
+        ax.set_title(_label(d))
+        ax.set_xlabel("y (d)")
+        ax.set_xlim(-b, b)
+        ax.legend(loc="lower center")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("u = Δx/ΔX")
+    for ax in list(axes.flat)[len(profs):]:
+        ax.axis("off")
+    fig.suptitle("Velocity profiles in vertical bins (cf. paper Fig. 5)")
+    _save(fig, outputs, cfg["dpi"])
+
+
+def fig_beta(inp, outputs, cfg):
+    """Fig. 6: shear-zone thickness against bin width."""
+    d = open_dataset(inp["beta"], stage="fit")
+    w = d["width"].values
+    beta = d["beta"].values
+    lo, hi = d["beta_lo"].values, d["beta_hi"].values
+    yerr = np.vstack([np.nan_to_num(beta - lo), np.nan_to_num(hi - beta)])
+    fig, ax = plt.subplots(figsize=(3.6, 2.8))
+    ax.errorbar(w, beta, yerr=yerr, fmt="o", color="k", mfc="none", capsize=3,
+                label="DEM (95% bootstrap CI)")
+    for i in np.nonzero(d["merged"].values)[0]:
+        ax.annotate("layers merge", (w[i], beta[i]), textcoords="offset points",
+                    xytext=(5, 8), fontsize=7)
+    ax.axhline(5, color="C0", ls="--", lw=1, label="paper, experiment: ≈ 5 d")
+    ax.axhline(10, color="C1", ls=":", lw=1, label="Nedderman & Laohakul: ≈ 10 d")
+    ax.set_xlabel("bin width 2b (d)")
+    ax.set_ylabel("shear-zone thickness β (d)")
+    ax.set_xlim(0, max(50, w.max() + 5))
+    ax.set_ylim(0, max(12, np.nanmax(hi) + 1 if np.isfinite(hi).any() else 12))
+    ax.legend()
+    ax.set_title("β against 2b (cf. paper Fig. 6)")
+    _save(fig, outputs, cfg["dpi"])
+
+
+def fig_concentration(inp, outputs, cfg):
+    """Fig. 7: concentration profiles (the experiment's 1.5 d sliding box)."""
+    profs = sorted(_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
+    rows, cols = _grid(len(profs))
+    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.3 * rows), squeeze=False,
+                             sharey=True)
+    for ax, d in zip(axes.flat, profs):
+        b = float(d.attrs["half_width"])
+        y = d["y"].values
+        c, se = d["C"].values, d["C_se"].values
+        ax.fill_between(y, c - 2 * se, c + 2 * se, color="0.8", lw=0)
+        ax.plot(y, c, "k-", lw=1, label="box 1.5 d")
+        ax.plot(y, d["C_kernel"].values, "C0--", lw=0.8, label="kernel")
+        ax.set_xlim(-b, b)
+        ax.set_title(_label(d))
+        ax.set_xlabel("y (d)")
+    axes[0, 0].set_ylabel("concentration C")
+    axes[0, 0].legend(loc="lower center")
+    for ax in list(axes.flat)[len(profs):]:
+        ax.axis("off")
+    fig.suptitle("Concentration profiles (cf. paper Fig. 7)")
+    _save(fig, outputs, cfg["dpi"])
+
+
+def fig_stress_theory(inp, outputs, cfg):
+    """Fig. 8 and 14: mean shear stress and yield stress, theory and our DEM."""
+    profs = _profiles(inp["profiles"])
+    par = open_dataset(inp["params"], stage="model")
+    phi = float(par["phi_deg"])
+    fig, axes = plt.subplots(1, len(profs), figsize=(3.2 * len(profs), 2.8), squeeze=False)
+    for ax, d in zip(axes.flat, profs):
+        b, tilt = float(d.attrs["half_width"]), float(d.attrs["tilt_deg"])
+        yy = np.linspace(-b, b, 200)
+        tau, taus = model.stresses(yy, b, tilt, phi)
+        ax.plot(yy, np.abs(tau), "k-", lw=1, label="|τ| theory (eq. 3/8)")
+        ax.plot(yy, taus, "k--", lw=1, label="τ_s theory")
+        y = d["y"].values
+        ax.plot(y, np.abs(d["tau"].values), "C3-", lw=1, label="|τ| DEM")
+        ax.plot(y, math.tan(math.radians(phi)) * d["sigma_y"].values, "C0-", lw=1,
+                label="tan φ σ_y DEM")
+        ax.set_xlabel("y (d)")
+        ax.set_ylabel("stress (ρ g d)")
+        ax.set_xlim(-b, b)
+        ax.set_ylim(bottom=0)
+        ax.set_title(f"{_label(d)}, φ = {phi:g}°")
+        ax.legend(fontsize=6)
+    fig.suptitle("Shear and yield stress across the bin (cf. paper Figs. 8 and 14)")
+    _save(fig, outputs, cfg["dpi"])
+
+
+def fig_force_network(inp, outputs, cfg):
+    """Fig. 9: a snapshot of the contact force network in the measured band."""
+    run = open_dataset(inp["run"], stage="simulate")
+    s_last = int(run["contact_sample"].values.max())
+    cm = run["contact_sample"].values == s_last
+    rm = run["record_sample"].values == s_last
+    ax_, ay_ = run["ax"].values[cm], run["ay"].values[cm]
+    lx, ly = run["lx"].values[cm], run["ly"].values[cm]
+    fx, fy = run["fx"].values[cm], run["fy"].values[cm]
+    fn = np.abs(fx * lx + fy * ly) / np.maximum(np.hypot(lx, ly), 1e-9)
+    b = float(run.attrs["half_width"])
+    plate = float(run["plate_x"].values[s_last])
+    h = plate - ax_
+    keep = (h >= run.attrs["band_h_lo"]) & (h <= run.attrs["band_h_hi"])
+    fig, ax = plt.subplots(figsize=(3.0, 3.0 * (run.attrs["band_h_hi"] - run.attrs["band_h_lo"])
+                                    / (2 * b + 2) * 0.9 + 0.6))
+    from matplotlib.collections import LineCollection
+
+    x_r, y_r = run["x"].values[rm], run["y"].values[rm]
+    rad = run["radius"].values[run["record_grain"].values[rm]]
+    for xi, yi, ri in zip(x_r, y_r, rad):
+        ax.add_patch(plt.Circle((yi, plate - xi), ri, fc="none", ec="0.75", lw=0.3))
+    segs = np.stack([np.column_stack([ay_, plate - ax_]),
+                     np.column_stack([ay_ - ly, plate - (ax_ - lx)])], axis=1)[keep]
+    fmean = float(np.mean(fn[keep])) if keep.any() else 1.0
+    lc = LineCollection(segs, linewidths=1.2 * fn[keep] / fmean, colors="k")
+    ax.add_collection(lc)
+    ax.set_xlim(-b - 0.6, b + 0.6)
+    ax.set_ylim(run.attrs["band_h_lo"], run.attrs["band_h_hi"])
+    ax.set_aspect("equal")
+    ax.set_xlabel("y (d)")
+    ax.set_ylabel("height above plate (d)")
+    ax.set_title(f"Contact forces, 2b = {2 * b:g} (cf. Fig. 9)\nline width ∝ normal force",
+                 fontsize=8)
+    _save(fig, outputs, cfg["dpi"])
+
+
+def fig_stress_profiles(inp, outputs, cfg):
+    """Fig. 10: measured tau, sigma_x, sigma_y across a vertical bin."""
+    d = open_dataset(inp["profile"], stage="profile")
+    b = float(d.attrs["half_width"])
+    y = d["y"].values
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(6.0, 2.8))
+    a1.fill_between(y, d["tau"] - 2 * d["tau_se"], d["tau"] + 2 * d["tau_se"], color="0.8", lw=0)
+    a1.plot(y, d["tau"], "k-", lw=1, label="DEM τ")
+    a1.plot(y, y * math.cos(math.radians(float(d.attrs["tilt_deg"]))), "r--", lw=1,
+            label="eq. 3: τ = y")
+    a1.set_xlabel("y (d)")
+    a1.set_ylabel("τ (ρ g d)")
+    a1.legend()
+    a1.set_title(f"(a) shear stress, d τ/dy = {float(d['tau_slope']):.3f}")
+    for name, mk in (("sigma_x", "s"), ("sigma_y", "o")):
+        a2.plot(y[::4], d[name].values[::4], mk, mfc="none", ms=3.5, color="k",
+                label={"sigma_x": "σ_x", "sigma_y": "σ_y"}[name])
+    a2.set_xlabel("y (d)")
+    a2.set_ylabel("normal stress (ρ g d)")
+    a2.set_ylim(bottom=0)
+    a2.legend()
+    a2.set_title(f"(b) normal stresses, wall friction {float(d['wall_friction_angle_deg']):.1f}°")
+    for a in (a1, a2):
+        a.set_xlim(-b, b)
+    fig.suptitle(f"Mean stresses, {_label(d)} (cf. paper Fig. 10)")
+    _save(fig, outputs, cfg["dpi"])
+
+
+def _fig_model(inp, outputs, cfg, title, key):
+    pred = open_dataset(inp["predictions"], stage="model")
+    order = np.argsort(pred[key].values)
+    names = [str(pred["scene"].values[i]) for i in order]
+    rows, cols = _grid(len(names))
+    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.4 * rows), squeeze=False,
+                             sharey=True)
+    a, dt = pred.attrs["alpha"], pred.attrs["dtau"]
+    for ax, i in zip(axes.flat, order):
+        y = pred["y_bin"].values[i]
+        ok = np.isfinite(y)
+        w, t = float(pred["width"][i]), float(pred["tilt_deg"][i])
+        b = w / 2
+        ax.errorbar(y[ok], pred["u_dem"].values[i][ok], yerr=pred["u_dem_se"].values[i][ok],
+                    fmt="o", mfc="none", ms=3.5, color="k", lw=0.8, label="DEM")
+        yy = np.linspace(-b, b, 300)
+        try:
+            ax.plot(yy, model.velocity_profile(yy, b, t, a, dt, pred.attrs["phi_deg"]), "r-",
+                    lw=1, label="eq. 6/9")
+        except model.ModelError:
+            pass
+        ax.plot(y[ok], pred["u_model_measured_stress"].values[i][ok], "C0--", lw=1,
+                label="eq. 4, DEM stresses")
+        flag = " *" if int(pred["beyond_validity"][i]) else ""
+        ax.set_title((f"2b = {w:g}" if key == "width" else f"θ = {t:g}°") + flag
+                     + f"\nrms {float(pred['rms_error'][i]):.3f}", fontsize=8)
+        ax.set_xlabel("y (d)")
+        ax.set_xlim(-b, b)
+    axes[0, 0].set_ylabel("u = Δx/ΔX")
+    axes[0, 0].legend(loc="lower center")
+    for ax in list(axes.flat)[len(names):]:
+        ax.axis("off")
+    fig.suptitle(f"{title}: α = {a:.3g}, Δτ = {dt:.3g}, φ = {pred.attrs['phi_deg']:g}° "
+                 "(* beyond the model's u ≥ 0 limit)")
+    _save(fig, outputs, cfg["dpi"])
+
+
+def fig_model_widths(inp, outputs, cfg):
+    """Fig. 11: the model against DEM profiles for the widths."""
+    _fig_model(inp, outputs, cfg, "Model vs DEM, vertical bins (cf. Fig. 11)", "width")
+
+
+def fig_model_tilts(inp, outputs, cfg):
+    """Fig. 13: the model against DEM profiles for the tilts."""
+    _fig_model(inp, outputs, cfg, "Model vs DEM, tilted bins (cf. Fig. 13)", "tilt_deg")
+
+
+def fig_fluctuations(inp, outputs, cfg):
+    """Measured shear-stress fluctuations against the fitted dtau."""
+    d = open_dataset(inp["profile"], stage="profile")
+    par = open_dataset(inp["params"], stage="model")
+    b = float(d.attrs["half_width"])
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(6.2, 2.8))
+    for j, ell in enumerate(d["cell_size"].values):
+        a1.plot(d["y"], d["tau_fluct_std"].values[j], lw=1, label=f"cells {ell:g} d")
+        a2.plot(d["dev_bin"], d["tau_fluct_hist"].values[j], lw=1, label=f"cells {ell:g} d")
+    a1.axhline(float(par["dtau"]), color="r", ls="--", lw=1,
+               label=f"fitted Δτ = {float(par['dtau']):.2f}")
+    a1.set_yscale("log")
+    a1.set_xlabel("y (d)")
+    a1.set_ylabel("std of cell shear stress (ρ g d)")
+    a1.set_xlim(-b, b)
+    a1.legend()
+    a1.set_title("(a) fluctuation magnitude across the bin")
+    g = np.linspace(-5, 5, 200)
+    a2.plot(g, np.exp(-g ** 2 / 2) / math.sqrt(2 * math.pi), "k:", lw=1, label="Gaussian")
+    a2.set_yscale("log")
+    a2.set_ylim(1e-4, 1)
+    a2.set_xlabel("(τ_cell − ⟨τ⟩)/std")
+    a2.set_ylabel("pdf")
+    a2.legend()
+    a2.set_title("(b) distribution (snapshots)")
+    fig.suptitle(f"Stress fluctuations, {_label(d)}")
+    _save(fig, outputs, cfg["dpi"])
+
+
+# --- claims table ------------------------------------------------------------------
+def _verdict(ours, se, paper, tol_rel):
+    if not np.isfinite(ours):
+        return "not measured"
+    diff = ours - paper
+    if abs(diff) <= max(2 * (se if np.isfinite(se) else 0), tol_rel * abs(paper)):
+        return f"agrees ({diff:+.2g})"
+    return f"differs by {diff:+.2g} ({100 * diff / paper:+.0f}%)"
+
+
+def claims(inp, outputs, cfg):
+    beta = open_dataset(inp["beta"], stage="fit")
+    par = open_dataset(inp["params"], stage="model")
+    pred = open_dataset(inp["predictions"], stage="model")
+    profs = _profiles(inp["profiles"])
+    fitsd = [open_dataset(p, stage="fit") for p in inp["fits"]]
+    rows = []
+    w = beta["width"].values
+    bvals, bse = beta["beta"].values, beta["beta_se"].values
+    unmerged = beta["merged"].values == 0
+    bm = float(np.mean(bvals[unmerged])) if unmerged.any() else math.nan
+    bm_se = float(np.sqrt(np.nansum(bse[unmerged] ** 2)) / max(unmerged.sum(), 1))
+    rows.append(("shear-zone thickness beta (d), mean over unmerged widths", "≈ 5", bm, bm_se,
+                 _verdict(bm, bm_se, 5.0, 0.2)))
+    if len(w) >= 2:
+        wt = 1 / np.maximum(bse, 1e-3) ** 2
+        slope, _ = np.polyfit(w, bvals, 1, w=np.sqrt(wt))
+        span = slope * (w.max() - w.min())
+        rows.append(("change of beta across the widths (d)", "≈ 0 (independent of 2b)",
+                     float(span), math.nan,
+                     "agrees (width-independent)" if abs(span) < max(1.0, 0.2 * bm)
+                     else f"differs: beta grows by {span:+.1f} d"))
+    rows.append(("alpha (fit at calibration scene)", "0.43", float(par["alpha"]),
+                 float(par["alpha_se"]), _verdict(float(par["alpha"]), float(par["alpha_se"]),
+                                                  0.43, 0.2)))
+    rows.append(("dtau (rho g d, fit at calibration scene)", "0.9", float(par["dtau"]),
+                 float(par["dtau_se"]), _verdict(float(par["dtau"]), float(par["dtau_se"]),
+                                                 0.9, 0.2)))
+    by = {(float(d.attrs["width"]), float(d.attrs["tilt_deg"]), d.attrs["variant"]): d
+          for d in profs}
+    fby = {(float(f.attrs["width"]), float(f.attrs["tilt_deg"]), f.attrs["variant"]): f
+           for f in fitsd}
+    ref_w = min(by, key=lambda k: (k[1] != 0, k[2] != "free", abs(k[0] - 15)))
+    for variant, paper in (("free", 0.6), ("blocked", 0.8)):
+        f = fby.get((ref_w[0], 0.0, variant))
+        if f is None:
+            rows.append((f"wall slip velocity, {variant} rotation", f"≈ {paper}", math.nan,
+                         math.nan, "not simulated"))
+            continue
+        uw = 0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"]))
+        se = 0.5 * math.hypot(float(f["u_wall_lower_se"]), float(f["u_wall_upper_se"]))
+        rows.append((f"wall slip velocity at 2b = {ref_w[0]:g}, {variant} rotation",
+                     f"≈ {paper} (MD, 15 d bin)", uw, se, _verdict(uw, se, paper, 0.15)))
+    fb = fby.get((ref_w[0], 0.0, "blocked"))
+    if fb is not None:
+        rows.append((f"beta with rotation blocked, 2b = {ref_w[0]:g} (d)", "≈ 5",
+                     float(fb["beta"]), float(fb["beta_se"]),
+                     _verdict(float(fb["beta"]), float(fb["beta_se"]), 5.0, 0.2)))
+    widest = max((k for k in by if k[1] == 0 and k[2] == "free"), key=lambda k: k[0])
+    d = by[widest]
+    thick = concentration_layer(d)
+    rows.append((f"concentration boundary layer at 2b = {widest[0]:g} (d)", "≈ 10", thick,
+                 math.nan, _verdict(thick, math.nan, 10.0, 0.3)))
+    mu = [float(p["wall_friction_angle_deg"]) for p in profs if float(p.attrs["tilt_deg"]) == 0]
+    rows.append(("effective wall friction angle (deg), vertical bins", "18 (MD)",
+                 float(np.mean(mu)), float(np.std(mu) / math.sqrt(max(len(mu), 1))),
+                 _verdict(float(np.mean(mu)), float(np.std(mu)), 18.0, 0.1)))
+    tilts = sorted((k for k in fby if k[0] == ref_w[0] and k[2] == "free"), key=lambda k: k[1])
+    if len(tilts) >= 2:
+        asym = [float(fby[k]["beta_lower"]) - float(fby[k]["beta_upper"]) for k in tilts]
+        grows = all(b2 >= b1 - 0.5 for b1, b2 in zip(asym, asym[1:])) and asym[-1] > asym[0]
+        rows.append(("asymmetry beta_lower - beta_upper (d) at the largest tilt",
+                     "grows with tilt", asym[-1], math.nan,
+                     ("agrees: " if grows else "differs: ") +
+                     ", ".join(f"{k[1]:g}°: {a:+.1f}" for k, a in zip(tilts, asym))))
+    lim = float(par["validity_limit_deg"])
+    rows.append(("tilt above which the model predicts u < 0 at the lower wall (deg)",
+                 "above ≈ 59", lim, math.nan, f"{lim:.1f} with our alpha, dtau, phi"))
+    rows.append(("flow limit theta < 90 - delta (deg)", "69", math.nan, math.nan,
+                 "not measured: tilts at or beyond the limit are refused by the config check"))
+    cal = [p for p in profs if p.attrs["variant"] == "free" and float(p.attrs["tilt_deg"]) == 0]
+    fl = [float(np.nanmean(p["tau_fluct_std"].values[-1])) for p in cal]
+    rows.append((f"measured shear-stress fluctuation, cells {float(cal[0]['cell_size'][-1]):g} d "
+                 "(rho g d)", "dtau = 0.9 (fitted, unmeasured)", float(np.mean(fl)), math.nan,
+                 f"{float(np.mean(fl)) / float(par['dtau']):.1f} x our fitted dtau"))
+    err = pred["rms_error"].values
+    rows.append(("model rms prediction error, all scenes", "'good agreement'",
+                 float(np.nanmean(err)), float(np.nanstd(err)),
+                 f"max {float(np.nanmax(err)):.3f} at {str(pred['scene'].values[int(np.nanargmax(err))])}"))
+    for out in outputs:
+        tmp = f"{out}.tmp{os.getpid()}"
+        with open(tmp, "w", newline="") as fh:
+            wr = csv.writer(fh)
+            wr.writerow(["claim", "paper", "ours", "uncertainty", "verdict"])
+            for r in rows:
+                wr.writerow([r[0], r[1], f"{r[2]:.4g}" if np.isfinite(r[2]) else "",
+                             f"{r[3]:.2g}" if np.isfinite(r[3]) else "", r[4]])
+        os.replace(tmp, out)
+
+
+def concentration_layer(d) -> float:
+    """Distance from the wall over which C stays below 95% of the way from its wall
+    minimum to the central plateau (mean over |y| < b/4), averaged over both walls."""
+    y, c = d["y"].values, d["C"].values
+    b = float(d.attrs["half_width"])
+    plateau = float(np.mean(c[np.abs(y) <= b / 4]))
+    out = []
+    for side in (-1, 1):
+        sel = (side * y) >= 0
+        ys, cs = np.abs(y[sel]), c[sel]
+        order = np.argsort(-ys)   # from the wall inwards
+        ys, cs = ys[order], cs[order]
+        cmin = float(cs[ys >= b - 1.5].min())
+        target = cmin + 0.95 * (plateau - cmin)
+        above = np.nonzero((cs >= target) & (ys < b - 0.5))[0]
+        out.append(b - float(ys[above[0]]) if len(above) else math.nan)
+    return float(np.nanmean(out))
+
+
+FIGURES = {
+    "fig05_velocity": fig_velocity, "fig06_beta": fig_beta,
+    "fig07_concentration": fig_concentration, "fig08_14_stress_theory": fig_stress_theory,
+    "fig09_force_network": fig_force_network, "fig10_stress_profiles": fig_stress_profiles,
+    "fig11_model_widths": fig_model_widths, "fig13_model_tilts": fig_model_tilts,
+    "fig_fluctuations": fig_fluctuations, "claims": claims,
+}
+
+
+def make(name, inputs, outputs, cfg):
+    fig_cfg = cfg["figures"] if "figures" in cfg else cfg
+    FIGURES[name](inputs, outputs, fig_cfg)
