@@ -21,8 +21,8 @@ pack:
   loose_fraction: 0.45
   damping: 0.5                  # velocity kept per time unit while raining down
   measure_height: 20            # height of the measured band (d)
-  margin_min: 10                # band-to-lid and band-to-plate distance: max(margin_min,
-  margin_widths: 1.0            #   margin_widths * 2b)
+  margin_min: 8                 # band-to-lid and band-to-plate distance: max(margin_min,
+  margin_widths: 0.5            #   margin_widths * 2b)
   full_height: 480              # the experiment's column, for column: full
   check_interval: 0.5
   max_settle_time: 400
