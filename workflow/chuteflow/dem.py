@@ -229,7 +229,10 @@ class Chute:
         b2 = np.where(swap, a, b)
         fx = np.where(swap, -fx, fx)
         fy = np.where(swap, -fy, fy)
-        keep = live & (a2 >= 0)
+        keep = np.nonzero(live & (a2 >= 0))[0]
+        # Chipmunk's arbiter set is keyed by pointers, so its order differs between
+        # identical runs: sort canonically for deterministic output.
+        keep = keep[np.lexsort((cy[keep], cx[keep], b2[keep], a2[keep]))]
         return {"a": a2[keep].astype(np.int32), "b": b2[keep].astype(np.int32),
                 "fx": fx[keep], "fy": fy[keep], "cx": cx[keep], "cy": cy[keep],
                 "overlap": overlap[keep]}

@@ -1,0 +1,65 @@
+import copy
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def smoke_config():
+    return yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+
+
+@pytest.fixture
+def cfg(smoke_config):
+    return copy.deepcopy(smoke_config)
+
+
+def snakemake_bin():
+    exe = Path(sys.executable).with_name("snakemake")
+    return str(exe) if exe.exists() else "snakemake"
+
+
+def copy_workflow(dest: Path) -> Path:
+    """A minimal copy of the workflow (no results) to run Snakemake in isolation."""
+    for item in ("Snakefile", "workflow", "config"):
+        src = ROOT / item
+        if src.is_dir():
+            shutil.copytree(src, dest / item, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dest / item)
+    return dest
+
+
+def run_snakemake(workdir: Path, *args, check=True, timeout=900):
+    cmd = [snakemake_bin(), "--cores", "2", *args]
+    res = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout)
+    if check and res.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{res.stdout[-3000:]}\n{res.stderr[-5000:]}")
+    return res
+
+
+def dry_run_jobs(workdir: Path, *args) -> dict:
+    """Rule -> job count from `snakemake -n` (the 'Job stats' table)."""
+    res = run_snakemake(workdir, "-n", *args)
+    out = res.stdout + res.stderr
+    jobs = {}
+    if "Nothing to be done" in out:
+        return jobs
+    lines = out.splitlines()
+    try:
+        start = next(i for i, l in enumerate(lines) if l.strip().startswith("Job stats"))
+    except StopIteration:
+        return jobs
+    for l in lines[start + 3:]:
+        parts = l.split()
+        if len(parts) != 2 or not parts[1].isdigit():
+            break
+        if parts[0] != "total":
+            jobs[parts[0]] = int(parts[1])
+    return jobs

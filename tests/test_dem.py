@@ -1,0 +1,204 @@
+"""The DEM engine: contact conventions, friction, force balance, gravity, lid, guards."""
+import copy
+import math
+
+import numpy as np
+import pymunk
+import pytest
+
+from chuteflow import dem, pack, simulate
+from chuteflow.scene import Scene
+
+MU = math.tan(math.radians(19.5))
+NUM = dem.Numerics(dt=0.01, iterations=20, collision_slop=0.005, collision_bias=0.001)
+
+
+def physics(mu=MU, mu_wall=MU, mu_plate=MU):
+    return dem.Physics(friction=mu, wall_friction=mu_wall, plate_friction=mu_plate)
+
+
+@pytest.fixture(scope="module")
+def small_packing(smoke_config):
+    return pack.make_packing(Scene(8, 0, 1), smoke_config["pack"], smoke_config["physics"])
+
+
+def settled(packing, gravity=(1.0, 0.0), steps=1500, **kw):
+    c = dem.Chute(4.0, packing["radius"].values, packing["x"].values, packing["y"].values,
+                  gravity, physics(), NUM, wall_x_range=(-40, 5), plate_x=0.0, **kw)
+    c.step(steps)
+    return c
+
+
+def test_force_on_resting_grain_is_minus_its_weight():
+    c = dem.Chute(3.0, np.array([0.5]), np.array([-0.5]), np.array([0.0]), (1.0, 0.0),
+                  physics(), NUM, wall_x_range=(-5, 2), plate_x=0.0)
+    c.step(300)
+    ct = c.contacts()
+    assert list(ct["b"]) == [dem.PLATE]
+    assert ct["fx"][0] == pytest.approx(-c.mass[0], rel=1e-6)
+    assert abs(ct["fy"][0]) < 1e-9
+
+
+def test_pair_force_sign_and_branch_convention():
+    # Two stacked grains on the plate: the lower one pushes the upper one up (-x).
+    c = dem.Chute(3.0, np.array([0.5, 0.5]), np.array([-0.5, -1.5]), np.array([0.0, 0.0]),
+                  (1.0, 0.0), physics(), NUM, wall_x_range=(-5, 2), plate_x=0.0)
+    c.step(500)
+    ct = c.contacts()
+    pair = np.nonzero(ct["b"] >= 0)[0]
+    assert len(pair) == 1
+    i = pair[0]
+    upper = 1 if ct["a"][i] == 1 else 0
+    f_on_upper = ct["fx"][i] if ct["a"][i] == upper else -ct["fx"][i]
+    assert f_on_upper == pytest.approx(-c.mass[1], rel=1e-4)
+
+
+@pytest.mark.parametrize("mu_plate_deg", [19.5, 30.0])
+def test_rotation_blocked_disk_starts_to_slide_at_atan_mu(mu_plate_deg):
+    mu_p = math.tan(math.radians(mu_plate_deg))
+
+    def slide(theta_deg):
+        th = math.radians(theta_deg)
+        c = dem.Chute(3.0, np.array([0.5]), np.array([-0.5]), np.array([0.0]),
+                      (math.cos(th), math.sin(th)), physics(mu_plate=mu_p), NUM,
+                      wall_x_range=(-5, 2), plate_x=0.0, rotation_blocked=True)
+        y0 = c.state()["y"][0]
+        c.step(300)
+        return abs(c.state()["y"][0] - y0)
+
+    assert slide(mu_plate_deg - 1.0) < 1e-3
+    assert slide(mu_plate_deg + 1.0) > 0.05
+
+
+def test_contact_friction_equals_configured_value_for_every_pair_type():
+    mu, mu_w, mu_p = 0.3, 0.5, 0.2
+    # grain 0 on the plate, grain 1 on grain 0, grain 2 against the wall rods.
+    c = dem.Chute(2.0, np.array([0.5, 0.5, 0.5]), np.array([-0.5, -1.45, -1.0]),
+                  np.array([0.0, 0.0, 1.55]), (1.0, 0.3), physics(mu, mu_w, mu_p), NUM,
+                  wall_x_range=(-5, 2), plate_x=0.0)
+    c.step(5)
+    seen = {}
+
+    def record(arb):
+        kinds = []
+        for sh in arb.shapes:
+            body = sh.body
+            if body is c.plate:
+                kinds.append("plate")
+            elif body.body_type == pymunk.Body.STATIC:
+                kinds.append("wall")
+            else:
+                kinds.append("grain")
+        seen[tuple(sorted(kinds))] = arb.friction
+
+    for body in c.bodies:
+        body.each_arbiter(record)
+    assert seen[("grain", "grain")] == pytest.approx(mu)
+    assert seen[("grain", "wall")] == pytest.approx(mu_w)
+    assert seen[("grain", "plate")] == pytest.approx(mu_p)
+
+
+def test_settled_column_force_balance(small_packing):
+    c = settled(small_packing)
+    ct = c.contacts()
+    boundary = ct["b"] < 0
+    weight = c.mass.sum()
+    assert -ct["fx"][boundary].sum() == pytest.approx(weight, rel=0.01)
+    # Lateral forces of the two walls cancel.
+    assert abs(ct["fy"][boundary].sum()) < 0.01 * weight
+
+
+def test_tilted_bin_lower_wall_carries_the_load(small_packing):
+    th = math.radians(45)
+    c = settled(small_packing, gravity=(math.cos(th), -math.sin(th)))
+    st, ct = c.state(), c.contacts()
+    wall = ct["b"] == dem.WALL
+    lower = wall & (st["y"][ct["a"]] < 0)
+    upper = wall & (st["y"][ct["a"]] > 0)
+    f_lower, f_upper = ct["fy"][lower].sum(), ct["fy"][upper].sum()
+    assert f_lower > 0  # the lower wall pushes the grains up (+y)
+    assert f_lower > 3 * abs(f_upper)
+    # walls and plate (by friction) together carry the across-channel weight m g sin(theta)
+    boundary = ct["b"] < 0
+    assert ct["fy"][boundary].sum() == pytest.approx(c.mass.sum() * math.sin(th), rel=0.01)
+    assert -ct["fx"][boundary].sum() == pytest.approx(c.mass.sum() * math.cos(th), rel=0.01)
+
+
+def _sim_params(cfg, **over):
+    p = copy.deepcopy(cfg["simulate"])
+    p.update(over)
+    return p
+
+
+def test_lid_presses_with_the_configured_force(small_packing, cfg):
+    top = float((small_packing["x"] - small_packing["radius"]).min())
+    f_lid = simulate.lid_force(4.0, 0.8, 0.35)
+    c = dem.Chute(4.0, small_packing["radius"].values, small_packing["x"].values,
+                  small_packing["y"].values, (1.0, 0.0), physics(), NUM,
+                  wall_x_range=(top - 5, 5), plate_x=0.0, lid_x=top, lid_force=f_lid)
+    c.step(1000)
+    forces = []
+    for _ in range(20):
+        c.step(20)
+        ct = c.contacts()
+        forces.append(ct["fx"][ct["b"] == dem.LID].sum())
+    assert np.mean(forces) == pytest.approx(f_lid, rel=0.05)
+
+
+def test_smoke_scene_reaches_steady_flux_and_is_deterministic(small_packing, cfg):
+    sc = Scene(8, 0, 1)
+    a = simulate.run_scene(sc, small_packing, cfg["physics"], cfg["simulate"])
+    b = simulate.run_scene(sc, small_packing, cfg["physics"], cfg["simulate"])
+    assert a.attrs["steady"] == 1
+    steady = a["window_steady"].values == 1
+    assert abs(a["window_flux"].values[steady].mean() - 1) < cfg["simulate"]["steady_flux_tol"]
+    assert np.isfinite(a.attrs["inertial_number"]) and a.attrs["inertial_number"] > 0
+    for v in ("x", "y", "dx", "fx", "fy", "window_flux"):
+        np.testing.assert_array_equal(a[v].values, b[v].values)
+
+
+def test_rotation_blocked_variant_has_no_spin(small_packing, cfg):
+    ds = simulate.run_scene(Scene(8, 0, 1, "blocked"), small_packing, cfg["physics"],
+                            cfg["simulate"])
+    assert np.all(ds["omega"].values == 0)
+
+
+def test_guard_overlap_with_a_far_too_large_time_step(small_packing, cfg):
+    p = _sim_params(cfg, numerics={**cfg["simulate"]["numerics"], "dt": 0.1, "iterations": 1},
+                    overlap_max=0.02)
+    with pytest.raises(dem.DEMError, match=r"w8_t0_lid_free_s1.*(overlap|blow-up)"):
+        simulate.run_scene(Scene(8, 0, 1), small_packing, cfg["physics"], p)
+
+
+def test_guard_no_flow_names_scene(small_packing, cfg):
+    # Nearly horizontal bin with very rough walls and no lid load: the grains rest on
+    # the lower wall and do not follow the plate.
+    ph = {**cfg["physics"], "wall_friction_angle_deg": 80.0}
+    p = _sim_params(cfg, janssen_k_mu=10.0)
+    with pytest.raises(dem.DEMError, match=r"w8_t85_lid_free_s1.*no flow"):
+        simulate.run_scene(Scene(8, 85, 1), small_packing, ph, p)
+
+
+def test_guard_nan_and_escape():
+    c = dem.Chute(3.0, np.array([0.5]), np.array([-0.5]), np.array([0.0]), (1.0, 0.0),
+                  physics(), NUM, wall_x_range=(-5, 2), plate_x=0.0)
+    st, ct = c.state(), c.contacts()
+    bad = dict(st, x=np.array([np.nan]))
+    with pytest.raises(dem.DEMError, match="non-finite"):
+        dem.check_state(bad, ct, c, "scene X", 0.1, 1.0)
+    out = dict(st, y=np.array([5.0]))
+    with pytest.raises(dem.DEMError, match="left the channel"):
+        dem.check_state(out, ct, c, "scene X", 0.1, 1.0)
+    hot = dict(st, vx=np.array([100.0]))
+    with pytest.raises(dem.DEMError, match="kinetic energy"):
+        dem.check_state(hot, ct, c, "scene X", 0.1, 1.0)
+
+
+def test_packing_is_random_bidisperse_and_at_rest(small_packing, smoke_config):
+    r = small_packing["radius"].values
+    assert set(np.round(np.unique(r), 6)) == {0.4, 0.6}
+    assert abs(np.mean(r == 0.4) - 0.5) < 0.02
+    assert small_packing.attrs["final_ke_per_grain"] < smoke_config["pack"]["ke_tol"]
+    assert 0.7 < small_packing.attrs["area_fraction"] < 0.9
+    # not a lattice: the rows of grain heights are not regularly spaced
+    assert np.std(np.diff(np.sort(small_packing["x"].values))) > 0.05
