@@ -1,0 +1,114 @@
+"""The stress-fluctuation model: closed forms, solver, and stability at the extremes."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from scipy import integrate
+
+from chuteflow import model
+
+
+def flow_rate(b, tilt, alpha, dtau, phi=18.0):
+    f = lambda y: float(model.velocity_profile(np.array([y]), b, tilt, alpha, dtau, phi)[0])  # noqa: E731
+    y0 = math.tan(math.radians(tilt)) * math.tan(math.radians(phi)) * b
+    y0 = min(max(y0, -b), b)
+    L = min(60 * dtau, b / 4)  # resolve the exponential layers at walls and at y0
+    pts = sorted({p for p in (-b, -b + L, y0 - L, y0, y0 + L, b - L, b) if -b <= p <= b})
+    total = 0.0
+    for lo, hi in zip(pts[:-1], pts[1:]):
+        if hi > lo:
+            total += integrate.quad(f, lo, hi, epsabs=0, epsrel=1e-13, limit=400)[0]
+    return total / (2 * b)
+
+
+def test_sanity_anchor_wall_velocity():
+    u = model.velocity_profile(np.array([-8.0, 8.0]), 8.0, 0.0, 0.43, 0.9)
+    assert u == pytest.approx([0.657, 0.657], abs=5e-4)
+
+
+def test_theta_zero_is_eq6():
+    b, a, dt = 8.0, 0.43, 0.9
+    y = np.linspace(-b, b, 101)
+    sign = np.where(y > 0, 1.0, -1.0)
+    eq6 = 1 - a * dt * np.exp((sign * y - b) / dt) + a * dt ** 2 / b * (1 - np.exp(-b / dt))
+    np.testing.assert_allclose(model.velocity_profile(y, b), eq6, atol=1e-12)
+
+
+def test_theta_to_zero_joins_eq6():
+    y = np.linspace(-8, 8, 201)
+    diff = model.velocity_profile(y, 8.0, 1e-8) - model.velocity_profile(y, 8.0, 0.0)
+    assert np.max(np.abs(diff)) < 1e-9
+
+
+def test_continuous_at_the_flow_limit_and_refuses_beyond():
+    phi = 18.0
+    limit = 90.0 - phi
+    y = np.linspace(-8, 8, 101)
+    near = model.velocity_profile(y, 8.0, limit - 1e-7, 0.43, 0.9, phi)
+    at = model.velocity_profile(y, 8.0, limit, 0.43, 0.9, phi)
+    assert np.all(np.isfinite(at)) and np.all(np.isfinite(near))
+    assert np.max(np.abs(near - at)) < 1e-5
+    with pytest.raises(model.ModelError, match="flow limit"):
+        model.velocity_profile(y, 8.0, limit + 0.01, 0.43, 0.9, phi)
+
+
+@pytest.mark.parametrize("b,alpha,dtau", [(1e4 * 0.9, 0.43, 0.9), (8.0, 0.43, 1e-3),
+                                          (8.0, 10.0, 0.9), (5e3, 10.0, 1e-3 * 5)])
+@pytest.mark.parametrize("tilt", [0.0, 33.0, 59.2])
+def test_finite_at_extreme_parameters(b, alpha, dtau, tilt):
+    y = np.linspace(-b, b, 2001)
+    u = model.velocity_profile(y, b, tilt, alpha, dtau)
+    assert np.all(np.isfinite(u))
+    assert flow_rate(b, tilt, alpha, dtau) == pytest.approx(1.0, rel=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(b=st.floats(2.0, 200.0), alpha=st.floats(0.01, 10.0), dtau=st.floats(0.01, 20.0),
+       tilt=st.floats(0.0, 71.9), phi=st.floats(5.0, 30.0))
+def test_flow_rate_condition_holds(b, alpha, dtau, tilt, phi):
+    if tilt > 90 - phi:
+        tilt = 90 - phi
+    assert flow_rate(b, tilt, alpha, dtau, phi) == pytest.approx(1.0, rel=1e-9)
+
+
+@settings(max_examples=40, deadline=None)
+@given(b=st.floats(2.0, 100.0), alpha=st.floats(0.01, 10.0), dtau=st.floats(0.01, 20.0))
+def test_symmetric_in_vertical_bin(b, alpha, dtau):
+    y = np.linspace(0, b, 51)
+    np.testing.assert_allclose(model.velocity_profile(y, b, 0, alpha, dtau),
+                               model.velocity_profile(-y, b, 0, alpha, dtau), rtol=1e-12)
+
+
+@pytest.mark.parametrize("tilt", [0.0, 20.0, 33.0, 45.0, 59.2, 71.0])
+def test_closed_forms_agree_with_the_numerical_solver(tilt):
+    b = 8.0
+    y = np.linspace(-b, b, 161)
+    tau, tau_s = model.stresses(y, b, tilt, 18.0)
+    un = model.solve_profile(y, tau, tau_s, 0.43, 0.9, n_fine=20001)
+    assert np.max(np.abs(un - model.velocity_profile(y, b, tilt))) < 1e-6
+
+
+def test_validity_limit_below_paper_largest_tilt():
+    lim = model.validity_limit_deg(8.0, 0.43, 0.9, 18.0)
+    assert 40.0 < lim < 59.2
+    assert model.lower_wall_velocity(8.0, lim, 0.43, 0.9, 18.0) == pytest.approx(0, abs=1e-8)
+    assert model.lower_wall_velocity(8.0, 59.2, 0.43, 0.9, 18.0) < 0
+
+
+def test_bad_parameters_are_refused():
+    for kw in ({"alpha": -1}, {"dtau": 0.0}, {"phi_deg": 95.0}):
+        with pytest.raises(model.ModelError):
+            model.velocity_profile([0.0], 8.0, **kw)
+    with pytest.raises(model.ModelError, match="half_width"):
+        model.velocity_profile([0.0], -1.0)
+
+
+@pytest.mark.parametrize("x0", [(0.43, 0.9), (5.0, 0.05), (0.01, 30.0)])
+def test_fit_recovers_parameters_from_poor_starts(x0):
+    y = np.arange(-7.5, 8.0, 1.0)
+    u = model.binned_profile(y, 1.0, 8.0, 0.0, 0.43, 0.9, 18.0)
+    r = model.fit_alpha_dtau([{"y": y, "u": u, "u_se": np.full_like(u, 0.01), "half_width": 8.0,
+                               "tilt_deg": 0.0}], x0=x0)
+    assert r["alpha"] == pytest.approx(0.43, rel=1e-3)
+    assert r["dtau"] == pytest.approx(0.9, rel=1e-3)

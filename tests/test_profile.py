@@ -1,0 +1,138 @@
+"""Coarse-graining checked on synthetic particle data whose fields are known exactly."""
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy import integrate
+
+from chuteflow import dem, io, profile
+from chuteflow.io import var
+
+P = dict(kernel="gaussian", kernel_width=0.5, bin_width=1.0, grid_spacing=0.1, box_width=1.5,
+         fluct_cells=[2.0], allow_unsteady=False, flux_tol=0.02, wall_exclusion=1.0)
+
+
+def synthetic_run(y, dx, b=5.0, contacts=None, n_samples=4, L=10.0, vx=None, radius=0.5):
+    """A minimal run dataset: the same grains at every sample, all inside the band."""
+    n = len(y)
+    rs = np.repeat(np.arange(n_samples), n)
+    grain = np.tile(np.arange(n), n_samples)
+    plate = np.full(n_samples, 0.0)
+    xg = np.tile(-np.linspace(1, L - 1, n), n_samples) if n else np.zeros(0)
+    c = contacts or {}
+    nc = len(c.get("fx", []))
+    cs = np.repeat(np.arange(n_samples), nc)
+    rep = lambda k, d=0.0: np.tile(np.asarray(c.get(k, []), float), n_samples)  # noqa: E731
+    ds = xr.Dataset({
+        "radius": var(np.full(n, radius), ("grain",), "d", "r"),
+        "mass": var(np.full(n, math.pi * radius ** 2), ("grain",), "1", "m"),
+        "sample_travel": var(np.arange(1, n_samples + 1) * 0.25, ("sample",), "d", "t"),
+        "plate_x": var(plate, ("sample",), "d", "p"),
+        "record_sample": var(rs, ("record",), "1", "s"),
+        "record_grain": var(grain, ("record",), "1", "g"),
+        "x": var(xg, ("record",), "d", "x"), "y": var(np.tile(y, n_samples), ("record",), "d", "y"),
+        "dx": var(np.tile(dx, n_samples), ("record",), "d", "dx"),
+        "dy": var(np.zeros(n * n_samples), ("record",), "d", "dy"),
+        "vx": var(np.tile(dx / 0.25 if vx is None else vx, n_samples), ("record",), "1", "vx"),
+        "vy": var(np.zeros(n * n_samples), ("record",), "1", "vy"),
+        "contact_sample": var(cs, ("contact",), "1", "s"),
+        "contact_a": var(np.tile(np.asarray(c.get("a", []), int), n_samples), ("contact",), "1", "a"),
+        "contact_b": var(np.tile(np.asarray(c.get("b", []), int), n_samples), ("contact",), "1", "b"),
+        "fx": var(rep("fx"), ("contact",), "1", "f"), "fy": var(rep("fy"), ("contact",), "1", "f"),
+        "ax": var(rep("ax"), ("contact",), "d", "a"), "ay": var(rep("ay"), ("contact",), "d", "a"),
+        "lx": var(rep("lx"), ("contact",), "d", "l"), "ly": var(rep("ly"), ("contact",), "d", "l"),
+        "window_start": var(np.array([0.0]), ("window",), "d", "w"),
+        "window_end": var(np.array([n_samples * 0.25]), ("window",), "d", "w"),
+        "window_steady": var(np.array([1]), ("window",), "1", "w"),
+    }, attrs={"title": "chuteflow DEM run synthetic", "steady": 1, "half_width": b,
+              "tilt_deg": 0.0, "band_h_lo": 0.0, "band_h_hi": L,
+              "sample_interval_travel": 0.25})
+    return ds
+
+
+@pytest.mark.parametrize("kind", ["gaussian", "lucy"])
+def test_kernel_integrates_to_one_and_cdf_matches(kind):
+    s = np.linspace(-5, 5, 20001)
+    assert integrate.simpson(profile.kernel_pdf(s, kind, 0.7), x=s) == pytest.approx(1, abs=1e-8)
+    cdf = profile.kernel_cdf(s, kind, 0.7)
+    num = integrate.cumulative_simpson(profile.kernel_pdf(s, kind, 0.7), x=s, initial=0)
+    assert np.max(np.abs(cdf - num)) < 1e-6
+
+
+def test_uniform_translation():
+    y = np.linspace(-4.4, 4.4, 45)
+    d = profile.coarse_grain_run(synthetic_run(y, np.full(45, 0.25 * 1.2)), P)
+    np.testing.assert_allclose(d["u_window"].values[0], 1.2, rtol=1e-6)
+    core = np.abs(d["y"].values) < 3
+    np.testing.assert_allclose(d["ucg_window"].values[0][core], 1.2, rtol=1e-6)
+
+
+def test_simple_shear_binned_profile_is_exact():
+    y = np.repeat(np.arange(-4.5, 5.0, 1.0), 5) + np.tile(np.linspace(-0.4, 0.4, 5), 10)
+    gamma = 0.1
+    d = profile.coarse_grain_run(synthetic_run(y, 0.25 * (1 + gamma * y)), P)
+    np.testing.assert_allclose(d["u_window"].values[0], 1 + gamma * d["y_bin"].values, atol=1e-9)
+
+
+def test_single_contact_stress_integrates_to_f_times_l():
+    y = np.array([0.0, 1.0])
+    f = np.array([0.3, 2.0])
+    l = np.array([0.2, -1.0])   # centre a minus centre b
+    c = {"a": [0], "b": [1], "fx": [f[0]], "fy": [f[1]], "ax": [-5.0], "ay": [0.0],
+         "lx": [l[0]], "ly": [l[1]]}
+    L = 10.0
+    d = profile.coarse_grain_run(synthetic_run(y, np.zeros(2), contacts=c, L=L), P)
+    yg = d["y"].values
+    rho_bulk = d.attrs["rho_bulk_sim"]
+    syy = d["sigma_y_window"].values[0] * rho_bulk
+    sxy = d["tau_window"].values[0] * rho_bulk
+    # Integral across the section of the band-averaged stress = f_b l_b / L.
+    assert integrate.simpson(syy, x=yg) == pytest.approx(f[1] * l[1] / L, rel=1e-3)
+    assert integrate.simpson(sxy, x=yg) == pytest.approx(0.5 * (f[0] * l[1] + f[1] * l[0]) / L,
+                                                         rel=1e-3)
+    # and the stress lives on the branch segment between the two centres
+    assert np.all(np.abs(syy[(yg < -2.5) | (yg > 3.5)]) < 1e-4 * np.abs(syy).max())
+
+
+def test_disk_strip_area():
+    r = np.array([0.5])
+    assert profile.disk_strip_area(np.array([0.0]), r, -1, 1)[0] == pytest.approx(math.pi / 4)
+    assert profile.disk_strip_area(np.array([0.0]), r, 0, 1)[0] == pytest.approx(math.pi / 8)
+
+
+def test_unsteady_run_is_refused():
+    run = synthetic_run(np.zeros(3), np.zeros(3))
+    run.attrs["steady"] = 0
+    with pytest.raises(profile.ProfileError, match="steady"):
+        profile.coarse_grain_run(run, P)
+
+
+def test_netcdf_round_trip_keeps_values_and_attributes(tmp_path):
+    y = np.linspace(-4.4, 4.4, 45)
+    d = profile.coarse_grain_run(synthetic_run(y, np.full(45, 0.25)), P)
+    c = profile.combine([d], [1], [{"variant": "free", "column": "lid",
+                                    "inertial_number": 1e-3}], P)
+    c.attrs.update(io.provenance("profile", {"profile": P}, 0.1))
+    path = tmp_path / "p.nc"
+    io.write_dataset(c, path)
+    back = io.open_dataset(path, stage="profile")
+    for v in ("u", "sigma_y", "tau", "C"):
+        np.testing.assert_array_equal(back[v].values, c[v].values)
+        assert back[v].attrs["units"] == c[v].attrs["units"]
+    assert io.params_of(back) == {"profile": P}
+    assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_bad_result_files_name_the_file(tmp_path):
+    missing = tmp_path / "nope.nc"
+    with pytest.raises(io.ResultFileError, match="nope.nc: file does not exist"):
+        io.open_dataset(missing)
+    trunc = tmp_path / "trunc.nc"
+    trunc.write_bytes(b"CDF\x01\x00\x00")
+    with pytest.raises(io.ResultFileError, match="trunc.nc: not a readable netCDF"):
+        io.open_dataset(trunc)
+    foreign = tmp_path / "foreign.nc"
+    xr.Dataset({"a": ("x", [1.0])}).to_netcdf(foreign, engine="netcdf4")
+    with pytest.raises(io.ResultFileError, match="expected a chuteflow 'simulate' result"):
+        io.open_dataset(foreign, stage="simulate")
