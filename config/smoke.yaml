@@ -34,10 +34,10 @@ simulate:
   plate_speed: 0.1
   numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001}
   sample_travel: 0.25
-  window_travel: 2.0
+  window_travel: 3.0
   min_travel: 4.0
   measure_windows: 2
-  max_travel: 20.0
+  max_travel: 30.0
   steady_flux_tol: 0.05
   steady_profile_tol: 0.2
   steady_bin_width: 1.0

@@ -60,6 +60,6 @@ def dry_run_jobs(workdir: Path, *args) -> dict:
         parts = l.split()
         if len(parts) != 2 or not parts[1].isdigit():
             break
-        if parts[0] != "total":
+        if parts[0] not in ("total", "all"):
             jobs[parts[0]] = int(parts[1])
     return jobs

@@ -1,0 +1,99 @@
+"""Bad configs are refused before any job runs, with a message naming the key."""
+import copy
+
+import pytest
+import yaml
+from snakemake.utils import validate
+
+from chuteflow.config import ConfigError, check
+from conftest import ROOT, copy_workflow, run_snakemake
+
+SCHEMA = str(ROOT / "config" / "schema" / "config.schema.yaml")
+
+
+def _set(cfg, path, value):
+    keys = path.split(".")
+    d = cfg
+    for k in keys[:-1]:
+        d = d[k]
+    if value is KeyError:
+        del d[keys[-1]]
+    else:
+        d[keys[-1]] = value
+    return cfg
+
+
+BAD = [  # (dotted key, bad value, text the message must contain)
+    ("simulate.plate_sped", 0.1, "plate_sped"),                       # unknown key
+    ("bogus_section", {}, "bogus_section"),
+    ("simulate.plate_speed", "fast", "plate_speed"),                  # wrong types
+    ("simulate.numerics.iterations", 2.5, "iterations"),
+    ("scenes.seeds", "1", "seeds"),
+    ("profile.allow_unsteady", "no", "allow_unsteady"),
+    ("scenes.widths", [-16], "widths"),                               # out of range
+    ("scenes.widths", [2], "widths"),
+    ("scenes.widths", [], "widths"),
+    ("scenes.seeds", [], "seeds"),
+    ("scenes.tilts", [90], "tilts"),
+    ("scenes.tilts", [-5], "tilts"),
+    ("physics.friction_angle_deg", -3, "friction_angle_deg"),
+    ("physics.wall_friction_angle_deg", 95, "wall_friction_angle_deg"),
+    ("physics.restitution", 1.5, "restitution"),
+    ("physics.fraction_small", 1.2, "fraction_small"),
+    ("physics.grain_diameters", [0.8], "grain_diameters"),
+    ("simulate.numerics.dt", 0, "dt"),
+    ("simulate.numerics.collision_bias", 1.0, "collision_bias"),
+    ("simulate.plate_speed", -0.1, "plate_speed"),
+    ("profile.kernel", "box", "kernel"),
+    ("model.phi_source", "guess", "phi_source"),
+    ("scenes.column", "tall", "column"),
+    ("fit.n_boot", -1, "n_boot"),
+    ("figures.dpi", 5, "dpi"),
+    ("simulate", KeyError, "simulate"),                              # missing section
+    ("physics.grain_diameters", [3.0, 4.0], "grain_diameters"),       # grains > gap
+    ("physics.grain_diameters", [1.2, 0.8], "grain_diameters"),       # contradictory
+    ("scenes.tilts", [75], "wall_friction_angle_deg"),                # beyond flow limit
+    ("model.calibration_width", 99, "calibration_width"),             # names no scene
+    ("simulate.max_travel", 5.0, "max_travel"),                       # contradictory
+    ("pack.packed_fraction", 0.4, "loose_fraction"),
+]
+
+
+@pytest.mark.parametrize("key,value,needle", BAD, ids=[f"{k}={v}" for k, v, _ in BAD])
+def test_bad_config_is_refused_naming_the_key(cfg, key, value, needle):
+    bad = _set(copy.deepcopy(cfg), key, value)
+    with pytest.raises(Exception) as exc:
+        validate(bad, SCHEMA)
+        check(bad)
+    assert needle in str(exc.value)
+
+
+def test_good_configs_pass(cfg):
+    for path in ("config.yaml", "smoke.yaml"):
+        c = yaml.safe_load((ROOT / "config" / path).read_text())
+        validate(c, SCHEMA)
+        check(c)
+
+
+def test_schema_fills_defaults(cfg):
+    del cfg["simulate"]["progress_seconds"]
+    validate(cfg, SCHEMA)
+    assert cfg["simulate"]["progress_seconds"] == 15
+
+
+@pytest.mark.workflow
+@pytest.mark.parametrize("key,value,needle", [
+    ("scenes.widths", [-16], "widths"),
+    ("simulate.plate_sped", 0.1, "plate_sped"),
+    ("simulate", KeyError, "simulate"),
+    ("scenes.tilts", [89.5], "tilts"),
+    ("physics.grain_diameters", [3.0, 4.0], "grain_diameters"),
+])
+def test_snakemake_fails_before_any_job(tmp_path, cfg, key, value, needle):
+    wd = copy_workflow(tmp_path)
+    bad = _set(copy.deepcopy(cfg), key, value)
+    (wd / "config" / "config.yaml").write_text(yaml.safe_dump(bad))
+    res = run_snakemake(wd, "-n", check=False)
+    assert res.returncode != 0
+    assert needle in res.stdout + res.stderr
+    assert not (wd / "results").exists()

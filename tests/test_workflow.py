@@ -1,0 +1,91 @@
+"""The smoke workflow end to end, and selective reruns read from `snakemake -n`."""
+import os
+import shutil
+
+import pytest
+import xarray as xr
+
+from chuteflow import io
+from conftest import copy_workflow, dry_run_jobs, run_snakemake
+
+pytestmark = pytest.mark.workflow
+SMOKE = ("--configfile", "config/smoke.yaml")
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
+    # Import the package from the copy so code-change tests edit what the rules run.
+    os.environ["PYTHONPATH"] = str(wd / "workflow") + os.pathsep + os.environ.get("PYTHONPATH", "")
+    run_snakemake(wd, *SMOKE)
+    yield wd
+    os.environ["PYTHONPATH"] = os.environ["PYTHONPATH"].split(os.pathsep, 1)[1]
+
+
+def test_every_output_exists_and_is_self_describing(smoke_run):
+    res = smoke_run / "results"
+    ncs = sorted(res.rglob("*.nc"))
+    stages = {p.parent.name for p in ncs}
+    assert {"packings", "runs", "profiles", "fits", "model"} <= stages
+    for p in ncs:
+        ds = xr.open_dataset(p, engine=io.ENGINE)
+        assert io.check_self_describing(ds) == [], p
+        for key in ("title", "source", "history", "params_json", "versions_json",
+                    "git_commit", "git_dirty", "wall_seconds", "host", "stage"):
+            assert key in ds.attrs, (p, key)
+        ds.close()
+    for name in ("fig05_velocity", "fig06_beta", "fig11_model_widths", "fig13_model_tilts"):
+        assert (res / "figures" / f"{name}.png").stat().st_size > 5000
+    assert (res / "summary.csv").read_text().count("\n") > 8
+    assert not list(res.rglob(".*tmp*")), "temporary files left behind"
+
+
+def test_profiles_carry_their_checks(smoke_run):
+    ds = io.open_dataset(smoke_run / "results/profiles/w10_t0_lid_free.nc", stage="profile")
+    assert int(ds["flux_check"]) == 1
+    assert abs(float(ds["flux"]) - 1) < 0.05
+    assert float(ds["momentum_balance_error"]) < 0.3   # tiny smoke bins: loose
+    assert float(ds["sigma_y_spread"]) < 0.5
+
+
+def test_nothing_changed_lists_nothing(smoke_run):
+    assert dry_run_jobs(smoke_run, *SMOKE) == {}
+
+
+def _variant(wd, text_from, text_to):
+    cfg = (wd / "config" / "smoke.yaml").read_text()
+    assert text_from in cfg
+    (wd / "config" / "smoke_variant.yaml").write_text(cfg.replace(text_from, text_to))
+    return ("--configfile", "config/smoke_variant.yaml")
+
+
+UPSTREAM = {"pack", "simulate", "profile"}
+
+
+def test_fit_setting_reruns_fits_and_figures_only(smoke_run):
+    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "n_boot: 50", "n_boot: 60"))
+    assert {"fit_scene", "beta_vs_width", "claims", "fig05_velocity", "fig06_beta"} <= set(jobs)
+    assert not UPSTREAM & set(jobs)
+
+
+def test_dem_numeric_reruns_simulate_and_downstream_not_pack(smoke_run):
+    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "plate_speed: 0.1", "plate_speed: 0.12"))
+    assert {"simulate", "profile", "fit_scene", "model_fit", "model_predict", "claims"} <= set(jobs)
+    assert "pack" not in jobs
+
+
+def test_figure_setting_reruns_only_figures(smoke_run):
+    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "dpi: 80", "dpi: 90"))
+    assert jobs and all(j.startswith("fig") or j == "claims" for j in jobs)
+
+
+def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
+    src = smoke_run / "workflow" / "chuteflow" / "fits.py"
+    original = src.read_text()
+    try:
+        src.write_text(original + "\n# a change to the fit stage's code\n")
+        jobs = dry_run_jobs(smoke_run, *SMOKE)
+    finally:
+        src.write_text(original)
+    assert "fit_scene" in jobs
+    assert not UPSTREAM & set(jobs)
