@@ -1,0 +1,37 @@
+"""Command line: `python -m chuteflow provenance FILE...` prints where a result came from."""
+import argparse
+import json
+import sys
+
+from .io import ResultFileError, open_dataset
+
+
+def provenance(paths):
+    for p in paths:
+        try:
+            ds = open_dataset(p)
+        except ResultFileError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        a = ds.attrs
+        print(f"== {p}")
+        for key in ("title", "stage", "source", "history", "git_commit", "git_dirty", "host",
+                    "wall_seconds"):
+            print(f"{key:>14}: {a.get(key, '<missing>')}")
+        for key in ("scene_json", "params_json", "versions_json"):
+            if key in a:
+                print(f"{key[:-5]:>14}: {json.dumps(json.loads(a[key]), sort_keys=True)}")
+    return 0
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m chuteflow")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    pv = sub.add_parser("provenance", help="print the provenance of result files")
+    pv.add_argument("files", nargs="+")
+    args = ap.parse_args(argv)
+    return provenance(args.files)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
