@@ -1,0 +1,88 @@
+"""DEM speed benchmark (prints numbers; not a test).
+
+1. Overhead of the simulate stage (sampling, contacts, guards, progress) against a bare
+   `space.step` loop over the same scene and number of steps (target <= 1.05x).
+2. Grain-steps per second against system size, and the growth exponent of the cost.
+
+    python workflow/benchmarks/dem_speed.py [--sizes 500 2000 8000] [--steps 400]
+"""
+import argparse
+import copy
+import math
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from chuteflow import dem, pack, simulate
+from chuteflow.scene import Scene
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def packing_with(n_grains, width, cfg):
+    """A lid packing of `width` holding about n_grains grains."""
+    p = copy.deepcopy(cfg["pack"])
+    height = n_grains * (math.pi / 4 * 1.04) / (p["packed_fraction"] * width)
+    p["measure_height"] = max(2.0, height - 2 * pack.measurement_margin(width, p))
+    return pack.make_packing(Scene(width, 0, 1), p, cfg["physics"], log=open("/dev/null", "w"))
+
+
+def bare_rate(pk, cfg, steps):
+    b = float(pk.attrs["half_width"])
+    num = dem.Numerics.from_params(cfg["simulate"]["numerics"])
+    top = float((pk["x"] - pk["radius"]).min())
+    c = dem.Chute(b, pk["radius"].values, pk["x"].values, pk["y"].values, (1.0, 0.0),
+                  dem.Physics.from_params(cfg["physics"]), num, wall_x_range=(top - 5, 200),
+                  plate_x=0.0, lid_x=top, lid_force=simulate.lid_force(b, 0.8, 0.35))
+    c.set_plate_velocity(cfg["simulate"]["plate_speed"])
+    c.step(50)
+    t0 = time.perf_counter()
+    step, dt = c.space.step, num.dt
+    for _ in range(steps):
+        step(dt)
+    return (time.perf_counter() - t0) / steps, c.n
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=int, nargs="+", default=[500, 2000, 8000])
+    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--config", default=str(ROOT / "config" / "config.yaml"))
+    args = ap.parse_args()
+    cfg = yaml.safe_load(open(args.config))
+
+    # 1. Stage overhead on the reference scene, same steps both ways.
+    sc = Scene(16, 0, 1)
+    pk = pack.make_packing(sc, cfg["pack"], cfg["physics"], log=open("/dev/null", "w"))
+    p = copy.deepcopy(cfg["simulate"])
+    p.update(min_travel=2.0, window_travel=1.0, measure_windows=2, max_travel=4.0,
+             steady_flux_tol=1.0, steady_profile_tol=1e9, progress_seconds=1e9)
+    t0 = time.perf_counter()
+    ds = simulate.run_scene(sc, pk, cfg["physics"], p, log=open("/dev/null", "w"))
+    stage = time.perf_counter() - t0
+    per_step, n = bare_rate(pk, cfg, int(ds.attrs["steps"]))
+    bare = per_step * ds.attrs["steps"]
+    print(f"simulate stage, {sc.id}: {ds.attrs['steps']} steps, {n} grains: stage "
+          f"{stage:.2f} s vs bare space.step loop {bare:.2f} s -> {stage / bare:.3f}x "
+          f"(target <= 1.05x)")
+
+    # 2. Cost against size.
+    rows = []
+    for n_target in args.sizes:
+        width = 16.0 if n_target <= 2000 else 44.0
+        pk = packing_with(n_target, width, cfg)
+        per_step, n = bare_rate(pk, cfg, args.steps)
+        rows.append((n, per_step))
+        print(f"{n:6d} grains (2b = {width:g}): {1 / per_step:8.1f} steps/s, "
+              f"{n / per_step:10,.0f} grain-steps/s")
+    if len(rows) >= 2:
+        ns, ts = np.log([r[0] for r in rows]), np.log([r[1] for r in rows])
+        print(f"cost per step ~ N^{np.polyfit(ns, ts, 1)[0]:.2f} (goal <= 1.1)")
+    print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
