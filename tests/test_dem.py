@@ -202,3 +202,16 @@ def test_packing_is_random_bidisperse_and_at_rest(small_packing, smoke_config):
     assert 0.7 < small_packing.attrs["area_fraction"] < 0.9
     # not a lattice: the rows of grain heights are not regularly spaced
     assert np.std(np.diff(np.sort(small_packing["x"].values))) > 0.05
+
+
+def test_full_column_mode_runs_with_a_free_surface(cfg):
+    p = copy.deepcopy(cfg["pack"])
+    p["full_height"] = 24.0
+    sc = Scene(8, 0, 1, "free", "full")
+    pk = pack.make_packing(sc, p, cfg["physics"])
+    assert pk.attrs["column"] == "full" and pk.attrs["column_height"] > 20
+    ds = simulate.run_scene(sc, pk, cfg["physics"], cfg["simulate"])
+    assert np.all(np.isnan(ds["lid_x"].values))   # no lid: a free surface
+    mid = 0.5 * pk.attrs["column_height"]
+    assert ds.attrs["band_h_lo"] < mid < ds.attrs["band_h_hi"]
+    assert ds.attrs["steady"] == 1

@@ -136,3 +136,24 @@ def test_bad_result_files_name_the_file(tmp_path):
     xr.Dataset({"a": ("x", [1.0])}).to_netcdf(foreign, engine="netcdf4")
     with pytest.raises(io.ResultFileError, match="expected a chuteflow 'simulate' result"):
         io.open_dataset(foreign, stage="simulate")
+
+
+def test_stress_profile_is_insensitive_to_kernel_width_on_a_plateau(tmp_path, smoke_config):
+    """On a real (small) DEM run the core stresses change little between kernel widths."""
+    from chuteflow import pack as packmod, simulate
+    from chuteflow.scene import Scene
+
+    cfg = smoke_config
+    pk = packmod.make_packing(Scene(10, 0, 1), cfg["pack"], cfg["physics"])
+    run = simulate.run_scene(Scene(10, 0, 1), pk, cfg["physics"], cfg["simulate"])
+    out = {}
+    for w in (0.35, 0.5, 0.7):
+        d = profile.coarse_grain_run(run, {**P, "kernel_width": w, "grid_spacing": 0.25})
+        core = np.abs(d["y"].values) <= 3
+        out[w] = (d["sigma_y_window"].values.mean(0)[core].mean(),
+                  d["tau_window"].values.mean(0)[core])
+    sy = np.array([v[0] for v in out.values()])
+    assert np.ptp(sy) / sy.mean() < 0.02
+    tau_ref = out[0.5][1]
+    for w in (0.35, 0.7):
+        assert np.max(np.abs(out[w][1] - tau_ref)) < 0.1 * np.max(np.abs(tau_ref)) + 0.2
