@@ -102,6 +102,8 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> None:
         raise ValueError(f"refusing to write {path}: no units/long_name on {missing}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    for stale in path.parent.glob(f".{path.name}.tmp*"):
+        stale.unlink(missing_ok=True)  # left by a writer that was killed mid-write
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
         ds.to_netcdf(tmp, engine=ENGINE)
