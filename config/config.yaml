@@ -70,6 +70,11 @@ model:
   phi_deg: 18.0
   global_fit: false
 
+ngf:                            # nonlocal granular fluidity, beside eq. 4 (issue 9)
+  phi_deg: 18.0
+  stresses: closed_form         # closed_form (eq. 3/8) or measured (DEM profiles)
+  grid_points: 801
+
 figures:
   dpi: 150
   snapshot_seed: 1

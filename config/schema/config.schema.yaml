@@ -5,7 +5,7 @@ description: >
   refused (additionalProperties: false) so a typo never runs silently.
 type: object
 additionalProperties: false
-required: [scenes, physics, pack, simulate, profile, fit, model, figures]
+required: [scenes, physics, pack, simulate, profile, fit, model, ngf, figures]
 $defs:
   numerics:
     type: object
@@ -129,6 +129,13 @@ properties:
       phi_source: {type: string, enum: [config, measured], default: config}
       phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 18.0}
       global_fit: {type: boolean, default: false}
+  ngf:
+    type: object
+    additionalProperties: false
+    properties:
+      phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 18.0}
+      stresses: {type: string, enum: [closed_form, measured], default: closed_form}
+      grid_points: {type: integer, minimum: 51, maximum: 100001, default: 801}
   figures:
     type: object
     additionalProperties: false

@@ -19,6 +19,7 @@ STAGE_MODULES = {
     "profile": ("profile.py",),
     "fit": ("fits.py",),
     "model": ("model.py",),
+    "ngf": ("ngf.py", "model.py"),
     "figures": ("figures.py",),
 }
 

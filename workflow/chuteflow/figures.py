@@ -291,6 +291,40 @@ def fig_fluctuations(inp, outputs, cfg):
     _save(fig, outputs, cfg["dpi"])
 
 
+def fig_ngf_compare(inp, outputs, cfg):
+    """Both theories against the DEM profiles for every width and tilt."""
+    pred = open_dataset(inp["predictions"], stage="model")
+    ng = open_dataset(inp["ngf"], stage="ngf")
+    names = [str(s) for s in pred["scene"].values]
+    order = sorted(range(len(names)), key=lambda i: (float(pred["tilt_deg"][i]) > 0,
+                                                      float(pred["width"][i]),
+                                                      float(pred["tilt_deg"][i])))
+    order = [i for i in order if not names[i].endswith("blocked")]
+    rows, cols = _grid(len(order))
+    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.4 * rows), squeeze=False,
+                             sharey=True)
+    ng_names = [str(s) for s in ng["scene"].values]
+    for ax, i in zip(axes.flat, order):
+        y = pred["y_bin"].values[i]
+        ok = np.isfinite(y)
+        j = ng_names.index(names[i])
+        ax.errorbar(y[ok], pred["u_dem"].values[i][ok], yerr=pred["u_dem_se"].values[i][ok],
+                    fmt="o", mfc="none", ms=3, color="k", lw=0.8, label="DEM")
+        ax.plot(y[ok], pred["u_model"].values[i][ok], "r-", lw=1, label="Eyring eq. 4 (2 par.)")
+        ax.plot(y[ok], ng["u_ngf"].values[j][ok], "C0--", lw=1, label="NGF (3 par.)")
+        w, t = float(pred["width"][i]), float(pred["tilt_deg"][i])
+        ax.set_title(f"2b = {w:g}, θ = {t:g}°\nrms E {float(pred['rms_error'][i]):.3f}, "
+                     f"NGF {float(ng['rms_error_ngf'][j]):.3f}", fontsize=7)
+        ax.set_xlabel("y (d)")
+        ax.set_xlim(-w / 2, w / 2)
+    axes[0, 0].set_ylabel("u = Δx/ΔX")
+    axes[0, 0].legend(loc="lower center", fontsize=6)
+    for ax in list(axes.flat)[len(order):]:
+        ax.axis("off")
+    fig.suptitle("Two theories on the same DEM data, both calibrated at one scene")
+    _save(fig, outputs, cfg["dpi"])
+
+
 # --- claims table ------------------------------------------------------------------
 def _verdict(ours, se, paper, tol_rel):
     if not np.isfinite(ours):
@@ -380,6 +414,22 @@ def claims(inp, outputs, cfg):
     rows.append(("model rms prediction error, all scenes", "'good agreement'",
                  float(np.nanmean(err)), float(np.nanstd(err)),
                  f"max {float(np.nanmax(err)):.3f} at {str(pred['scene'].values[int(np.nanargmax(err))])}"))
+    if "ngf" in inp:
+        ng = open_dataset(inp["ngf"], stage="ngf")
+        t = ng["tilt_deg"].values
+        free = np.array([not str(n).endswith("blocked") and str(n) != ng.attrs["calibration"]
+                         for n in ng["scene"].values])  # predictions only: not the calibration
+        for label, sel in (("width independence (vertical bins)", (t == 0) & free),
+                           ("tilt asymmetry (tilted bins)", (t > 0) & free)):
+            if not sel.any():
+                continue
+            e, n_ = float(np.nanmean(ng["rms_error_eyring"].values[sel])), \
+                float(np.nanmean(ng["rms_error_ngf"].values[sel]))
+            better = "NGF" if n_ < e else "Eyring"
+            rows.append((f"which theory predicts the {label} better: mean rms error",
+                         "(not in the paper)", n_, math.nan,
+                         f"{better} by {abs(e - n_):.3f} (Eyring {e:.3f} with 2 parameters, "
+                         f"NGF {n_:.3f} with 3)"))
     for out in outputs:
         tmp = f"{out}.tmp{os.getpid()}"
         with open(tmp, "w", newline="") as fh:
@@ -415,7 +465,8 @@ FIGURES = {
     "fig07_concentration": fig_concentration, "fig08_14_stress_theory": fig_stress_theory,
     "fig09_force_network": fig_force_network, "fig10_stress_profiles": fig_stress_profiles,
     "fig11_model_widths": fig_model_widths, "fig13_model_tilts": fig_model_tilts,
-    "fig_fluctuations": fig_fluctuations, "claims": claims,
+    "fig_fluctuations": fig_fluctuations, "fig_ngf_compare": fig_ngf_compare,
+    "claims": claims,
 }
 
 

@@ -19,6 +19,8 @@ FIGURE_INPUTS = {
     "fig13_model_tilts": dict(predictions="results/model/predictions.nc"),
     "fig_fluctuations": dict(profile=f"results/profiles/{CALIBRATION}.nc",
                              params="results/model/params.nc"),
+    "fig_ngf_compare": dict(predictions="results/model/predictions.nc",
+                            ngf="results/model/ngf_predictions.nc"),
 }
 ALL_FIGURES = [f"results/figures/{n}.{ext}" for n in FIGURE_INPUTS for ext in ("png", "pdf")]
 
@@ -57,6 +59,7 @@ rule claims:
         predictions="results/model/predictions.nc",
         profiles=[f"results/profiles/{g}.nc" for g in GROUP_IDS],
         fits=[f"results/fits/{g}.nc" for g in GROUP_IDS],
+        ngf="results/model/ngf_predictions.nc",
     output:
         report("results/summary.csv", caption="../report/claims.rst", category="Claims"),
     params:

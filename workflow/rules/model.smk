@@ -33,3 +33,39 @@ rule model_predict:
         "results/benchmarks/model/predictions.tsv"
     script:
         "../scripts/model_predict.py"
+
+
+rule ngf_fit:
+    """Nonlocal granular fluidity fitted at the same calibration scene (issue 9)."""
+    input:
+        calibration=f"results/profiles/{CALIBRATION}.nc",
+    output:
+        "results/model/ngf_params.nc",
+    params:
+        cfg=params_of("ngf"),
+        code=code_version("ngf"),
+    log:
+        "results/logs/model/ngf_params.log",
+    benchmark:
+        "results/benchmarks/model/ngf_params.tsv"
+    script:
+        "../scripts/ngf_fit.py"
+
+
+rule ngf_predict:
+    """NGF predictions of every scene, errors side by side with the Eyring model's."""
+    input:
+        params="results/model/ngf_params.nc",
+        eyring="results/model/predictions.nc",
+        profiles=[f"results/profiles/{g}.nc" for g in GROUP_IDS],
+    output:
+        "results/model/ngf_predictions.nc",
+    params:
+        cfg=params_of("ngf"),
+        code=code_version("ngf"),
+    log:
+        "results/logs/model/ngf_predictions.log",
+    benchmark:
+        "results/benchmarks/model/ngf_predictions.tsv"
+    script:
+        "../scripts/ngf_predict.py"

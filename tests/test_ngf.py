@@ -1,0 +1,73 @@
+"""The nonlocal granular fluidity model: flow rate, symmetry, convergence, extremes, fit."""
+import numpy as np
+import pytest
+from scipy import integrate
+
+from chuteflow import ngf
+from chuteflow.model import ModelError
+
+PAR = dict(A=0.8, mu_s=0.40, c=1.5)
+
+
+def u_on(b, tilt, n=2001, **kw):
+    y = np.linspace(-b, b, n)
+    return y, ngf.velocity_profile(y, b, tilt, n=n, **{**PAR, **kw})
+
+
+@pytest.mark.parametrize("b,tilt", [(8, 0), (8, 45), (5, 59.2), (100, 0), (8, 71.9)])
+def test_flow_rate_condition(b, tilt):
+    y, u = u_on(b, tilt)
+    assert np.all(np.isfinite(u))
+    assert integrate.trapezoid(u, y) / (2 * b) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_symmetric_at_theta_zero():
+    y, u = u_on(8, 0)
+    np.testing.assert_allclose(u, u[::-1], atol=1e-12)
+
+
+def test_grid_convergence():
+    y = np.linspace(-8, 8, 17)
+    coarse = ngf.velocity_profile(y, 8, 30, n=401, **PAR)
+    fine = ngf.velocity_profile(y, 8, 30, n=12801, **PAR)
+    finer = ngf.velocity_profile(y, 8, 30, n=25601, **PAR)
+    assert np.max(np.abs(coarse - fine)) < 1e-3
+    assert np.max(np.abs(fine - finer)) < np.max(np.abs(coarse - fine)) / 10
+
+
+def test_very_wide_channel_is_stable_and_its_wall_layer_saturates():
+    y, u = u_on(100, 0, n=8001)
+    assert np.all(np.isfinite(u))
+    assert np.ptp(u[np.abs(y) < 50]) < 1e-6     # a flat plug far from the walls
+    # wall layer (plug minus u one grain from the wall) stops changing with width
+    y2, u2 = u_on(200, 0, n=16001)
+    d100 = u.max() - np.interp(99.0, y, u)
+    d200 = u2.max() - np.interp(199.0, y2, u2)
+    assert d200 == pytest.approx(d100, rel=0.05)
+
+
+def test_regularisation_does_not_change_results():
+    y = np.linspace(-8, 8, 33)
+    kw = {**PAR, "mu_s": 0.3249196962329063}   # mu_s = mu_wall: xi diverges at the walls
+    a = ngf.velocity_profile(y, 8, 0, eps=1e-8, **kw)
+    b = ngf.velocity_profile(y, 8, 0, eps=1e-5, **kw)
+    assert np.all(np.isfinite(a)) and np.max(np.abs(a - b)) < 1e-4
+
+
+def test_beyond_flow_limit_is_refused():
+    with pytest.raises(ModelError):
+        ngf.velocity_profile([0.0], 8, 80, **PAR)
+
+
+def test_fit_recovers_a_known_profile():
+    b = 8.0
+    y = np.arange(-7.5, 8.0, 1.0)
+    grid = np.linspace(-b, b, 801)
+    t, P = ngf.closed_form_mu_p(grid, b, 0, 18.0)
+    S = ngf.shape_profile(grid, t, P, 0.8, 0.40)
+    u = 1.0 + 1.5 * ngf._binned(y, 1.0, b, S, grid)
+    r = ngf.fit([{"y": y, "u": u, "u_se": np.full_like(u, 0.01), "half_width": b,
+                  "tilt_deg": 0.0}])
+    assert r["c"] == pytest.approx(1.5, rel=1e-2)
+    assert r["A"] == pytest.approx(0.8, rel=2e-2)
+    assert r["mu_s"] == pytest.approx(0.40, rel=2e-2)

@@ -1,0 +1,245 @@
+"""Nonlocal granular fluidity (NGF; Kamrin & Koval 2012, Henann & Kamrin 2013) across the bin.
+
+    xi^2 g'' = g - g_loc,     xi = A d / sqrt(|mu - mu_s|)
+    g_loc    = sqrt(P / (rho_s d^2)) (mu - mu_s) / (b_loc mu)   for mu > mu_s, else 0
+    du/dy    = -sgn(tau) mu g,   int u dy = 2b (eq. 1)
+
+with mu(y) = |tau|/P.  Stresses: the closed forms of eq. 3/8 (P taken as sigma_y =
+tau_s / tan(phi), i.e. isotropic in-plane normal stress), or the DEM's measured
+profiles (P = (sigma_x + sigma_y)/2).
+
+Quasi-static limit (our plate-driven flow, inertial number ~3e-3).  Flowing material
+sits at mu -> mu_s from above, and the mean stress ratio mu = |tau|/P peaks at the walls
+(the Coulomb wall condition, eq. 3/8), so the local term g_loc can act only at the
+walls: in the bulk mu < mu_s and xi^2 g'' = g.  We therefore take mu_s >= mu_wall and
+represent the wall's local yielding by a wall fluidity, g(-b) = g(+b) = g_w (the
+literature's alternative to zero gradient, here the one consistent with the limit).
+The local-rheology constant b_loc and the plate speed then drop out: only the wall
+fluidity amplitude g_w (in units of V/d, fitted linearly like the Eyring alpha), A and
+mu_s - mu_wall remain -- three parameters against the Eyring model's two (alpha, dtau).
+(A zero-gradient version with a local source fitted to our 2b = 16 profile drives
+mu_s onto mu_wall and the source amplitude to infinity: the same wall-source limit,
+but numerically degenerate.)
+
+Regularisation: xi diverges where mu = mu_s (at the walls when mu_s = mu_wall); we use
+mu_s - mu -> max(mu_s - mu, eps), eps = 1e-6 by default, which caps xi at 1000 A;
+tests show the profile changes by < 1e-4 for eps in [1e-8, 1e-5].
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import integrate, linalg, optimize
+
+from .model import ModelError, stresses
+
+
+def closed_form_mu_p(y, half_width, tilt_deg, phi_deg):
+    tau, tau_s = stresses(y, half_width, tilt_deg, phi_deg)
+    P = tau_s / math.tan(math.radians(phi_deg))
+    if np.any(P <= 0):
+        raise ModelError("ngf: non-positive pressure (tilt beyond the flow limit)")
+    return tau, P
+
+
+def fluidity(y, tau, P, A, mu_s, eps=1e-6):
+    """Fluidity shape G(y) for unit wall fluidity (g = g_w G): xi^2 G'' = G, G(+-b) = 1."""
+    y = np.asarray(y, float)
+    n = len(y)
+    h = y[1] - y[0]
+    if not np.allclose(np.diff(y), h):
+        raise ModelError("ngf.fluidity needs a uniform grid")
+    mu = np.abs(tau) / P
+    inv_xi2 = np.maximum(mu_s - mu, eps) / A ** 2
+    # G'' - G/xi^2 = 0 in the interior, Dirichlet G = 1 at both walls.
+    ab = np.zeros((3, n))
+    ab[0, 1:] = 1.0 / h ** 2
+    ab[1] = -2.0 / h ** 2 - inv_xi2
+    ab[2, :-1] = 1.0 / h ** 2
+    rhs = np.zeros(n)
+    ab[1, 0] = ab[1, -1] = 1.0
+    ab[0, 1] = 0.0      # row 0: G_0 = 1
+    ab[2, -2] = 0.0     # row n-1: G_{n-1} = 1
+    rhs[0] = rhs[-1] = 1.0
+    return linalg.solve_banded((1, 1), ab, rhs), mu
+
+
+def shape_profile(y, tau, P, A, mu_s, eps=1e-6):
+    """u(y) = 1 + c S(y): the zero-mean shape S for unit amplitude c."""
+    G, mu = fluidity(y, tau, P, A, mu_s, eps)
+    dudy = -np.sign(tau) * mu * G
+    s = integrate.cumulative_trapezoid(dudy, y, initial=0.0)
+    return s - integrate.trapezoid(s, y) / (y[-1] - y[0])
+
+
+def velocity_profile(y_out, half_width, tilt_deg, A, mu_s, c, phi_deg=18.0, n=801,
+                     tau=None, P=None, y_in=None, eps=1e-6):
+    """NGF u at the points y_out; closed-form stresses unless tau, P (at y_in) are given."""
+    b = float(half_width)
+    grid = np.linspace(-b, b, n)
+    if tau is None:
+        t, p = closed_form_mu_p(grid, b, tilt_deg, phi_deg)
+    else:
+        t, p = np.interp(grid, y_in, tau), np.interp(grid, y_in, P)
+    if not (A > 0) or not (0 <= mu_s < 5):
+        raise ModelError(f"ngf: need A > 0 and 0 <= mu_s < 5 (got A={A}, mu_s={mu_s})")
+    u = 1.0 + c * shape_profile(grid, t, p, A, mu_s, eps)
+    return np.interp(y_out, grid, u)
+
+
+def _binned(yc, bw, b, shape_grid, grid):
+    off = (np.arange(9) + 0.5) / 9 - 0.5
+    pts = np.clip(np.asarray(yc)[:, None] + bw * off[None, :], -b, b)
+    return np.interp(pts, grid, shape_grid).mean(axis=1)
+
+
+def fit(profiles, phi_deg=18.0, n=801, stresses_from="closed_form"):
+    """Fit A, mu_s (and c exactly) to measured profiles; raises if nothing converges."""
+    prepared = []
+    for p in profiles:
+        b = p["half_width"]
+        grid = np.linspace(-b, b, n)
+        if stresses_from == "measured":
+            t, P = np.interp(grid, p["y_stress"], p["tau"]), np.interp(grid, p["y_stress"], p["P"])
+        else:
+            t, P = closed_form_mu_p(grid, b, p["tilt_deg"], phi_deg)
+        ok = np.isfinite(p["u"]) & np.isfinite(p["u_se"])
+        prepared.append((grid, t, P, p, ok))
+
+    mu_max = max(float(np.max(np.abs(t) / P)) for _, t, P, _, _ in prepared)
+
+    def design(theta):
+        A, mu_s = math.exp(theta[0]), mu_max + math.exp(theta[1])
+        cols, obs, w = [], [], []
+        for grid, t, P, p, ok in prepared:
+            S = shape_profile(grid, t, P, A, mu_s)
+            cols.append(_binned(p["y"][ok], p.get("bin_width", 1.0), p["half_width"], S, grid))
+            obs.append(p["u"][ok] - 1.0)
+            w.append(1.0 / np.maximum(p["u_se"][ok], 1e-3))
+        return np.concatenate(cols), np.concatenate(obs), np.concatenate(w)
+
+    def resid(theta):
+        s, o, w = design(theta)
+        denom = np.sum((w * s) ** 2)
+        c = np.sum(w * w * s * o) / denom if denom > 0 else 0.0
+        return w * (c * s - o)
+
+    best = None
+    lo, hi = [math.log(1e-3), math.log(1e-7)], [math.log(1e3), math.log(2.0)]
+    for A0 in (0.3, 1.0, 3.0):
+        for d0 in (1e-4, 1e-2, 0.1):
+            x0 = [math.log(A0), math.log(d0)]
+            try:
+                r = optimize.least_squares(resid, x0, bounds=(lo, hi))
+            except (ModelError, ValueError, linalg.LinAlgError):
+                continue
+            if r.success and (best is None or r.cost < best.cost):
+                best = r
+    if best is None:
+        raise ModelError("ngf.fit: no start converged")
+    s, o, w = design(best.x)
+    c = float(np.sum(w * w * s * o) / np.sum((w * s) ** 2))
+    dof = max(1, len(o) - 3)
+    at_bound = bool(np.any(np.isclose(best.x, lo, atol=1e-6) | np.isclose(best.x, hi, atol=1e-6)))
+    return {"A": float(math.exp(best.x[0])), "mu_s": float(mu_max + math.exp(best.x[1])),
+            "c": c, "chi2_per_dof": float(2 * best.cost / dof), "mu_max": mu_max,
+            "at_bound": at_bound, "n_params": 3}
+
+
+# --- I/O edges ------------------------------------------------------------------
+def _prof(ds):
+    yb = ds["y_bin"].values
+    return {"y": yb, "u": ds["u"].values, "u_se": ds["u_se"].values,
+            "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
+            "bin_width": float(yb[1] - yb[0]), "y_stress": ds["y"].values,
+            "tau": ds["tau"].values, "P": 0.5 * (ds["sigma_x"].values + ds["sigma_y"].values)}
+
+
+def run_fit(calibration_path, cfg, out_path, log=None):
+    import sys
+    import time
+
+    import xarray as xr
+
+    from .io import open_dataset, provenance, write_dataset
+
+    log = log or sys.stderr
+    t0 = time.perf_counter()
+    p = cfg["ngf"]
+    cal = open_dataset(calibration_path, stage="profile", require=("u", "u_se", "tau"))
+    res = fit([_prof(cal)], p["phi_deg"], p["grid_points"], p["stresses"])
+    print(f"[ngf] A = {res['A']:.3f}, mu_s = {res['mu_s']:.4f} (mu at the wall "
+          f"{res['mu_max']:.4f}), c = {res['c']:.3f}, chi2/dof = {res['chi2_per_dof']:.2f}",
+          file=log, flush=True)
+    sc = lambda v, u, n: ((), float(v), {"units": u, "long_name": n})  # noqa: E731
+    ds = xr.Dataset({
+        "A": sc(res["A"], "1", "nonlocal amplitude A (xi = A d / sqrt|mu - mu_s|)"),
+        "mu_s": sc(res["mu_s"], "1", "static friction coefficient mu_s"),
+        "c": sc(res["c"], "1", "wall fluidity g_w in units of V/d (quasi-static limit)"),
+        "chi2_per_dof": sc(res["chi2_per_dof"], "1", "reduced chi-square of the fit"),
+        "mu_max": sc(res["mu_max"], "1", "largest stress ratio |tau|/P in the calibration bin"),
+        "xi_wall": sc(res["A"] / math.sqrt(max(res["mu_s"] - res["mu_max"], 1e-6)), "d",
+                      "cooperativity length at the wall, A d / sqrt(mu_s - mu_wall): the "
+                      "combination the data identify when A and mu_s run off together"),
+        "n_params": ((), 3, {"units": "1", "long_name": "number of fitted parameters"}),
+        "at_bound": ((), int(res["at_bound"]), {"units": "1",
+                     "long_name": "1: a parameter sits on a bound"}),
+    }, attrs={"title": "nonlocal granular fluidity parameters", "phi_deg": p["phi_deg"],
+              "stresses": p["stresses"], "calibration": str(calibration_path)})
+    ds.attrs.update(provenance("ngf", cfg, time.perf_counter() - t0))
+    write_dataset(ds, out_path)
+
+
+def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None):
+    import sys
+    import time
+
+    import xarray as xr
+
+    from .io import open_dataset, provenance, write_dataset
+
+    log = log or sys.stderr
+    t0 = time.perf_counter()
+    p = cfg["ngf"]
+    par = open_dataset(params_path, stage="ngf", require=("A", "mu_s", "c"))
+    eyr = open_dataset(eyring_path, stage="model", require=("rms_error", "u_model"))
+    A, mu_s, c = float(par["A"]), float(par["mu_s"]), float(par["c"])
+    profs = [open_dataset(f, stage="profile") for f in profile_paths]
+    nmax = max(d.sizes["y_bin"] for d in profs)
+    U = np.full((len(profs), nmax), np.nan)
+    rms, rms_e, labels = [], [], []
+    eyr_names = [str(s) for s in eyr["scene"].values]
+    for i, d in enumerate(profs):
+        pr = _prof(d)
+        b, n = pr["half_width"], len(pr["y"])
+        grid = np.linspace(-b, b, p["grid_points"])
+        if p["stresses"] == "measured":
+            t = np.interp(grid, pr["y_stress"], pr["tau"])
+            P = np.interp(grid, pr["y_stress"], pr["P"])
+        else:
+            t, P = closed_form_mu_p(grid, b, pr["tilt_deg"], p["phi_deg"])
+        S = shape_profile(grid, t, P, A, mu_s)
+        U[i, :n] = 1.0 + c * _binned(pr["y"], pr["bin_width"], b, S, grid)
+        ok = np.isfinite(pr["u"])
+        rms.append(float(np.sqrt(np.mean((U[i, :n] - pr["u"])[ok] ** 2))))
+        name = str(profile_paths[i]).rsplit("/", 1)[-1][:-3]
+        labels.append(name)
+        rms_e.append(float(eyr["rms_error"].values[eyr_names.index(name)])
+                     if name in eyr_names else math.nan)
+        print(f"[ngf] {name}: rms error NGF {rms[-1]:.3f} vs Eyring {rms_e[-1]:.3f}",
+              file=log, flush=True)
+    v = lambda a, dims, u, nm: (dims, np.asarray(a), {"units": u, "long_name": nm})  # noqa: E731
+    ds = xr.Dataset({
+        "u_ngf": v(U, ("scene", "k"), "1", "NGF prediction (bin-averaged)"),
+        "rms_error_ngf": v(rms, ("scene",), "1", "rms error of the NGF prediction"),
+        "rms_error_eyring": v(rms_e, ("scene",), "1", "rms error of the Eyring (eq. 4) prediction"),
+        "width": v([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
+        "tilt_deg": v([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
+    }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
+               "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
+       attrs={"title": "NGF predictions beside the stress-fluctuation model", "A": A,
+              "mu_s": mu_s, "c": c, "n_params_ngf": 3, "n_params_eyring": 2,
+              "calibration": str(par.attrs["calibration"]).rsplit("/", 1)[-1][:-3]})
+    ds.attrs.update(provenance("ngf", cfg, time.perf_counter() - t0))
+    write_dataset(ds, out_path)
