@@ -40,10 +40,11 @@ def test_very_wide_channel_is_stable_and_its_wall_layer_saturates():
     assert np.all(np.isfinite(u))
     assert np.ptp(u[np.abs(y) < 50]) < 1e-6     # a flat plug far from the walls
     # wall layer (plug minus u one grain from the wall) stops changing with width
-    y2, u2 = u_on(200, 0, n=16001)
-    d100 = u.max() - np.interp(99.0, y, u)
-    d200 = u2.max() - np.interp(199.0, y2, u2)
-    assert d200 == pytest.approx(d100, rel=0.05)
+    y1, u1 = u_on(200, 0, n=16001)
+    y2, u2 = u_on(400, 0, n=32001)
+    d200 = u1.max() - np.interp(199.0, y1, u1)
+    d400 = u2.max() - np.interp(399.0, y2, u2)
+    assert d400 == pytest.approx(d200, rel=0.05)
 
 
 def test_regularisation_does_not_change_results():
