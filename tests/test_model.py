@@ -112,3 +112,16 @@ def test_fit_recovers_parameters_from_poor_starts(x0):
                                "tilt_deg": 0.0}], x0=x0)
     assert r["alpha"] == pytest.approx(0.43, rel=1e-3)
     assert r["dtau"] == pytest.approx(0.9, rel=1e-3)
+
+
+def test_global_fit_over_several_scenes():
+    profs = []
+    for b, tilt in ((5.0, 0.0), (8.0, 0.0), (8.0, 45.0)):
+        y = np.arange(-b + 0.5, b, 1.0)
+        u = model.binned_profile(y, 1.0, b, tilt, 0.5, 1.2, 18.0)
+        profs.append({"y": y, "u": u, "u_se": np.full_like(u, 0.01), "half_width": b,
+                      "tilt_deg": tilt})
+    r = model.fit_alpha_dtau(profs)
+    assert r["alpha"] == pytest.approx(0.5, rel=1e-3)
+    assert r["dtau"] == pytest.approx(1.2, rel=1e-3)
+    assert r["n_points"] == sum(len(p["y"]) for p in profs)

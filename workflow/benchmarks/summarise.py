@@ -23,6 +23,10 @@ def main(root="results/benchmarks"):
         print(f"{rule:<12} {len(v):>4} {s:>9.1f} {100 * s / total:>5.1f}% {slow[0]:>8.1f} "
               f"{max(x[1] for x in v):>10.0f}  {slow[2]}")
     print(f"total job time {total:.0f} s = {total / 3600:.2f} core-hours")
+    sim = sum(x[0] for x in rows.get("simulate", []))
+    prof = sum(x[0] for x in rows.get("profile", []))
+    if sim:
+        print(f"coarse-graining / simulating = {prof / sim:.3f}")
 
 
 if __name__ == "__main__":
