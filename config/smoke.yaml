@@ -74,6 +74,13 @@ ngf:                            # nonlocal granular fluidity, beside eq. 4 (issu
   stresses: closed_form         # closed_form (eq. 3/8) or measured (DEM profiles)
   grid_points: 801
 
+tradeoff:
+  reference: reference
+  points:
+    - {name: reference, width: 8, overrides: {simulate.numerics.dt: 0.005}}
+    - {name: default, width: 8}
+    - {name: extreme_dt_0.1, width: 8, overrides: {simulate.numerics.dt: 0.1, simulate.numerics.iterations: 1}}
+
 figures:
   dpi: 80
   snapshot_seed: 1

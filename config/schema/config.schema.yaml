@@ -136,6 +136,26 @@ properties:
       phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 18.0}
       stresses: {type: string, enum: [closed_form, measured], default: closed_form}
       grid_points: {type: integer, minimum: 51, maximum: 100001, default: 801}
+  tradeoff:
+    type: object
+    additionalProperties: false
+    description: "speed-accuracy study points (not part of `rule all`; target results/figures/fig_tradeoff.png)"
+    properties:
+      reference: {type: string, default: reference}
+      points:
+        type: array
+        default: []
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, width]
+          properties:
+            name: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+            width: {type: number, minimum: 2}
+            tilt_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 0}
+            seed: {type: integer, minimum: 0, default: 1}
+            column: {type: string, enum: [lid, full], default: lid}
+            overrides: {type: object, default: {}}
   figures:
     type: object
     additionalProperties: false

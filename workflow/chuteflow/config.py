@@ -21,6 +21,7 @@ STAGE_MODULES = {
     "model": ("model.py",),
     "ngf": ("ngf.py", "model.py"),
     "figures": ("figures.py",),
+    "tradeoff": ("tradeoff.py", "dem.py", "pack.py", "simulate.py", "profile.py", "fits.py"),
 }
 
 

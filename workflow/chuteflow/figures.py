@@ -325,6 +325,32 @@ def fig_ngf_compare(inp, outputs, cfg):
     _save(fig, outputs, cfg["dpi"])
 
 
+def fig_tradeoff(inp, outputs, cfg):
+    """Pareto figure of the speed-accuracy study."""
+    d = open_dataset(inp["summary"], stage="tradeoff")
+    names = [str(n) for n in d["point"].values]
+    t = d["dem_seconds"].values
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(7.2, 3.2))
+    for ax, key, lab in ((a1, "u_rms_error", "rms error of u(y) vs reference"),
+                         (a2, "beta_error", "|β − β_ref| (d)")):
+        e = d[key].values
+        ok = np.isfinite(e) & np.isfinite(t)
+        par = d["pareto"].values.astype(bool) & ok
+        ax.scatter(t[ok & ~par], e[ok & ~par], s=14, c="0.5", label="point")
+        ax.scatter(t[par], e[par], s=18, c="C3", label="Pareto front (u error)")
+        for i in np.nonzero(ok)[0]:
+            ax.annotate(names[i], (t[i], e[i]), fontsize=5.5, xytext=(2, 2),
+                        textcoords="offset points")
+        ax.set_xscale("log")
+        ax.set_xlabel("DEM wall time (s, one core)")
+        ax.set_ylabel(lab)
+    a1.legend(fontsize=6)
+    failed = [n for n, f in zip(names, d["failed"].values) if f]
+    fig.suptitle("Speed against accuracy, reference: " + d.attrs["reference"]
+                 + (f"\nfailed (guards): {', '.join(failed)}" if failed else ""), fontsize=8)
+    _save(fig, outputs, cfg["dpi"])
+
+
 # --- claims table ------------------------------------------------------------------
 def _verdict(ours, se, paper, tol_rel):
     if not np.isfinite(ours):
@@ -466,6 +492,7 @@ FIGURES = {
     "fig09_force_network": fig_force_network, "fig10_stress_profiles": fig_stress_profiles,
     "fig11_model_widths": fig_model_widths, "fig13_model_tilts": fig_model_tilts,
     "fig_fluctuations": fig_fluctuations, "fig_ngf_compare": fig_ngf_compare,
+    "fig_tradeoff": fig_tradeoff,
     "claims": claims,
 }
 

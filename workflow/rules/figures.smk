@@ -23,6 +23,8 @@ FIGURE_INPUTS = {
                             ngf="results/model/ngf_predictions.nc"),
 }
 ALL_FIGURES = [f"results/figures/{n}.{ext}" for n in FIGURE_INPUTS for ext in ("png", "pdf")]
+# Figures outside `rule all` (their inputs are separate studies).
+FIGURE_INPUTS["fig_tradeoff"] = dict(summary="results/tradeoff/summary.nc")
 
 
 def figure_rule(name):
