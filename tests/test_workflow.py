@@ -2,6 +2,7 @@
 import os
 import shutil
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -89,3 +90,19 @@ def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
         src.write_text(original)
     assert "fit_scene" in jobs
     assert not UPSTREAM & set(jobs)
+
+
+def test_tradeoff_study_records_errors_costs_and_failures(smoke_run):
+    run_snakemake(smoke_run, "results/figures/fig_tradeoff.png", *SMOKE)
+    d = io.open_dataset(smoke_run / "results/tradeoff/summary.nc", stage="tradeoff")
+    names = [str(n) for n in d["point"].values]
+    ref = names.index("reference")
+    assert float(d["u_rms_error"][ref]) == 0.0 and float(d["beta_error"][ref]) == 0.0
+    ok = d["failed"].values == 0
+    assert np.all(d["dem_seconds"].values[ok] > 0)
+    assert np.all(np.isfinite(d["u_rms_error"].values[ok]))
+    bad = names.index("extreme_dt_0.1")
+    assert int(d["failed"][bad]) == 1
+    assert "DEMError" in d.attrs["failures_json"]
+    # the default (cheaper) point costs less than the reference
+    assert float(d["dem_seconds"][names.index("default")]) < float(d["dem_seconds"][ref])
