@@ -80,18 +80,14 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
   points:
     - {name: reference, width: 16, overrides: {simulate.numerics.dt: 0.005, simulate.numerics.iterations: 40, simulate.plate_speed: 0.025, pack.margin_widths: 1.0}}
     - {name: default, width: 16}
-    - {name: dt_0.005, width: 16, overrides: {simulate.numerics.dt: 0.005}}
     - {name: dt_0.02, width: 16, overrides: {simulate.numerics.dt: 0.02}}
     - {name: iter_10, width: 16, overrides: {simulate.numerics.iterations: 10}}
-    - {name: iter_40, width: 16, overrides: {simulate.numerics.iterations: 40}}
     - {name: slop_0.02, width: 16, overrides: {simulate.numerics.collision_slop: 0.02}}
     - {name: V_0.025, width: 16, overrides: {simulate.plate_speed: 0.025}}
     - {name: V_0.1, width: 16, overrides: {simulate.plate_speed: 0.1}}
     - {name: V_0.2, width: 16, overrides: {simulate.plate_speed: 0.2}}
     - {name: margins_2b, width: 16, overrides: {pack.margin_widths: 1.0}}
-    - {name: windows_6, width: 16, overrides: {simulate.measure_windows: 6}}
     - {name: kernel_1.0, width: 16, overrides: {profile.kernel_width: 1.0}}
-    - {name: seed_2, width: 16, seed: 2}
     - {name: extreme_dt_0.05, width: 16, overrides: {simulate.numerics.dt: 0.05}}
     - {name: extreme_iter_2, width: 16, overrides: {simulate.numerics.iterations: 2}}
     - {name: extreme_V_1.0, width: 16, overrides: {simulate.plate_speed: 1.0}}
