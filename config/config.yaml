@@ -40,6 +40,7 @@ simulate:
   measure_windows: 3
   max_travel: 150.0
   steady_flux_tol: 0.02
+  steady_loss_tol: 0.1            # a measured window this far off eq. 1 withdraws steady state
   steady_profile_tol: 0.08
   steady_bin_width: 1.0
   janssen_k_mu: 0.35            # K tan(delta_eff) measured at 2b = 16 (README, issue 3)

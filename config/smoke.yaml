@@ -39,6 +39,7 @@ simulate:
   measure_windows: 2
   max_travel: 30.0
   steady_flux_tol: 0.05
+  steady_loss_tol: 0.15
   steady_profile_tol: 0.2
   steady_bin_width: 1.0
   janssen_k_mu: 0.35

@@ -157,3 +157,20 @@ def test_stress_profile_is_insensitive_to_kernel_width_on_a_plateau(tmp_path, sm
     tau_ref = out[0.5][1]
     for w in (0.35, 0.7):
         assert np.max(np.abs(out[w][1] - tau_ref)) < 0.1 * np.max(np.abs(tau_ref)) + 0.2
+
+
+def test_unsteady_profile_is_flagged_and_model_refuses_to_calibrate_on_it(tmp_path):
+    from chuteflow import model
+
+    y = np.linspace(-4.4, 4.4, 45)
+    d = profile.coarse_grain_run(synthetic_run(y, np.full(45, 0.25 * 0.8)), P)  # flux 0.8
+    c = profile.combine([d], [1], [{"variant": "free", "column": "lid",
+                                    "inertial_number": 1e-3}], P)
+    assert int(c["flux_check"]) == 0 and c.attrs["steady"] == 0
+    c.attrs.update(io.provenance("profile", {"profile": P}, 0.1))
+    path = tmp_path / "cal.nc"
+    io.write_dataset(c, path)
+    with pytest.raises(model.ModelError, match="cal.nc: the calibration profile is flagged unsteady"):
+        model.run_fit(str(path), [], {"model": {"phi_source": "config", "phi_deg": 18.0,
+                                                "global_fit": False}}, str(tmp_path / "p.nc"))
+    assert not (tmp_path / "p.nc").exists()

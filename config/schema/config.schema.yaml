@@ -91,6 +91,7 @@ properties:
       max_travel: {type: number, exclusiveMinimum: 0, default: 150.0}
       steady_flux_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02}
       steady_profile_tol: {type: number, exclusiveMinimum: 0, default: 0.08}
+      steady_loss_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "a measured window whose flux is off eq. 1 by more than this withdraws steady state"}
       steady_bin_width: {type: number, exclusiveMinimum: 0, default: 1.0}
       janssen_k_mu: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.35}
       overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}

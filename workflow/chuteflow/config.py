@@ -60,6 +60,9 @@ def check(config: dict) -> None:
         raise ConfigError(
             "simulate.max_travel must be >= simulate.min_travel + window_travel x "
             f"measure_windows = {sim['min_travel'] + sim['window_travel'] * sim['measure_windows']:g}")
+    if sim["steady_loss_tol"] < sim["steady_flux_tol"]:
+        raise ConfigError("simulate.steady_loss_tol must be >= simulate.steady_flux_tol "
+                          "(a window within the onset tolerance cannot count as lost)")
     if sim["window_travel"] < 2 * sim["sample_travel"]:
         raise ConfigError("simulate.window_travel must hold at least two samples "
                           "(>= 2 x simulate.sample_travel)")

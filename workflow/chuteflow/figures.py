@@ -64,7 +64,7 @@ def fig_velocity(inp, outputs, cfg):
                                              float(f["beta_lower"]), float(f["us_upper"]),
                                              float(f["beta_upper"])), "r-", lw=1,
                     label=f"fit, β = {float(f['beta']):.1f} d")
-        ax.set_title(_label(d))
+        ax.set_title(_label(d) + ("" if int(d["flux_check"]) else " UNSTEADY"))
         ax.set_xlabel("y (d)")
         ax.set_xlim(-b, b)
         ax.legend(loc="lower center")
@@ -370,7 +370,7 @@ def claims(inp, outputs, cfg):
     rows = []
     w = beta["width"].values
     bvals, bse = beta["beta"].values, beta["beta_se"].values
-    unmerged = beta["merged"].values == 0
+    unmerged = (beta["merged"].values == 0) & (beta["steady"].values == 1)
     bm = float(np.mean(bvals[unmerged])) if unmerged.any() else math.nan
     bm_se = float(np.sqrt(np.nansum(bse[unmerged] ** 2)) / max(unmerged.sum(), 1))
     rows.append(("shear-zone thickness beta (d), mean over unmerged widths", "≈ 5", bm, bm_se,
@@ -403,12 +403,15 @@ def claims(inp, outputs, cfg):
         uw = 0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"]))
         se = 0.5 * math.hypot(float(f["u_wall_lower_se"]), float(f["u_wall_upper_se"]))
         rows.append((f"wall slip velocity at 2b = {ref_w[0]:g}, {variant} rotation",
-                     f"≈ {paper} (MD, 15 d bin)", uw, se, _verdict(uw, se, paper, 0.15)))
+                     f"≈ {paper} (MD, 15 d bin)", uw, se,
+                     _verdict(uw, se, paper, 0.15) if int(f["profile_steady"])
+                     else "unsteady profile: not a valid measurement"))
     fb = fby.get((ref_w[0], 0.0, "blocked"))
     if fb is not None:
         rows.append((f"beta with rotation blocked, 2b = {ref_w[0]:g} (d)", "≈ 5",
                      float(fb["beta"]), float(fb["beta_se"]),
-                     _verdict(float(fb["beta"]), float(fb["beta_se"]), 5.0, 0.2)))
+                     _verdict(float(fb["beta"]), float(fb["beta_se"]), 5.0, 0.2)
+                     if int(fb["profile_steady"]) else "unsteady profile: not a valid measurement"))
     widest = max((k for k in by if k[1] == 0 and k[2] == "free"), key=lambda k: k[0])
     d = by[widest]
     thick = concentration_layer(d)
@@ -426,6 +429,16 @@ def claims(inp, outputs, cfg):
                      "grows with tilt", asym[-1], math.nan,
                      ("agrees: " if grows else "differs: ") +
                      ", ".join(f"{k[1]:g}°: {a:+.1f}" for k, a in zip(tilts, asym))))
+    mom = [(float(p["momentum_balance_error"]), p) for p in profs]
+    worst = max(mom, key=lambda m: m[0])
+    rows.append(("momentum balance: max relative error of d tau/dy against cos theta",
+                 "0 (eq. 2/7)", worst[0], math.nan,
+                 ("within 5%" if worst[0] <= 0.05 else
+                  f"exceeds 5% (worst {_label(worst[1])}): the band is not yet free of "
+                  "lid/plate end effects")))
+    unsteady = [_label(p) for p in profs if not int(p["flux_check"])]
+    rows.append(("profiles failing the flux condition eq. 1", "none", float(len(unsteady)),
+                 math.nan, ", ".join(unsteady) if unsteady else "none"))
     lim = float(par["validity_limit_deg"])
     rows.append(("tilt above which the model predicts u < 0 at the lower wall (deg)",
                  "above ≈ 59", lim, math.nan, f"{lim:.1f} with our alpha, dtau, phi"))

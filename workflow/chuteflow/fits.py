@@ -167,6 +167,12 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
         data[flag] = ((), int(res[flag]), {"units": "1", "long_name": {
             "merged": "1: the two layers merge (beta_lower + beta_upper > 1.8 b), no plug",
             "at_bound": "1: a fitted parameter sits on its bound"}[flag]})
+    steady = int(prof["flux_check"])
+    if not steady:
+        print(f"[fit] WARNING {profile_path} is flagged unsteady (flux {float(prof['flux']):.3f});"
+              " the fit is recorded but flagged", file=log, flush=True)
+    data["profile_steady"] = ((), steady, {"units": "1", "long_name":
+                              "1: the profile passed the flux condition eq. 1 (else unsteady)"})
     ds = xr.Dataset(data, attrs={"title": f"shear-zone fit {prof.attrs['title']}",
                                  "half_width": b, "width": 2 * b, "tilt_deg": tilt,
                                  "variant": prof.attrs["variant"], "group": str(profile_path)})
@@ -196,6 +202,8 @@ def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
             "u_wall": var(0.5 * (get("u_wall_lower") + get("u_wall_upper")), ("width",), "1",
                           "wall slip velocity over plate speed"),
             "merged": var(get("merged").astype(int), ("width",), "1", "1: layers merge"),
+            "steady": var(get("profile_steady").astype(int), ("width",), "1",
+                          "1: the profile passed the flux condition (else unsteady)"),
         },
         coords={"width": var(widths, ("width",), "d", "bin width 2b")},
         attrs={"title": "shear-zone thickness against bin width (paper Fig. 6)"},

@@ -227,11 +227,15 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
     t0 = time.perf_counter()
     p = cfg["model"]
     cal = open_dataset(calibration_path, stage="profile", require=("u", "u_se"))
+    if not int(cal["flux_check"]):
+        raise ModelError(f"{calibration_path}: the calibration profile is flagged unsteady "
+                         f"(flux {float(cal['flux']):.3f}); refusing to calibrate the model on it")
     phi = (float(cal["wall_friction_angle_deg"]) if p["phi_source"] == "measured"
            else float(p["phi_deg"]))
     sources = ([open_dataset(f, stage="profile", require=("u", "u_se")) for f in profile_paths]
                if p["global_fit"] else [cal])
-    profs = [_profile_dict(d) for d in sources if d.attrs["variant"] == "free"]
+    profs = [_profile_dict(d) for d in sources
+             if d.attrs["variant"] == "free" and int(d["flux_check"])]
     res = fit_alpha_dtau(profs, phi_deg=phi)
     b = float(cal.attrs["half_width"])
     limit = validity_limit_deg(b, res["alpha"], res["dtau"], phi)
@@ -279,7 +283,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
     USE = np.full((ns, nmax), np.nan)
     P = np.full((ns, nmax), np.nan)
     PN = np.full((ns, nmax), np.nan)
-    rms, rms_num, limit, flagged, uwall = [], [], [], [], []
+    rms, rms_num, limit, flagged, uwall, steady = [], [], [], [], [], []
     labels = []
     for i, d in enumerate(profs):
         pr = _profile_dict(d)
@@ -303,6 +307,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         limit.append(lim)
         flagged.append(int(np.isfinite(lim) and tilt >= lim))
         uwall.append(float(P[i, 0]))
+        steady.append(int(d["flux_check"]))
         labels.append(str(Path(profile_paths[i]).stem))
         print(f"[model] {labels[-1]}: rms error closed form {rms[-1]:.3f}, with measured "
               f"stresses {rms_num[-1]:.3f}{'  (beyond validity limit: u<0 at lower wall)' if flagged[-1] else ''}",
@@ -324,6 +329,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         "width": v([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
         "tilt_deg": v([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
         "u_model_lower_wall": v(uwall, ("scene",), "1", "predicted u in the bin at y = -b"),
+        "profile_steady": v(steady, ("scene",), "1", "1: the DEM profile passed the flux check"),
     }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
                "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
        attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dt,

@@ -6,7 +6,9 @@ the plate's frame, far from plate and lid.  Steady state is declared by the data
 after `min_travel` of plate travel, a window is steady when the flux condition
 (paper eq. 1, mass-weighted mean relative displacement = 1) holds within
 `steady_flux_tol` and its velocity profile agrees with the previous window's
-within `steady_profile_tol`.  The run stops once `measure_windows` windows have
+within `steady_profile_tol`.  A measured window whose flux is off by more than
+`steady_loss_tol` withdraws steady state (e.g. a jammed column), and steady state
+must be shown again.  The run stops once `measure_windows` consecutive windows have
 been measured from steady onset, or at `max_travel` (then flagged unsteady).
 """
 from __future__ import annotations
@@ -95,6 +97,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
     n_recorded = 0
     steady_travel = math.nan
     n_measured = 0
+    n_resets = 0
     window_buf = []  # (y_mid, dx, mass) of the current window, for the steady test
     pressure_buf = []
     last_log = time.perf_counter()
@@ -165,6 +168,16 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             steady_now = (travel - window_travel >= p["min_travel"] - 1e-9
                           and abs(flux2 - 1.0) <= p["steady_flux_tol"]
                           and change <= p["steady_profile_tol"])
+            if not math.isnan(steady_travel) and abs(flux - 1.0) > p["steady_loss_tol"]:
+                # Steady state lost (e.g. the column jammed): the windows measured so far
+                # no longer count, and steady state must be shown again from here.
+                for j in range(len(win["steady"]) - n_measured, len(win["steady"])):
+                    win["steady"][j] = 0
+                print(f"[simulate {where}] steady state lost at travel {travel:.1f} d "
+                      f"(window flux {flux:.3f}); measuring again", file=log, flush=True)
+                steady_travel, n_measured = math.nan, 0
+                n_resets += 1
+                steady_now = False
             if math.isnan(steady_travel) and steady_now:
                 steady_travel = travel - window_travel  # this window is the first steady one
             measuring = not math.isnan(steady_travel)
@@ -286,6 +299,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             "window_travel": window_travel, "band_h_lo": h_lo, "band_h_hi": h_hi,
             "column_height": column_h, "area_fraction_packed": area_fraction,
             "lid_force": f_lid, "steady": int(steady), "steady_travel": steady_travel,
+            "n_steady_resets": n_resets,
             "total_travel": travel, "n_windows_measured": int(meas.sum()),
             "inertial_number": inertial, "band_pressure_sim_units": pressure,
             "steps": steps, "stepping_seconds": t_step,
