@@ -200,7 +200,8 @@ def fig_stress_profiles(inp, outputs, cfg):
     a1.set_xlabel("y (d)")
     a1.set_ylabel("τ (ρ g d)")
     a1.legend()
-    a1.set_title(f"(a) shear stress, d τ/dy = {float(d['tau_slope']):.3f}")
+    a1.set_title(f"(a) shear stress; dτ/dy = {float(d['tau_slope']):.3f} away from walls",
+                 fontsize=8)
     for name, mk in (("sigma_x", "s"), ("sigma_y", "o")):
         a2.plot(y[::4], d[name].values[::4], mk, mfc="none", ms=3.5, color="k",
                 label={"sigma_x": "σ_x", "sigma_y": "σ_y"}[name])
@@ -208,7 +209,8 @@ def fig_stress_profiles(inp, outputs, cfg):
     a2.set_ylabel("normal stress (ρ g d)")
     a2.set_ylim(bottom=0)
     a2.legend()
-    a2.set_title(f"(b) normal stresses, wall friction {float(d['wall_friction_angle_deg']):.1f}°")
+    a2.set_title(f"(b) normal stresses; wall friction {float(d['wall_friction_angle_deg']):.1f}°",
+                 fontsize=8)
     for a in (a1, a2):
         a.set_xlim(-b, b)
     fig.suptitle(f"Mean stresses, {_label(d)} (cf. paper Fig. 10)")
@@ -217,7 +219,15 @@ def fig_stress_profiles(inp, outputs, cfg):
 
 def _fig_model(inp, outputs, cfg, title, key):
     pred = open_dataset(inp["predictions"], stage="model")
-    order = np.argsort(pred[key].values)
+    tilt = pred["tilt_deg"].values
+    free = np.array([not str(n).endswith("blocked") for n in pred["scene"].values])
+    if key == "width":
+        keep = free & (tilt == 0)
+    else:  # the tilt series: the width of the tilted bins, every tilt
+        tilted_w = set(pred["width"].values[free & (tilt > 0)])
+        keep = free & np.isin(pred["width"].values, list(tilted_w))
+    idx = np.nonzero(keep)[0]
+    order = idx[np.argsort(pred[key].values[idx])]
     names = [str(pred["scene"].values[i]) for i in order]
     rows, cols = _grid(len(names))
     fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.4 * rows), squeeze=False,
@@ -277,16 +287,16 @@ def fig_fluctuations(inp, outputs, cfg):
     a1.set_xlabel("y (d)")
     a1.set_ylabel("std of cell shear stress (ρ g d)")
     a1.set_xlim(-b, b)
-    a1.legend()
-    a1.set_title("(a) fluctuation magnitude across the bin")
+    a1.legend(fontsize=6, loc="upper right", ncol=2)
+    a1.set_title("(a) fluctuation magnitude across the bin", fontsize=8)
     g = np.linspace(-5, 5, 200)
     a2.plot(g, np.exp(-g ** 2 / 2) / math.sqrt(2 * math.pi), "k:", lw=1, label="Gaussian")
     a2.set_yscale("log")
     a2.set_ylim(1e-4, 1)
     a2.set_xlabel("(τ_cell − ⟨τ⟩)/std")
     a2.set_ylabel("pdf")
-    a2.legend()
-    a2.set_title("(b) distribution (snapshots)")
+    a2.legend(fontsize=6)
+    a2.set_title("(b) distribution (snapshots)", fontsize=8)
     fig.suptitle(f"Stress fluctuations, {_label(d)}")
     _save(fig, outputs, cfg["dpi"])
 

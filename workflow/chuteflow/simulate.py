@@ -38,14 +38,18 @@ def window_profile(y, dx, travel, half_width, bin_width):
         return s / np.maximum(n, 1) / travel * np.where(n > 0, 1.0, np.nan)
 
 
-def lid_force(half_width: float, area_fraction: float, janssen_k_mu: float) -> float:
-    """Force on the lid giving the saturated Janssen stress sigma_x = b / (K mu_w).
+def lid_force(half_width: float, area_fraction: float, janssen_k_mu: float,
+              tilt_deg: float = 0.0) -> float:
+    """Force on the lid giving the saturated Janssen stress sigma_x = b cos(theta) / (K mu_w).
 
-    In rho_bulk g d units the saturated vertical stress of a slot of half-width b
-    is b / (K mu_w) (so that the horizontal stress is eq. 3's b / tan(delta)); in
-    simulation units rho_bulk = area_fraction (grain density 1).
+    In rho_bulk g d units the saturated along-channel stress of a slot of half-width b
+    is b / (K mu_w) (so that the across-channel stress is eq. 3's b / tan(delta)); in a
+    tilted bin only g cos(theta) drives the column along the walls (eq. 7), so the
+    saturated stress scales with cos(theta).  In simulation units rho_bulk =
+    area_fraction (grain density 1).
     """
-    return (half_width / janssen_k_mu) * area_fraction * 2.0 * half_width
+    return (half_width * math.cos(math.radians(tilt_deg)) / janssen_k_mu
+            * area_fraction * 2.0 * half_width)
 
 
 def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
@@ -70,7 +74,8 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         h_lo, h_hi = mid - half, mid + half
     top = float(np.min(x0 - radius))
     max_travel = float(p["max_travel"])
-    f_lid = lid_force(b, area_fraction, p["janssen_k_mu"]) if scene.column == "lid" else 0.0
+    f_lid = (lid_force(b, area_fraction, p["janssen_k_mu"], scene.tilt_deg)
+             if scene.column == "lid" else 0.0)
     chute = dem.Chute(b, radius, x0, y0, scene.gravity, physics, numerics,
                       wall_x_range=(top - 5.0, max_travel + 5.0), plate_x=0.0,
                       rotation_blocked=(scene.variant == "blocked"),
