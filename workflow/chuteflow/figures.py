@@ -39,6 +39,14 @@ def _label(ds):
         " (rot. blocked)" if ds.attrs.get("variant") == "blocked" else "")
 
 
+def _finish_grid(fig, axes, n_used, title, outputs, dpi):
+    """Blank the unused panels of a grid, title it, save it."""
+    for ax in list(axes.flat)[n_used:]:
+        ax.axis("off")
+    fig.suptitle(title)
+    _save(fig, outputs, dpi)
+
+
 def _grid(n):
     cols = min(n, 4)
     rows = int(math.ceil(n / cols))
@@ -70,10 +78,8 @@ def fig_velocity(inp, outputs, cfg):
         ax.legend(loc="lower center")
     for ax in axes[:, 0]:
         ax.set_ylabel("u = Δx/ΔX")
-    for ax in list(axes.flat)[len(profs):]:
-        ax.axis("off")
-    fig.suptitle("Velocity profiles in vertical bins (cf. paper Fig. 5)")
-    _save(fig, outputs, cfg["dpi"])
+    _finish_grid(fig, axes, len(profs), "Velocity profiles in vertical bins (cf. paper Fig. 5)",
+                 outputs, cfg["dpi"])
 
 
 def fig_beta(inp, outputs, cfg):
@@ -118,10 +124,7 @@ def fig_concentration(inp, outputs, cfg):
         ax.set_xlabel("y (d)")
     axes[0, 0].set_ylabel("concentration C")
     axes[0, 0].legend(loc="lower center")
-    for ax in list(axes.flat)[len(profs):]:
-        ax.axis("off")
-    fig.suptitle("Concentration profiles (cf. paper Fig. 7)")
-    _save(fig, outputs, cfg["dpi"])
+    _finish_grid(fig, axes, len(profs), "Concentration profiles (cf. paper Fig. 7)", outputs, cfg["dpi"])
 
 
 def fig_stress_theory(inp, outputs, cfg):
@@ -255,11 +258,8 @@ def _fig_model(inp, outputs, cfg, title, key):
         ax.set_xlim(-b, b)
     axes[0, 0].set_ylabel("u = Δx/ΔX")
     axes[0, 0].legend(loc="lower center")
-    for ax in list(axes.flat)[len(names):]:
-        ax.axis("off")
-    fig.suptitle(f"{title}: α = {a:.3g}, Δτ = {dt:.3g}, φ = {pred.attrs['phi_deg']:g}° "
-                 "(* beyond the model's u ≥ 0 limit)")
-    _save(fig, outputs, cfg["dpi"])
+    _finish_grid(fig, axes, len(names), f"{title}: α = {a:.3g}, Δτ = {dt:.3g}, φ = {pred.attrs['phi_deg']:g}° "
+                 "(* beyond the model's u ≥ 0 limit)", outputs, cfg["dpi"])
 
 
 def fig_model_widths(inp, outputs, cfg):
@@ -329,10 +329,9 @@ def fig_ngf_compare(inp, outputs, cfg):
         ax.set_xlim(-w / 2, w / 2)
     axes[0, 0].set_ylabel("u = Δx/ΔX")
     axes[0, 0].legend(loc="lower center", fontsize=6)
-    for ax in list(axes.flat)[len(order):]:
-        ax.axis("off")
-    fig.suptitle("Two theories on the same DEM data, both calibrated at one scene")
-    _save(fig, outputs, cfg["dpi"])
+    _finish_grid(fig, axes, len(order),
+                 "Two theories on the same DEM data, both calibrated at one scene",
+                 outputs, cfg["dpi"])
 
 
 def fig_tradeoff(inp, outputs, cfg):

@@ -161,6 +161,11 @@ class Timer:
         return time.perf_counter() - self.t0
 
 
+def scalar(value, units: str, long_name: str):
+    """A self-describing 0-d variable spec."""
+    return ((), value, {"units": units, "long_name": long_name})
+
+
 def var(data, dims, units: str, long_name: str, **attrs):
     """A self-describing DataArray spec for xr.Dataset(...)."""
     return (dims, data, {"units": units, "long_name": long_name, **attrs})

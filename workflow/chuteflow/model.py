@@ -221,7 +221,7 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, write_dataset
+    from .io import open_dataset, provenance, scalar as scal, write_dataset
 
     log = log or sys.stderr
     t0 = time.perf_counter()
@@ -243,7 +243,6 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
           f"{res['dtau']:.3f} +- {res['dtau_se']:.3f} (phi = {phi:g} deg, chi2/dof = "
           f"{res['chi2_per_dof']:.2f}); u < 0 at the lower wall from {limit:.1f} deg",
           file=log, flush=True)
-    scal = lambda v, u, n: ((), float(v), {"units": u, "long_name": n})  # noqa: E731
     ds = xr.Dataset({
         "alpha": scal(res["alpha"], "1", "alpha of eq. 4 (velocity gradient at the wall)"),
         "alpha_se": scal(res["alpha_se"], "1", "standard error of alpha"),
@@ -254,8 +253,7 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
         "validity_limit_deg": scal(limit, "degree",
                                    "smallest tilt with u < 0 at the lower wall (at the "
                                    "calibration width)"),
-        "at_bound": ((), int(res["at_bound"]), {"units": "1",
-                     "long_name": "1: a parameter sits on its bound"}),
+        "at_bound": scal(int(res["at_bound"]), "1", "1: a parameter sits on its bound"),
     }, attrs={"title": "stress-fluctuation model parameters (eq. 4)",
               "calibration": str(calibration_path), "global_fit": int(p["global_fit"]),
               "calibration_half_width": b})

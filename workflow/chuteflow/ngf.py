@@ -162,7 +162,7 @@ def run_fit(calibration_path, cfg, out_path, log=None):
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, write_dataset
+    from .io import open_dataset, provenance, scalar as sc, write_dataset
 
     log = log or sys.stderr
     t0 = time.perf_counter()
@@ -172,7 +172,6 @@ def run_fit(calibration_path, cfg, out_path, log=None):
     print(f"[ngf] A = {res['A']:.3f}, mu_s = {res['mu_s']:.4f} (mu at the wall "
           f"{res['mu_max']:.4f}), c = {res['c']:.3f}, chi2/dof = {res['chi2_per_dof']:.2f}",
           file=log, flush=True)
-    sc = lambda v, u, n: ((), float(v), {"units": u, "long_name": n})  # noqa: E731
     ds = xr.Dataset({
         "A": sc(res["A"], "1", "nonlocal amplitude A (xi = A d / sqrt|mu - mu_s|)"),
         "mu_s": sc(res["mu_s"], "1", "static friction coefficient mu_s"),
@@ -182,9 +181,8 @@ def run_fit(calibration_path, cfg, out_path, log=None):
         "xi_wall": sc(res["A"] / math.sqrt(max(res["mu_s"] - res["mu_max"], 1e-6)), "d",
                       "cooperativity length at the wall, A d / sqrt(mu_s - mu_wall): the "
                       "combination the data identify when A and mu_s run off together"),
-        "n_params": ((), 3, {"units": "1", "long_name": "number of fitted parameters"}),
-        "at_bound": ((), int(res["at_bound"]), {"units": "1",
-                     "long_name": "1: a parameter sits on a bound"}),
+        "n_params": sc(3, "1", "number of fitted parameters"),
+        "at_bound": sc(int(res["at_bound"]), "1", "1: a parameter sits on a bound"),
     }, attrs={"title": "nonlocal granular fluidity parameters", "phi_deg": p["phi_deg"],
               "stresses": p["stresses"], "calibration": str(calibration_path)})
     ds.attrs.update(provenance("ngf", cfg, time.perf_counter() - t0))
