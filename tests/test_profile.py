@@ -174,3 +174,52 @@ def test_unsteady_profile_is_flagged_and_model_refuses_to_calibrate_on_it(tmp_pa
         model.run_fit(str(path), [], {"model": {"phi_source": "config", "phi_deg": 18.0,
                                                 "global_fit": False}}, str(tmp_path / "p.nc"))
     assert not (tmp_path / "p.nc").exists()
+
+
+def test_hydrostatic_column_across_the_channel():
+    """Grains settled onto the lower wall by gravity along -y: sigma_y grows linearly with
+    depth, d sigma_y/dy = -rho g (a real DEM state through the coarse-graining)."""
+    from chuteflow import dem as dm
+
+    from chuteflow import pack as pk
+
+    b, n = 8.0, 150
+    r, x0, y0 = pk.random_deposition(2 * b, n, [0.8, 1.2], 0.5, 0.4,
+                                     np.random.default_rng(5))
+    num = dm.Numerics(dt=0.01, iterations=30, collision_slop=0.002, collision_bias=0.001)
+    ph = dm.Physics(friction=0.36, wall_friction=0.36, plate_friction=0.36)
+    # gravity across the channel onto the rods at y = -b; plate at x = 0
+    c = dm.Chute(b, r, x0, y0, (0.0, -1.0), ph, num, wall_x_range=(x0.min() - 5, 5),
+                 plate_x=0.0, damping=0.3)
+    c.step(6000)
+    st, ct = c.state(), c.contacts()
+    assert dm.check_state(st, ct, c, "hydrostatic", 0.1, 1.0)["ke_mean"] < 1e-6
+    a, bb = ct["a"], ct["b"]
+    lx = np.where(bb >= 0, st["x"][a] - st["x"][np.maximum(bb, 0)], st["x"][a] - ct["cx"])
+    ly = np.where(bb >= 0, st["y"][a] - st["y"][np.maximum(bb, 0)], st["y"][a] - ct["cy"])
+    xmin = float(st["x"].min())
+    band = {"a": a, "b": bb, "fx": ct["fx"], "fy": ct["fy"], "ax": st["x"][a], "ay": st["y"][a],
+            "lx": lx, "ly": ly}
+    run = synthetic_run(np.zeros(0), np.zeros(0), b=b, contacts=band, n_samples=1,
+                        L=-xmin)
+    # the grains themselves, for the density
+    run = run.drop_vars([v for v in run.data_vars if run[v].dims == ("record",)] +
+                        ["radius", "mass"])
+    recs = synthetic_run(st["y"], np.zeros(n), b=b, n_samples=1, L=-xmin)
+    for v in ("record_sample", "record_grain", "y", "dx", "dy", "vx", "vy"):
+        run[v] = recs[v]
+    run["radius"] = (("grain",), r, {"units": "d", "long_name": "r"})
+    run["mass"] = (("grain",), np.pi * r ** 2, {"units": "1", "long_name": "m"})
+    run["x"] = (("record",), st["x"], {"units": "d", "long_name": "x"})
+    run.attrs["band_h_hi"] = -xmin + 1.0
+    d = profile.coarse_grain_run(run, {**P, "kernel_width": 0.7})
+    yg = d["y"].values
+    # In simulation units (the section is only partly filled here, so compare with the
+    # local density rather than the section's mean): d sigma_y/dy = -rho(y) g.
+    unit = d.attrs["rho_bulk_sim"]
+    sy = d["sigma_y_window"].values[0] * unit
+    rho = d["rho_window"].values[0] * unit
+    top = float(st["y"].max())
+    core = (yg > -b + 2.0) & (yg < top - 2.5)
+    slope = np.polyfit(yg[core], sy[core], 1)[0]
+    assert slope == pytest.approx(-rho[core].mean(), rel=0.05)

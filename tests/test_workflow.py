@@ -80,6 +80,20 @@ def test_figure_setting_reruns_only_figures(smoke_run):
     assert jobs and all(j.startswith("fig") or j == "claims" for j in jobs)
 
 
+def test_ngf_setting_never_reruns_the_eyring_model(smoke_run):
+    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "grid_points: 801", "grid_points: 1001"))
+    assert {"ngf_fit", "ngf_predict"} <= set(jobs)
+    assert not {"model_fit", "model_predict"} & set(jobs)
+    assert not UPSTREAM & set(jobs)
+
+
+def test_html_report_builds(smoke_run):
+    run_snakemake(smoke_run, *SMOKE, "--report", "results/report.html")
+    html = (smoke_run / "results" / "report.html").read_text(errors="replace")
+    assert len(html) > 50_000
+    assert "fig05_velocity" in html and "summary.csv" in html
+
+
 def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
     src = smoke_run / "workflow" / "chuteflow" / "fits.py"
     original = src.read_text()
