@@ -198,9 +198,6 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
                 ell * ell * rho_bulk)
             tau_c = tau_c.reshape(ns * ncx, ncy)
             sy_c = sy_c.reshape(ns * ncx, ncy)
-            col_std = np.full(len(yg), np.nan)
-            col_mean = np.full(len(yg), np.nan)
-            col_sy = np.full(len(yg), np.nan)
             ycell = -b + ell * (np.arange(ncy) + 0.5)
             # Interpolate column statistics onto the common grid for storage.
             col_std = np.interp(yg, ycell, tau_c.std(axis=0))
