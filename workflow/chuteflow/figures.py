@@ -445,6 +445,10 @@ def claims(inp, outputs, cfg):
                  ("within 5%" if worst[0] <= 0.05 else
                   f"exceeds 5% (worst {_label(worst[1])}): the band is not yet free of "
                   "lid/plate end effects")))
+    excl = [f"{_label(p)} ({p.attrs['seeds_excluded']})" for p in profs
+            if p.attrs.get("seeds_excluded", "none") != "none"]
+    rows.append(("runs excluded from the profiles (jammed or never steady)", "none",
+                 float(len(excl)), math.nan, "; ".join(excl) if excl else "none"))
     unsteady = [_label(p) for p in profs if not int(p["flux_check"])]
     rows.append(("profiles failing the flux condition eq. 1", "none", float(len(unsteady)),
                  math.nan, ", ".join(unsteady) if unsteady else "none"))

@@ -357,9 +357,14 @@ def run(run_paths: list[str], cfg: dict, out_path: str, log=sys.stderr) -> None:
     """I/O edge of the profile stage: coarse-grain every seed's run, combine, write."""
     t0 = time.perf_counter()
     p = cfg["profile"]
-    per_run, seeds, attrs = [], [], []
+    per_run, seeds, attrs, excluded = [], [], [], []
     for path in run_paths:
         r = open_dataset(path, stage="simulate", require=RUN_VARS)
+        if not r.attrs.get("steady", 0) and not p["allow_unsteady"]:
+            why = "jammed" if r.attrs.get("jammed", 0) else "never steady"
+            print(f"[profile] {path}: {why}; excluded from the profile", file=log, flush=True)
+            excluded.append(f"seed {r.attrs['seed']}: {why}")
+            continue
         t1 = time.perf_counter()
         per_run.append(coarse_grain_run(r, p))
         print(f"[profile] {path}: {per_run[-1].sizes['window']} steady windows, "
@@ -367,7 +372,11 @@ def run(run_paths: list[str], cfg: dict, out_path: str, log=sys.stderr) -> None:
               file=log, flush=True)
         seeds.append(int(r.attrs["seed"]))
         attrs.append(dict(r.attrs))
+    if not per_run:
+        raise ProfileError(f"{run_paths}: no run of this scene reached steady state "
+                           f"({'; '.join(excluded)}); nothing to report")
     ds = combine(per_run, seeds, attrs, p)
+    ds.attrs["seeds_excluded"] = "; ".join(excluded) or "none"
     ds.attrs.update(provenance("profile", cfg, time.perf_counter() - t0,
                                runs=[str(x) for x in run_paths],
                                dem_wall_seconds=float(sum(a["wall_seconds"] for a in attrs))))

@@ -7,8 +7,10 @@ after `min_travel` of plate travel, a window is steady when the flux condition
 (paper eq. 1, mass-weighted mean relative displacement = 1) holds within
 `steady_flux_tol` and its velocity profile agrees with the previous window's
 within `steady_profile_tol`.  A measured window whose flux is off by more than
-`steady_loss_tol` withdraws steady state (e.g. a jammed column), and steady state
-must be shown again.  The run stops once `measure_windows` consecutive windows have
+`steady_loss_tol` withdraws steady state, and so does a whole column that stops
+following the plate (an arched, jammed column: the plate recedes and grains resting
+on it would otherwise look like a steady plug); steady state must then be shown
+again, and a column detached for 3 windows ends the run, flagged `jammed`.  The run stops once `measure_windows` consecutive windows have
 been measured from steady onset, or at `max_travel` (then flagged unsteady).
 """
 from __future__ import annotations
@@ -96,13 +98,15 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
     con = {k: [] for k in ("sample", "a", "b", "fx", "fy", "ax", "ay", "lx", "ly", "overlap")}
     diag = {k: [] for k in ("travel", "time", "plate_x", "lid_x", "ke_mean", "overlap_max",
                             "overlap_mean", "n_contacts", "flux")}
-    win = {k: [] for k in ("start", "end", "flux", "change", "steady", "pressure")}
+    win = {k: [] for k in ("start", "end", "flux", "change", "steady", "pressure", "flux_all")}
     win_profiles = []
     st_prev = chute.state()
     n_recorded = 0
     steady_travel = math.nan
     n_measured = 0
     n_resets = 0
+    n_jam = 0
+    jammed = False
     window_buf = []  # (y_mid, dx, mass) of the current window, for the steady test
     pressure_buf = []
     last_log = time.perf_counter()
@@ -170,10 +174,16 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             # Flux over this and the previous window: single windows scatter by a few
             # percent from intermittent slips of the whole column.
             flux2 = 0.5 * (flux + win["flux"][-1]) if win["flux"] else flux
+            # The whole column must follow the plate too: an arched (jammed) column lets
+            # the plate recede, and grains resting on it then look like a steady plug.
+            flux_all = float(np.mean(diag["flux"][-samples_per_window:]))
+            column_follows = abs(flux_all - 1.0) <= p["steady_loss_tol"]
+            n_jam = n_jam + 1 if (travel >= p["min_travel"] and not column_follows) else 0
             steady_now = (travel - window_travel >= p["min_travel"] - 1e-9
                           and abs(flux2 - 1.0) <= p["steady_flux_tol"]
-                          and change <= p["steady_profile_tol"])
-            if not math.isnan(steady_travel) and abs(flux - 1.0) > p["steady_loss_tol"]:
+                          and change <= p["steady_profile_tol"] and column_follows)
+            if not math.isnan(steady_travel) and (abs(flux - 1.0) > p["steady_loss_tol"]
+                                                  or not column_follows):
                 # Steady state lost (e.g. the column jammed): the windows measured so far
                 # no longer count, and steady state must be shown again from here.
                 for j in range(len(win["steady"]) - n_measured, len(win["steady"])):
@@ -193,6 +203,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             win["change"].append(change)
             win["steady"].append(int(measuring))
             win["pressure"].append(float(np.mean(pressure_buf)))
+            win["flux_all"].append(flux_all)
             win_profiles.append(prof)
             window_buf, pressure_buf = [], []
             if travel >= p["min_travel"] and flux < p["no_flow_flux"]:
@@ -202,6 +213,12 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
                     f"{scene.tilt_deg:g} deg may be beyond the flow limit 90 deg - wall "
                     "friction angle, or the material has arched")
             if n_measured >= p["measure_windows"]:
+                break
+            if n_jam >= 3:
+                jammed = True
+                print(f"[simulate {where}] JAMMED: for 3 windows the column has not followed "
+                      f"the plate (whole-column flux {flux_all:.3f}; arching between the walls)"
+                      "; stopping, the run is flagged unsteady", file=log, flush=True)
                 break
         now = time.perf_counter()
         if now - last_log >= p["progress_seconds"] or k == 1:
@@ -216,7 +233,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
                   f"~{left_steps / rate:,.0f} s left", file=log, flush=True)
             last_log = now
     wall = time.perf_counter() - t_wall0
-    steady = not math.isnan(steady_travel)
+    steady = not math.isnan(steady_travel) and not jammed
     steps = k * steps_per_sample
     print(f"[simulate {where}] done: travel {travel:.2f} d, steady "
           f"{'from %.1f d' % steady_travel if steady else 'NOT reached'}, {steps} steps in "
@@ -287,6 +304,9 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
                                  "mean |u_k(y) - u_{k-1}(y)| against the previous window"),
             "window_steady": var(np.array(win["steady"], np.int8), ("window",), "1",
                                  "1: window measured in steady state (from steady onset on)"),
+            "window_flux_all": var(np.array(win["flux_all"]), ("window",), "1",
+                                   "mean relative velocity of the whole column (1: it follows "
+                                   "the plate; well below 1: jammed)"),
             "window_pressure": var(np.array(win["pressure"]), ("window",), "rho_s g d",
                                    "virial contact pressure in the measured band"),
         },
@@ -304,7 +324,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             "window_travel": window_travel, "band_h_lo": h_lo, "band_h_hi": h_hi,
             "column_height": column_h, "area_fraction_packed": area_fraction,
             "lid_force": f_lid, "steady": int(steady), "steady_travel": steady_travel,
-            "n_steady_resets": n_resets,
+            "n_steady_resets": n_resets, "jammed": int(jammed),
             "total_travel": travel, "n_windows_measured": int(meas.sum()),
             "inertial_number": inertial, "band_pressure_sim_units": pressure,
             "steps": steps, "stepping_seconds": t_step,
