@@ -426,8 +426,9 @@ def claims(inp, outputs, cfg):
     thick = concentration_layer(d)
     rows.append((f"concentration boundary layer at 2b = {widest[0]:g} (d)", "≈ 10", thick,
                  math.nan, _verdict(thick, math.nan, 10.0, 0.3)))
-    mu = [float(p["wall_friction_angle_deg"]) for p in profs if float(p.attrs["tilt_deg"]) == 0]
-    rows.append(("effective wall friction angle (deg), vertical bins", "18 (MD)",
+    mu = [float(p["wall_friction_angle_deg"]) for p in profs
+          if float(p.attrs["tilt_deg"]) == 0 and p.attrs["variant"] == "free"]
+    rows.append(("effective wall friction angle (deg), vertical bins, free rotation", "18 (MD)",
                  float(np.mean(mu)), float(np.std(mu) / math.sqrt(max(len(mu), 1))),
                  _verdict(float(np.mean(mu)), float(np.std(mu)), 18.0, 0.1)))
     tilts = sorted((k for k in fby if k[0] == ref_w[0] and k[2] == "free"), key=lambda k: k[1])
