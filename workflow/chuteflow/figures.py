@@ -463,6 +463,19 @@ def claims(inp, outputs, cfg):
     rows.append((f"measured shear-stress fluctuation, cells {float(cal[0]['cell_size'][-1]):g} d "
                  "(rho g d)", "dtau = 0.9 (fitted, unmeasured)", float(np.mean(fl)), math.nan,
                  f"{float(np.mean(fl)) / float(par['dtau']):.1f} x our fitted dtau"))
+    ratios = []
+    for p in sorted(cal, key=lambda q: q.attrs["width"]):
+        j = int(np.argmin(np.abs(p["cell_size"].values - 3.0)))
+        core = np.abs(p["y"].values) <= float(p.attrs["half_width"]) - 1
+        ratios.append((float(p.attrs["width"]), float(np.mean(p["tau_fluct_std"].values[j][core]))
+                       / float(np.mean(p["sigma_y"].values[core]))))
+    if len(ratios) >= 2:
+        spread = max(r for _, r in ratios) / min(r for _, r in ratios)
+        rows.append(("dtau independent of the mean stress: std(cell tau)/sigma_y, cells ~3 d",
+                     "dtau independent of 2b", float(np.mean([r for _, r in ratios])), math.nan,
+                     ("differs: fluctuations scale with the mean stress ("
+                      if spread < 1.5 else "fluctuation/stress ratio varies (") +
+                     ", ".join(f"2b={w:g}: {r:.2f}" for w, r in ratios) + ")"))
     err = pred["rms_error"].values
     rows.append(("model rms prediction error, all scenes", "'good agreement'",
                  float(np.nanmean(err)), float(np.nanstd(err)),
