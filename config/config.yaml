@@ -94,6 +94,7 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
     - {name: extreme_V_1.0, width: 16, overrides: {simulate.plate_speed: 1.0}}
     - {name: extreme_tilt_68, width: 16, tilt_deg: 68}
     - {name: extreme_width_4, width: 4}
+    - {name: tall_free_surface, width: 16, column: full, overrides: {pack.full_height: 160}}
 
 figures:
   dpi: 150

@@ -3,12 +3,19 @@
 TRADEOFF_POINTS = [p["name"] for p in config.get("tradeoff", {}).get("points", [])]
 
 
+def tradeoff_point_params(wildcards):
+    """Only this point's definition and the sections it overrides: adding a point to the
+    study reruns that point alone."""
+    point = next(p for p in config["tradeoff"]["points"] if p["name"] == wildcards.point)
+    return {"tradeoff": {"points": [point]}, **params_of("physics", "pack", "simulate", "profile")}
+
+
 rule tradeoff_point:
     """One study point: pack, simulate, profile and fit with its overrides, timed."""
     output:
         "results/tradeoff/points/{point}.nc",
     params:
-        cfg=params_of("tradeoff", "physics", "pack", "simulate", "profile"),
+        cfg=tradeoff_point_params,
         code=code_version("tradeoff"),
     log:
         "results/logs/tradeoff/{point}.log",
@@ -28,7 +35,7 @@ rule tradeoff_summary:
     output:
         "results/tradeoff/summary.nc",
     params:
-        cfg=params_of("tradeoff"),
+        cfg={"tradeoff": {"reference": config["tradeoff"]["reference"]}},
         code=code_version("tradeoff"),
     log:
         "results/logs/tradeoff/summary.log",
