@@ -7,10 +7,11 @@ after `min_travel` of plate travel, a window is steady when the flux condition
 (paper eq. 1, mass-weighted mean relative displacement = 1) holds within
 `steady_flux_tol` and its velocity profile agrees with the previous window's
 within `steady_profile_tol`.  A measured window whose flux is off by more than
-`steady_loss_tol` withdraws steady state, and so does a whole column that stops
-following the plate (an arched, jammed column: the plate recedes and grains resting
-on it would otherwise look like a steady plug); steady state must then be shown
-again, and a column detached for 3 windows ends the run, flagged `jammed`.  The run stops once `measure_windows` consecutive windows have
+`steady_loss_tol` withdraws steady state, and so does (under a lid) a whole column
+that stops following the plate; steady state must then be shown again.  A column
+whose top stands still for 3 windows while the plate recedes has arched and jammed
+(grains resting on the plate would otherwise look like a steady plug): the run ends,
+flagged `jammed`.  The run stops once `measure_windows` consecutive windows have
 been measured from steady onset, or at `max_travel` (then flagged unsteady).
 """
 from __future__ import annotations
@@ -107,6 +108,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
     n_resets = 0
     n_jam = 0
     jammed = False
+    top_prev = chute.lid_x if chute.lid is not None else float(np.min(x0 - radius))
     window_buf = []  # (y_mid, dx, mass) of the current window, for the steady test
     pressure_buf = []
     last_log = time.perf_counter()
@@ -174,11 +176,17 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             # Flux over this and the previous window: single windows scatter by a few
             # percent from intermittent slips of the whole column.
             flux2 = 0.5 * (flux + win["flux"][-1]) if win["flux"] else flux
-            # The whole column must follow the plate too: an arched (jammed) column lets
-            # the plate recede, and grains resting on it then look like a steady plug.
+            # An arched (jammed) column stands still while the plate recedes, and grains
+            # resting on the plate then look like a steady plug: watch the column top (lid
+            # or free surface).  Under a lid, steady state also needs the whole column to
+            # follow the plate (incompressible); a free-surface column may still be dilating.
             flux_all = float(np.mean(diag["flux"][-samples_per_window:]))
-            column_follows = abs(flux_all - 1.0) <= p["steady_loss_tol"]
-            n_jam = n_jam + 1 if (travel >= p["min_travel"] and not column_follows) else 0
+            top_now = chute.lid_x if chute.lid is not None else float(np.min(st["x"] - radius))
+            top_speed = (top_now - top_prev) / window_travel
+            top_prev = top_now
+            column_follows = (abs(flux_all - 1.0) <= p["steady_loss_tol"]
+                              if chute.lid is not None else True)
+            n_jam = n_jam + 1 if (travel >= p["min_travel"] and top_speed < 0.1) else 0
             steady_now = (travel - window_travel >= p["min_travel"] - 1e-9
                           and abs(flux2 - 1.0) <= p["steady_flux_tol"]
                           and change <= p["steady_profile_tol"] and column_follows)
@@ -216,9 +224,10 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
                 break
             if n_jam >= 3:
                 jammed = True
-                print(f"[simulate {where}] JAMMED: for 3 windows the column has not followed "
-                      f"the plate (whole-column flux {flux_all:.3f}; arching between the walls)"
-                      "; stopping, the run is flagged unsteady", file=log, flush=True)
+                print(f"[simulate {where}] JAMMED: for 3 windows the column top has stood "
+                      f"still while the plate receded (top speed {top_speed:.3f}, whole-column "
+                      f"flux {flux_all:.3f}: arching between the walls); stopping, the run is "
+                      "flagged unsteady", file=log, flush=True)
                 break
         now = time.perf_counter()
         if now - last_log >= p["progress_seconds"] or k == 1:
