@@ -22,7 +22,7 @@ pack:
   damping: 0.5                  # velocity kept per time unit while raining down
   measure_height: 20            # height of the measured band (d)
   margin_min: 8                 # band-to-lid and band-to-plate distance: max(margin_min,
-  margin_widths: 0.5            #   margin_widths * 2b)
+  margin_widths: 1.0            #   margin_widths * 2b); 2b fixes momentum balance (trade study)
   full_height: 480              # the experiment's column, for column: full
   check_interval: 0.5
   max_settle_time: 400
@@ -33,7 +33,8 @@ pack:
 
 simulate:
   plate_speed: 0.05             # V in sqrt(g d)
-  numerics: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}
+  # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
+  numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}
   sample_travel: 0.25           # plate travel between samples (d)
   window_travel: 10.0           # plate travel per measurement window (d)
   min_travel: 20.0              # the paper's 5 cm before steady state can be declared
@@ -44,7 +45,7 @@ simulate:
   steady_profile_tol: 0.08
   steady_bin_width: 1.0
   janssen_k_mu: 0.35            # K tan(delta_eff) measured at 2b = 16 (README, issue 3)
-  overlap_max: 0.1
+  overlap_max: 0.03             # accurate points stay <= 1.7%; dt = 0.05 (4.3%) is wrong
   ke_max: 1.0
   no_flow_flux: 0.3
   progress_seconds: 15
@@ -81,15 +82,15 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
   points:
     - {name: reference, width: 16, overrides: {simulate.numerics.dt: 0.005, simulate.numerics.iterations: 40, simulate.plate_speed: 0.025, pack.margin_widths: 1.0}}
     - {name: default, width: 16}
-    - {name: dt_0.02, width: 16, overrides: {simulate.numerics.dt: 0.02}}
+    - {name: dt_0.01, width: 16, overrides: {simulate.numerics.dt: 0.01}}
     - {name: iter_10, width: 16, overrides: {simulate.numerics.iterations: 10}}
     - {name: slop_0.02, width: 16, overrides: {simulate.numerics.collision_slop: 0.02}}
     - {name: V_0.025, width: 16, overrides: {simulate.plate_speed: 0.025}}
     - {name: V_0.1, width: 16, overrides: {simulate.plate_speed: 0.1}}
     - {name: V_0.2, width: 16, overrides: {simulate.plate_speed: 0.2}}
-    - {name: margins_2b, width: 16, overrides: {pack.margin_widths: 1.0}}
+    - {name: margins_b, width: 16, overrides: {pack.margin_widths: 0.5}}
     - {name: kernel_1.0, width: 16, overrides: {profile.kernel_width: 1.0}}
-    - {name: extreme_dt_0.05, width: 16, overrides: {simulate.numerics.dt: 0.05}}
+    - {name: extreme_dt_0.05, width: 16, overrides: {simulate.numerics.dt: 0.05, simulate.overlap_max: 0.1}}
     - {name: extreme_iter_2, width: 16, overrides: {simulate.numerics.iterations: 2}}
     - {name: extreme_V_1.0, width: 16, overrides: {simulate.plate_speed: 1.0}}
     - {name: extreme_tilt_68, width: 16, tilt_deg: 68}

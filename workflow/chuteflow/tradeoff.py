@@ -97,16 +97,17 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
     """Errors against the reference point of each width; Pareto flags (cost vs error)."""
     names = [p.attrs["point"] for p in points]
     ref_name = study["reference"]
-    refs = {float(p.attrs["width"]): p for p in points if p.attrs["point"] == ref_name}
+    key = lambda p: (float(p.attrs["width"]), float(p.attrs["tilt_deg"]))  # noqa: E731
+    refs = {key(p): p for p in points if p.attrs["point"] == ref_name}
     if not refs:
         raise ValueError(f"tradeoff: reference point {ref_name!r} is not among the points")
-    # one reference per width: the point named reference, or `<reference>_w<2b>`
+    # one reference per scene (width, tilt): the point named reference, or `<reference>_...`
     for p in points:
-        if p.attrs["point"].startswith(ref_name + "_w"):
-            refs[float(p.attrs["width"])] = p
+        if p.attrs["point"].startswith(ref_name + "_"):
+            refs[key(p)] = p
     cols = {k: [] for k in ("beta_error", "u_rms_error", "cost")}
     for p in points:
-        ref = refs.get(float(p.attrs["width"]))
+        ref = refs.get(key(p))
         ok = ref is not None and not int(p["failed"]) and not int(ref["failed"])
         cols["beta_error"].append(abs(float(p["beta"]) - float(ref["beta"])) if ok else math.nan)
         cols["u_rms_error"].append(float(np.sqrt(np.nanmean((p["u"].values - ref["u"].values) ** 2)))
@@ -116,7 +117,7 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
     data = {k: var(np.array([float(p[k]) for p in points]), ("point",), points[0][k].attrs["units"],
                    points[0][k].attrs["long_name"]) for k in scal}
     data["beta_error"] = var(np.array(cols["beta_error"]), ("point",), "d",
-                             "|beta - beta_reference| at the same width")
+                             "|beta - beta_reference| for the same width and tilt")
     data["u_rms_error"] = var(np.array(cols["u_rms_error"]), ("point",), "1",
                               "rms of u(y) - u_reference(y)")
     data["width"] = var(np.array([float(p.attrs["width"]) for p in points]), ("point",), "d",
