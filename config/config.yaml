@@ -35,6 +35,8 @@ simulate:
   plate_speed: 0.05             # V in sqrt(g d)
   # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
   numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}
+  # 2b = 44 with dt 0.02 trips the 3% overlap guard (deeper, higher pressure): dt 0.01 there
+  wide_numerics: {min_width: 40, dt: 0.01}
   sample_travel: 0.25           # plate travel between samples (d)
   window_travel: 10.0           # plate travel per measurement window (d)
   min_travel: 20.0              # the paper's 5 cm before steady state can be declared

@@ -83,7 +83,16 @@ properties:
     additionalProperties: false
     properties:
       plate_speed: {type: number, exclusiveMinimum: 0, maximum: 5, default: 0.05}
-      numerics: {$ref: "#/$defs/numerics", default: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}}
+      numerics: {$ref: "#/$defs/numerics", default: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}}
+      wide_numerics:
+        type: object
+        additionalProperties: false
+        description: "numerics overrides for bins with 2b >= min_width"
+        required: [min_width]
+        properties:
+          min_width: {type: number, minimum: 4}
+          dt: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+          iterations: {type: integer, minimum: 1, maximum: 1000}
       sample_travel: {type: number, exclusiveMinimum: 0, default: 0.25}
       window_travel: {type: number, exclusiveMinimum: 0, default: 10.0}
       min_travel: {type: number, minimum: 0, default: 20.0}

@@ -1,3 +1,14 @@
+def simulate_params(scene):
+    """This scene's simulate section: wide bins take `wide_numerics` (smaller dt, deeper
+    columns press harder); the key itself is not passed, so a change to it reruns only
+    the scenes it applies to."""
+    sim = {k: v for k, v in config["simulate"].items() if k != "wide_numerics"}
+    wide = config["simulate"].get("wide_numerics")
+    if wide and scene.width >= wide["min_width"]:
+        sim["numerics"] = {**sim["numerics"], **{k: v for k, v in wide.items() if k != "min_width"}}
+    return {"simulate": sim, "physics": config["physics"]}
+
+
 rule simulate:
     """Plate-driven DEM run of one scene until steady state plus the measured windows."""
     input:
@@ -5,7 +16,7 @@ rule simulate:
     output:
         "results/runs/{scene}.nc",
     params:
-        cfg=params_of("simulate", "physics"),
+        cfg=lambda wc: simulate_params(Scene.parse(wc.scene)),
         code=code_version("simulate"),
     log:
         "results/logs/simulate/{scene}.log",
