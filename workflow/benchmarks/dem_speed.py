@@ -5,6 +5,10 @@
 2. Grain-steps per second against system size, and the growth exponent of the cost.
 
     python workflow/benchmarks/dem_speed.py [--sizes 500 2000 8000] [--steps 400]
+    python workflow/benchmarks/dem_speed.py --packings results/packings/*.nc --stack 2
+
+With --packings the sizes come from settled packings of a reproduction (each also stacked
+`--stack` times along the channel, which is quick where settling 8,000 grains is not).
 """
 import argparse
 import copy
@@ -46,14 +50,50 @@ def bare_rate(pk, cfg, steps):
     return (time.perf_counter() - t0) / steps, c.n
 
 
+def stacked(pk, copies):
+    """The packing repeated `copies` times along the channel (upwards)."""
+    import xarray as xr
+
+    if copies == 1:
+        return pk
+    h = float(pk.attrs["column_height"]) + 0.1
+    parts = [pk.assign(x=pk["x"] - k * h) for k in range(copies)]
+    out = xr.concat(parts, dim="grain")
+    out.attrs.update(pk.attrs, column_height=copies * h)
+    return out
+
+
+def scaling_from_packings(args, cfg):
+    import xarray as xr
+
+    rows = []
+    for path in args.packings:
+        base = xr.open_dataset(path, engine="netcdf4").load()
+        for copies in sorted({1, args.stack}):
+            pk = stacked(base, copies)
+            per_step, n = bare_rate(pk, cfg, args.steps)
+            rows.append((n, per_step))
+            print(f"{n:6d} grains ({Path(path).stem} x{copies}): {1 / per_step:8.1f} steps/s, "
+                  f"{n / per_step:10,.0f} grain-steps/s", flush=True)
+    ns, ts = np.log([r[0] for r in rows]), np.log([r[1] for r in rows])
+    print(f"cost per step ~ N^{np.polyfit(ns, ts, 1)[0]:.2f} (goal <= 1.1)")
+    print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[500, 2000, 8000])
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--config", default=str(ROOT / "config" / "config.yaml"))
+    ap.add_argument("--packings", nargs="*", default=[])
+    ap.add_argument("--stack", type=int, default=1)
+    ap.add_argument("--skip-overhead", action="store_true")
     args = ap.parse_args()
     cfg = yaml.safe_load(open(args.config))
 
+    if args.packings:
+        scaling_from_packings(args, cfg)
+        return
     # 1. Stage overhead on the reference scene, same steps both ways.
     sc = Scene(16, 0, 1)
     pk = pack.make_packing(sc, cfg["pack"], cfg["physics"], log=open("/dev/null", "w"))
@@ -72,7 +112,7 @@ def main():
     # 2. Cost against size.
     rows = []
     for n_target in args.sizes:
-        width = 16.0 if n_target <= 2000 else 44.0
+        width = 10.0 if n_target <= 1000 else (16.0 if n_target <= 3000 else 44.0)
         pk = packing_with(n_target, width, cfg)
         per_step, n = bare_rate(pk, cfg, args.steps)
         rows.append((n, per_step))
