@@ -47,6 +47,13 @@ def _finish_grid(fig, axes, n_used, title, outputs, dpi):
     _save(fig, outputs, dpi)
 
 
+def _panels(n, height=2.4):
+    """A grid of n panels sharing the y axis, at most 4 to a row."""
+    rows, cols = _grid(n)
+    return plt.subplots(rows, cols, figsize=(2.3 * cols, height * rows), squeeze=False,
+                        sharey=True)
+
+
 def _grid(n):
     cols = min(n, 4)
     rows = int(math.ceil(n / cols))
@@ -57,9 +64,7 @@ def fig_velocity(inp, outputs, cfg):
     """Fig. 5: velocity profiles with the plug-parabola fits."""
     profs = sorted(_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
     fitd = {float(f.attrs["width"]): f for f in (open_dataset(p, stage="fit") for p in inp["fits"])}
-    rows, cols = _grid(len(profs))
-    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.4 * rows), squeeze=False,
-                             sharey=True)
+    fig, axes = _panels(len(profs), 2.4)
     for ax, d in zip(axes.flat, profs):
         b = float(d.attrs["half_width"])
         y = d["y_bin"].values
@@ -109,9 +114,7 @@ def fig_beta(inp, outputs, cfg):
 def fig_concentration(inp, outputs, cfg):
     """Fig. 7: concentration profiles (the experiment's 1.5 d sliding box)."""
     profs = sorted(_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
-    rows, cols = _grid(len(profs))
-    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.3 * rows), squeeze=False,
-                             sharey=True)
+    fig, axes = _panels(len(profs), 2.3)
     for ax, d in zip(axes.flat, profs):
         b = float(d.attrs["half_width"])
         y = d["y"].values
@@ -232,9 +235,7 @@ def _fig_model(inp, outputs, cfg, title, key):
     idx = np.nonzero(keep)[0]
     order = idx[np.argsort(pred[key].values[idx])]
     names = [str(pred["scene"].values[i]) for i in order]
-    rows, cols = _grid(len(names))
-    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.4 * rows), squeeze=False,
-                             sharey=True)
+    fig, axes = _panels(len(names), 2.4)
     a, dt = pred.attrs["alpha"], pred.attrs["dtau"]
     for ax, i in zip(axes.flat, order):
         y = pred["y_bin"].values[i]
@@ -310,9 +311,7 @@ def fig_ngf_compare(inp, outputs, cfg):
                                                       float(pred["width"][i]),
                                                       float(pred["tilt_deg"][i])))
     order = [i for i in order if not names[i].endswith("blocked")]
-    rows, cols = _grid(len(order))
-    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 2.4 * rows), squeeze=False,
-                             sharey=True)
+    fig, axes = _panels(len(order), 2.4)
     ng_names = [str(s) for s in ng["scene"].values]
     for ax, i in zip(axes.flat, order):
         y = pred["y_bin"].values[i]

@@ -66,9 +66,10 @@ def provenance(stage: str, params: dict, wall_seconds: float, **extra) -> dict:
         "Conventions": "CF-1.8",
     }
     for k, val in extra.items():
-        attrs[f"{k}_json" if not isinstance(val, (str, int, float)) else k] = (
-            json.dumps(val, sort_keys=True, default=_json_default)
-            if not isinstance(val, (str, int, float)) else val)
+        if isinstance(val, (str, int, float)):
+            attrs[k] = val
+        else:  # structured values are stored as JSON strings, named <key>_json
+            attrs[f"{k}_json"] = json.dumps(val, sort_keys=True, default=_json_default)
     return attrs
 
 
