@@ -80,24 +80,42 @@ ngf:                            # nonlocal granular fluidity, beside eq. 4 (issu
   grid_points: 801
 
 tradeoff:                       # speed against accuracy (issue 7): snakemake results/figures/fig_tradeoff.png
-  reference: reference
+  reference: reference          # errors of each point against `reference` or `reference_*` of its scene
   points:
-    - {name: reference, width: 16, overrides: {simulate.numerics.dt: 0.005, simulate.numerics.iterations: 40, simulate.plate_speed: 0.025, pack.margin_widths: 1.0}}
-    - {name: default, width: 16}
-    - {name: dt_0.01, width: 16, overrides: {simulate.numerics.dt: 0.01}}
-    - {name: iter_10, width: 16, overrides: {simulate.numerics.iterations: 10}}
-    - {name: slop_0.02, width: 16, overrides: {simulate.numerics.collision_slop: 0.02}}
-    - {name: V_0.025, width: 16, overrides: {simulate.plate_speed: 0.025}}
-    - {name: V_0.1, width: 16, overrides: {simulate.plate_speed: 0.1}}
-    - {name: V_0.2, width: 16, overrides: {simulate.plate_speed: 0.2}}
-    - {name: margins_b, width: 16, overrides: {pack.margin_widths: 0.5}}
-    - {name: kernel_1.0, width: 16, overrides: {profile.kernel_width: 1.0}}
+    # 2b = 16, numerics reference: dt 0.005, 40 iterations, plate 0.025 (2 seeds, 3 windows each)
+    - {name: reference, width: 16, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.005, simulate.numerics.iterations: 40, simulate.plate_speed: 0.025}}
+    # statistics at the default numerics: 4 seeds x 12 measured windows; the points below
+    # that share these overrides analyse the same runs (plate travel and seeds used)
+    - {name: long, width: 16, seeds: [1, 2, 3, 4], overrides: &long {simulate.measure_windows: 12, simulate.max_travel: 250}}
+    - {name: default, width: 16, seeds: [1, 2], windows: 3, overrides: *long}   # = production
+    - {name: seeds_1, width: 16, seeds: [1], windows: 3, overrides: *long}
+    - {name: seeds_4, width: 16, seeds: [1, 2, 3, 4], windows: 3, overrides: *long}
+    - {name: windows_1, width: 16, seeds: [1, 2, 3, 4], windows: 1, overrides: *long}
+    - {name: windows_6, width: 16, seeds: [1, 2, 3, 4], windows: 6, overrides: *long}
+    - {name: kernel_1.0, width: 16, seeds: [1, 2], windows: 3, overrides: {simulate.measure_windows: 12, simulate.max_travel: 250, profile.kernel_width: 1.0}}
+    - {name: kernel_0.25, width: 16, seeds: [1, 2], windows: 3, overrides: {simulate.measure_windows: 12, simulate.max_travel: 250, profile.kernel_width: 0.25}}
+    # numerics, one knob at a time (2 seeds, 3 windows)
+    - {name: dt_0.01, width: 16, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.01}}
+    - {name: iter_10, width: 16, seeds: [1, 2], overrides: {simulate.numerics.iterations: 10}}
+    - {name: iter_40, width: 16, seeds: [1], overrides: {simulate.numerics.iterations: 40}}
+    - {name: slop_0.02, width: 16, seeds: [1, 2], overrides: {simulate.numerics.collision_slop: 0.02}}
+    - {name: V_0.025, width: 16, seeds: [1], overrides: {simulate.plate_speed: 0.025}}
+    - {name: V_0.1, width: 16, seeds: [1, 2], overrides: {simulate.plate_speed: 0.1}}
+    - {name: V_0.2, width: 16, seeds: [1, 2], overrides: {simulate.plate_speed: 0.2}}
+    - {name: margins_b, width: 16, seeds: [1, 2], overrides: {pack.margin_widths: 0.5}}
+    # column: a tall free-surface column (no lid; Janssen-saturated by its own weight)
+    - {name: tall_free_surface, width: 16, column: full, overrides: {pack.full_height: 160}}
+    # stability at the extremes: each must be stopped by a guard or flagged
     - {name: extreme_dt_0.05, width: 16, overrides: {simulate.numerics.dt: 0.05, simulate.overlap_max: 0.1}}
     - {name: extreme_iter_2, width: 16, overrides: {simulate.numerics.iterations: 2}}
     - {name: extreme_V_1.0, width: 16, overrides: {simulate.plate_speed: 1.0}}
     - {name: extreme_tilt_68, width: 16, tilt_deg: 68}
     - {name: extreme_width_4, width: 4}
-    - {name: tall_free_surface, width: 16, column: full, overrides: {pack.full_height: 160}}
+    # 2b = 44, the widest bin: reference = dt 0.01 (2 seeds, 3 windows; 27 min per seed)
+    - {name: reference_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.01}}
+    - {name: dt_0.02_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.02, simulate.measure_windows: 6}}
+    - {name: dt_0.02_w44_3win, width: 44, seeds: [1, 2], windows: 3, overrides: {simulate.numerics.dt: 0.02, simulate.measure_windows: 6}}
+    - {name: margins_b_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.02, pack.margin_widths: 0.5}}
 
 figures:
   dpi: 150

@@ -81,6 +81,8 @@ tradeoff:
     - {name: reference, width: 8, overrides: {simulate.numerics.dt: 0.005}}
     - {name: default, width: 8}
     - {name: extreme_dt_0.1, width: 8, overrides: {simulate.numerics.dt: 0.1, simulate.numerics.iterations: 1}}
+    - {name: kernel_1.0, width: 8, overrides: {profile.kernel_width: 1.0}}   # reuses default's run
+    - {name: windows_1, width: 8, windows: 1}                               # reuses default's run
 
 figures:
   dpi: 80

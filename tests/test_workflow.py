@@ -106,6 +106,12 @@ def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
     assert not UPSTREAM & set(jobs)
 
 
+def test_tradeoff_analysis_points_share_the_dem_run(smoke_run):
+    # kernel_1.0 and windows_1 differ from `default` only in the analysis: one run serves all
+    jobs = dry_run_jobs(smoke_run, "results/figures/fig_tradeoff.png", *SMOKE)
+    assert jobs["tradeoff_run"] == 3 and jobs["tradeoff_point"] == 5
+
+
 def test_tradeoff_study_records_errors_costs_and_failures(smoke_run):
     run_snakemake(smoke_run, "results/figures/fig_tradeoff.png", *SMOKE)
     d = io.open_dataset(smoke_run / "results/tradeoff/summary.nc", stage="tradeoff")
@@ -120,3 +126,19 @@ def test_tradeoff_study_records_errors_costs_and_failures(smoke_run):
     assert "DEMError" in d.attrs["failures_json"]
     # the default (cheaper) point costs less than the reference
     assert float(d["dem_seconds"][names.index("default")]) < float(d["dem_seconds"][ref])
+    # analysis-only points: same run, so the same cost; fewer windows cost less
+    i_def, i_k, i_w = (names.index(n) for n in ("default", "kernel_1.0", "windows_1"))
+    assert float(d["dem_seconds"][i_k]) == float(d["dem_seconds"][i_def])
+    assert float(d["dem_seconds"][i_w]) < float(d["dem_seconds"][i_def])
+    assert int(d["n_windows"][i_w]) == 1 < int(d["n_windows"][i_def])
+    # the kernel acts on the coarse-grained stresses (the binned u(y) does not use it)
+    assert float(d["momentum_balance_error"][i_k]) != float(d["momentum_balance_error"][i_def])
+
+
+def test_tradeoff_profile_setting_never_reruns_a_dem_run(smoke_run):
+    variant = _variant(smoke_run, "kernel_width: 0.5", "kernel_width: 0.6")
+    jobs = dry_run_jobs(smoke_run, "results/figures/fig_tradeoff.png", *variant)
+    assert jobs.get("tradeoff_point") == 5 and "tradeoff_run" not in jobs
+    jobs = dry_run_jobs(smoke_run, "results/figures/fig_tradeoff.png",
+                        *_variant(smoke_run, "plate_speed: 0.1", "plate_speed: 0.12"))
+    assert jobs.get("tradeoff_run") == 3

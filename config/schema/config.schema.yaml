@@ -163,7 +163,10 @@ properties:
             name: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
             width: {type: number, minimum: 2}
             tilt_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 0}
-            seed: {type: integer, minimum: 0, default: 1}
+            seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1, default: [1],
+                    description: "seeds run for this point; points with equal DEM settings share runs"}
+            windows: {type: integer, minimum: 1,
+                      description: "use only the first N measured windows of each seed (cost prorated by plate travel)"}
             column: {type: string, enum: [lid, full], default: lid}
             overrides: {type: object, default: {}}
   figures:

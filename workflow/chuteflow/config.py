@@ -21,7 +21,8 @@ STAGE_MODULES = {
     "model": ("model.py",),
     "ngf": ("ngf.py", "model.py"),
     "figures": ("figures.py",),
-    "tradeoff": ("tradeoff.py", "dem.py", "pack.py", "simulate.py", "profile.py", "fits.py"),
+    "tradeoff_run": ("tradeoff_run.py", "dem.py", "pack.py", "simulate.py", "scene.py"),
+    "tradeoff": ("tradeoff.py", "tradeoff_run.py", "profile.py", "fits.py"),
 }
 
 

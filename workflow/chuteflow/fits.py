@@ -86,7 +86,11 @@ def fit_shear_zone(y, u, half_width, u_se=None, symmetric=True, n_starts=8):
 
 
 def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, seed=0):
-    """Fit the mean profile and resample windows (within seeds, stratified) for a CI."""
+    """Fit the mean profile; its uncertainty from a two-level bootstrap: resample the
+    seeds (independent runs), then the windows within each drawn seed.  With only two
+    seeds a seed-only bootstrap has three distinct resamples and understates the error;
+    the window level adds the time fluctuations of the profile (windows 10 d apart are
+    treated as exchangeable within a run; the trade study checks their correlation)."""
     rng = np.random.default_rng(seed)
     u_windows = np.asarray(u_windows, float)
     mean = np.nanmean(u_windows, axis=0)
@@ -96,14 +100,10 @@ def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, 
     groups = np.asarray(groups)
     keys = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wall_upper")
     samples = {k: [] for k in keys}
-    ug = np.unique(groups)
+    members = [np.nonzero(groups == g)[0] for g in np.unique(groups)]
     for _ in range(n_boot if n > 1 else 0):
-        # Resample seeds if there are several (independent), else windows.
-        if len(ug) >= 2:
-            pick = rng.choice(ug, len(ug))
-            rows = np.concatenate([np.nonzero(groups == g)[0] for g in pick])
-        else:
-            rows = rng.integers(0, n, n)
+        pick = rng.integers(0, len(members), len(members))
+        rows = np.concatenate([rng.choice(members[g], len(members[g])) for g in pick])
         try:
             r = fit_shear_zone(y, np.nanmean(u_windows[rows], axis=0), half_width, se, symmetric)
         except FitError:

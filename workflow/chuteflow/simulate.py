@@ -55,6 +55,19 @@ def lid_force(half_width: float, area_fraction: float, janssen_k_mu: float,
             * area_fraction * 2.0 * half_width)
 
 
+def scene_params(sim: dict, width: float) -> dict:
+    """The simulate section one scene runs with: wide bins (2b >= wide_numerics.min_width)
+    take `wide_numerics` over `numerics` (deeper columns press harder, so contacts need a
+    smaller dt).  The `wide_numerics` key itself is dropped, so a change to it reruns only
+    the scenes it applies to."""
+    out = {k: v for k, v in sim.items() if k != "wide_numerics"}
+    wide = sim.get("wide_numerics")
+    if wide and width >= wide["min_width"]:
+        out["numerics"] = {**out["numerics"],
+                           **{k: v for k, v in wide.items() if k != "min_width"}}
+    return out
+
+
 def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
               log=sys.stderr) -> xr.Dataset:
     t_wall0 = time.perf_counter()

@@ -1,15 +1,24 @@
 """Speed against accuracy: one study point = the default settings with some overrides.
 
-Each point runs pack -> simulate -> profile -> fit for one scene in-process and records
-its cost (DEM wall time, grain-steps/s) and its accuracy against the study's reference
-point of the same width (beta error, rms error of u(y)), plus the flux-condition error,
-overlaps, inertial number and momentum balance.  A point that a guard stops (blow-up,
-overlap, no flow, never steady) is recorded as failed with the guard's message: that is
-how the study maps the boundary of the safe region.
+A point is run in two steps, so that points differing only in how the data are analysed
+share one DEM run:
+
+1. `run_dem` packs and simulates one (point, seed) with the point's physics/pack/simulate
+   overrides and records its cost.  Points whose DEM settings are equal (a kernel-width
+   point and the default, or a "2 seeds" point and a "6 seeds" point) use the same run
+   file: `run_source` names it after the first point in the study that needs it.
+2. `analyse_point` coarse-grains and fits the point's seeds with its profile overrides,
+   optionally keeping only the first `windows` measured windows of each seed (plate travel
+   used for averaging; its cost is then prorated by plate travel).
+
+A point records its cost (DEM wall time of all its seeds, grain-steps/s) and accuracy
+against the study's reference point of the same scene (beta error, rms error of u(y)),
+plus the flux-condition error, overlaps, inertial number and momentum balance.  A run
+that a guard stops (blow-up, overlap, no flow, never steady) is recorded as failed with
+the guard's message: that is how the study maps the boundary of the safe region.
 """
 from __future__ import annotations
 
-import copy
 import json
 import math
 import sys
@@ -18,83 +27,139 @@ import time
 import numpy as np
 import xarray as xr
 
-from . import dem, fits, pack, profile, simulate
+from . import dem, fits, profile
+from .tradeoff_run import (DEM_SECTIONS, SECTIONS, apply_overrides, point_seeds,  # noqa: F401
+                           run_source, split_run_id)
 from .io import open_dataset, provenance, var, write_dataset
-from .scene import Scene
 
-SECTIONS = ("physics", "pack", "simulate", "profile")
-
-
-def apply_overrides(cfg: dict, overrides: dict) -> dict:
-    """Copy of the config sections with dotted-key overrides, e.g. simulate.numerics.dt."""
-    out = {k: copy.deepcopy(cfg[k]) for k in SECTIONS}
-    for key, value in overrides.items():
-        parts = key.split(".")
-        if parts[0] not in out:
-            raise KeyError(f"tradeoff override {key!r}: first part must be one of {SECTIONS}")
-        d = out[parts[0]]
-        for p in parts[1:-1]:
-            d = d[p]
-        if parts[-1] not in d:
-            raise KeyError(f"tradeoff override {key!r}: no such key in config section")
-        d[parts[-1]] = value
-    return out
+METRIC_UNITS = {"dem_seconds": "s", "grain_steps_per_second": "1/s", "beta": "d", "beta_se": "d",
+                "beta_seed_sd": "d", "steady_travel": "d", "total_travel": "d",
+                "travel_used": "d", "beta_window_sd": "d"}
 
 
-def run_point(point: dict, cfg: dict, log=sys.stderr) -> xr.Dataset:
+def _window_cost_fraction(run: xr.Dataset, n_used: int) -> float:
+    """Fraction of the run's plate travel needed to reach the end of its n_used-th
+    measured window (the run could have stopped there)."""
+    ends = run["window_end"].values[run["window_steady"].values == 1]
+    if n_used >= len(ends):
+        return 1.0
+    return float(ends[n_used - 1] / run.attrs["total_travel"])
+
+
+def _window_betas(prof: xr.Dataset, b: float, symmetric: bool) -> np.ndarray:
+    """beta of every single window's profile (NaN where a window alone cannot be fitted)."""
+    out = []
+    for u in prof["u_window"].values:
+        try:
+            out.append(fits.fit_shear_zone(prof["y_bin"].values, u, b, None, symmetric)["beta"])
+        except fits.FitError:
+            out.append(math.nan)
+    return np.array(out, float)
+
+
+def _lag1(x: np.ndarray, seeds: np.ndarray) -> float:
+    """Lag-1 autocorrelation of consecutive windows of the same seed (pooled): near 0 means
+    windows 10 d apart are independent samples of the shear zone."""
+    pairs = [(x[i], x[i + 1]) for i in range(len(x) - 1)
+             if seeds[i] == seeds[i + 1] and np.isfinite(x[i]) and np.isfinite(x[i + 1])]
+    if len(pairs) < 4:
+        return math.nan
+    a = np.array(pairs)
+    mu = np.nanmean(x)
+    return float(np.mean((a[:, 0] - mu) * (a[:, 1] - mu)) / np.nanvar(x))
+
+
+def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 200,
+                  log=sys.stderr) -> xr.Dataset:
+    """Coarse-grain and fit a point's runs (one per seed) into its study record."""
     name = point["name"]
-    c = apply_overrides(cfg, point.get("overrides", {}))
-    sc = Scene(point["width"], point.get("tilt_deg", 0.0), point.get("seed", 1), "free",
-               point.get("column", "lid"))
-    metrics = {"failed": 0, "dem_seconds": math.nan, "grain_steps_per_second": math.nan,
-               "beta": math.nan, "beta_se": math.nan, "u_wall": math.nan, "flux_error": math.nan,
-               "overlap_max": math.nan, "overlap_mean": math.nan, "inertial_number": math.nan,
-               "momentum_balance_error": math.nan, "n_grains": 0, "steady_travel": math.nan,
-               "total_travel": math.nan}
+    c = apply_overrides(cfg, point.get("overrides", {}), ("profile",))["profile"]
+    b = 0.5 * float(point["width"])
+    keep = point.get("windows")
+    metrics = {k: math.nan for k in (
+        "dem_seconds", "grain_steps_per_second", "beta", "beta_se", "beta_seed_sd", "u_wall",
+        "flux_error", "overlap_max", "overlap_mean", "inertial_number",
+        "momentum_balance_error", "steady_travel", "total_travel", "travel_used",
+        "beta_window_sd", "beta_window_lag1")}
+    metrics.update(failed=0, n_grains=0, n_seeds=len(runs), n_windows=0)
+    u = np.full(int(round(2 * b / c["bin_width"])), np.nan)
+    failed = [r.attrs["failure"] for r in runs if int(r.attrs["failed"])]
+    cost = []
     message = ""
-    b = sc.half_width
-    u = np.full(int(round(2 * b / c["profile"]["bin_width"])), np.nan)
     try:
-        pk = pack.make_packing(sc, c["pack"], c["physics"], log)
-        t0 = time.perf_counter()
-        run = simulate.run_scene(sc, pk, c["physics"], c["simulate"], log)
-        metrics["dem_seconds"] = time.perf_counter() - t0
-        metrics.update(grain_steps_per_second=run.attrs["grain_steps_per_second"],
-                       overlap_max=float(run["overlap_max"].max()),
-                       overlap_mean=float(run["overlap_mean"].mean()),
-                       inertial_number=run.attrs["inertial_number"],
-                       n_grains=int(run.attrs["n_grains"]),
-                       steady_travel=run.attrs["steady_travel"],
-                       total_travel=run.attrs["total_travel"])
-        per = profile.coarse_grain_run(run, c["profile"])
-        prof = profile.combine([per], [sc.seed], [dict(run.attrs)], c["profile"])
+        if failed:
+            raise dem.DEMError(failed[0].split(": ", 1)[-1])
+        per, attrs, seeds, per_seed_beta = [], [], [], []
+        for r in runs:
+            pr = profile.coarse_grain_run(r, c)
+            n_used = pr.sizes["window"] if keep is None else min(int(keep), pr.sizes["window"])
+            pr = pr.isel(window=slice(0, n_used))
+            frac = _window_cost_fraction(r, n_used)
+            cost.append(float(r.attrs["dem_seconds"]) * frac)
+            metrics["travel_used"] = (0 if math.isnan(metrics["travel_used"])
+                                      else metrics["travel_used"]) + n_used * float(
+                                          r.attrs["window_travel"])
+            per.append(pr)
+            attrs.append(dict(r.attrs))
+            seeds.append(int(r.attrs["seed"]))
+            one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(pr["u_window"].values, 0),
+                                      b, None, point.get("tilt_deg", 0.0) == 0)
+            per_seed_beta.append(one["beta"])
+        prof = profile.combine(per, seeds, attrs, c)
+        beta_window = _window_betas(prof, b, point.get("tilt_deg", 0.0) == 0)
         u = prof["u"].values
-        metrics["flux_error"] = abs(float(prof["flux"]) - 1.0)
-        metrics["momentum_balance_error"] = float(prof["momentum_balance_error"])
-        r = fits.bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
-                               prof["seed"].values, sc.tilt_deg == 0, 100, 0)
-        metrics.update(beta=r["beta"], beta_se=r["beta_se"],
-                       u_wall=0.5 * (r["u_wall_lower"] + r["u_wall_upper"]))
+        rr = fits.bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
+                                prof["seed"].values, point.get("tilt_deg", 0.0) == 0, n_boot, 0)
+        metrics.update(
+            dem_seconds=float(sum(cost)),
+            grain_steps_per_second=float(np.mean([a["grain_steps_per_second"] for a in attrs])),
+            overlap_max=float(max(float(r["overlap_max"].max()) for r in runs)),
+            overlap_mean=float(np.mean([float(r["overlap_mean"].mean()) for r in runs])),
+            inertial_number=float(np.mean([a["inertial_number"] for a in attrs])),
+            n_grains=int(attrs[0]["n_grains"]),
+            steady_travel=float(np.mean([a["steady_travel"] for a in attrs])),
+            total_travel=float(np.sum([a["total_travel"] for a in attrs])),
+            flux_error=abs(float(prof["flux"]) - 1.0),
+            momentum_balance_error=float(prof["momentum_balance_error"]),
+            beta=rr["beta"], beta_se=rr["beta_se"],
+            beta_seed_sd=float(np.std(per_seed_beta, ddof=1)) if len(runs) > 1 else math.nan,
+            u_wall=0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]),
+            n_windows=int(prof.sizes["window"]),
+            beta_window_sd=float(np.nanstd(beta_window, ddof=1)) if len(beta_window) > 1
+            else math.nan,
+            beta_window_lag1=_lag1(beta_window, prof["seed"].values))
     except (dem.DEMError, profile.ProfileError, fits.FitError) as exc:
         metrics["failed"] = 1
         message = f"{type(exc).__name__}: {exc}"
+        metrics["dem_seconds"] = float(sum(float(r.attrs["dem_seconds"]) for r in runs))
         print(f"[tradeoff {name}] failed: {message}", file=log, flush=True)
-    yb = -b + c["profile"]["bin_width"] * (np.arange(len(u)) + 0.5)
-    units = {"dem_seconds": "s", "grain_steps_per_second": "1/s", "beta": "d", "beta_se": "d",
-             "steady_travel": "d", "total_travel": "d"}
+        per_seed_beta = [math.nan] * len(runs)
+    yb = -b + c["bin_width"] * (np.arange(len(u)) + 0.5)
     ds = xr.Dataset(
-        {k: ((), float(v), {"units": units.get(k, "1"), "long_name": k.replace("_", " ")})
+        {k: ((), float(v), {"units": METRIC_UNITS.get(k, "1"), "long_name": k.replace("_", " ")})
          for k, v in metrics.items()},
-        attrs={"title": f"tradeoff point {name}", "point": name, "width": sc.width,
-               "tilt_deg": sc.tilt_deg, "failure": message,
+        attrs={"title": f"tradeoff point {name}", "point": name, "width": float(point["width"]),
+               "tilt_deg": float(point.get("tilt_deg", 0.0)), "failure": message,
+               "seeds": ",".join(str(int(r.attrs["seed"])) for r in runs),
                "overrides_json": json.dumps(point.get("overrides", {}), sort_keys=True)})
+    ds["dem_seconds"].attrs["long_name"] = ("DEM wall time of all seeds on one core (prorated "
+                                            "by plate travel when fewer windows are used)")
+    ds["beta_se"].attrs["long_name"] = "bootstrap sd of beta (seeds, then windows within seeds)"
+    ds["beta_seed_sd"].attrs["long_name"] = "sd of single-seed beta between the point's seeds"
+    ds["beta_window_sd"].attrs["long_name"] = "sd of single-window beta over all windows"
+    ds["beta_window_lag1"].attrs["long_name"] = ("lag-1 autocorrelation of single-window beta "
+                                                 "within a seed (0: independent windows)")
     ds["u"] = var(u, ("y_bin",), "1", "velocity profile u(y)")
-    ds = ds.assign_coords(y_bin=var(yb, ("y_bin",), "d", "bin centre"))
+    ds["beta_seed"] = var(np.array(per_seed_beta, float), ("seed",), "d",
+                          "beta fitted to each seed's mean profile alone")
+    ds = ds.assign_coords(y_bin=var(yb, ("y_bin",), "d", "bin centre"),
+                          seed=var(np.array([int(r.attrs["seed"]) for r in runs]), ("seed",), "1",
+                                   "seed"))
     return ds
 
 
 def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
-    """Errors against the reference point of each width; Pareto flags (cost vs error)."""
+    """Errors against the reference point of each scene; Pareto flags (cost vs error)."""
     names = [p.attrs["point"] for p in points]
     ref_name = study["reference"]
     key = lambda p: (float(p.attrs["width"]), float(p.attrs["tilt_deg"]))  # noqa: E731
@@ -122,6 +187,9 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
                               "rms of u(y) - u_reference(y)")
     data["width"] = var(np.array([float(p.attrs["width"]) for p in points]), ("point",), "d",
                         "bin width 2b")
+    data["reference_point"] = var(np.array([refs[key(p)].attrs["point"] if key(p) in refs else ""
+                                            for p in points]), ("point",), "1",
+                                  "the point this one's errors are measured against")
     cost = np.array(cols["cost"])
     err = np.array(cols["u_rms_error"])
     width = np.array([float(p.attrs["width"]) for p in points])
@@ -135,18 +203,27 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
     data["pareto"] = var(pareto, ("point",), "1", "1: not dominated in (DEM time, u error)")
     ds = xr.Dataset(data, coords={"point": var(np.array(names), ("point",), "1", "study point")},
                     attrs={"title": "speed against accuracy", "reference": ref_name,
+                           "seeds_json": json.dumps({p.attrs["point"]: p.attrs["seeds"]
+                                                     for p in points}),
                            "failures_json": json.dumps(
                                {p.attrs["point"]: p.attrs["failure"] for p in points
                                 if p.attrs["failure"]})})
     return ds
 
 
-def run_point_io(point_name: str, cfg: dict, out_path: str, log=sys.stderr):
+# --- I/O edges ------------------------------------------------------------------
+def _point(cfg: dict, name: str) -> dict:
+    return next(p for p in cfg["tradeoff"]["points"] if p["name"] == name)
+
+
+def analyse_point_io(point_name: str, run_paths: list[str], cfg: dict, out_path: str,
+                     log=sys.stderr):
     t0 = time.perf_counter()
-    study = cfg["tradeoff"]
-    point = next(p for p in study["points"] if p["name"] == point_name)
-    ds = run_point(point, cfg, log)
-    ds.attrs.update(provenance("tradeoff", cfg, time.perf_counter() - t0, point=point))
+    point = _point(cfg, point_name)
+    runs = [open_dataset(p, stage="tradeoff") for p in run_paths]
+    ds = analyse_point(point, runs, cfg, cfg.get("fit", {}).get("n_boot", 200), log)
+    ds.attrs.update(provenance("tradeoff", cfg, time.perf_counter() - t0, point=point,
+                               runs=[str(p) for p in run_paths]))
     write_dataset(ds, out_path)
 
 

@@ -1,6 +1,7 @@
 # Shared helpers: the scene lists implied by the config, checked before any job runs.
 from chuteflow.config import check, groups, calibration_group, code_version, scene_group
 from chuteflow.scene import Scene, SCENE_PATTERN
+from chuteflow.simulate import scene_params
 
 check(config)
 

@@ -1,12 +1,7 @@
 def simulate_params(scene):
-    """This scene's simulate section: wide bins take `wide_numerics` (smaller dt, deeper
-    columns press harder); the key itself is not passed, so a change to it reruns only
-    the scenes it applies to."""
-    sim = {k: v for k, v in config["simulate"].items() if k != "wide_numerics"}
-    wide = config["simulate"].get("wide_numerics")
-    if wide and scene.width >= wide["min_width"]:
-        sim["numerics"] = {**sim["numerics"], **{k: v for k, v in wide.items() if k != "min_width"}}
-    return {"simulate": sim, "physics": config["physics"]}
+    """This scene's simulate section (wide bins take `wide_numerics`, see
+    chuteflow.simulate.scene_params) and the physics."""
+    return {"simulate": scene_params(config["simulate"], scene.width), "physics": config["physics"]}
 
 
 rule simulate:

@@ -1,0 +1,119 @@
+"""Tradeoff study, step 1: pack and simulate one seed of a study point, timed.
+
+Kept apart from the analysis (chuteflow.tradeoff) so that a change to how points are
+analysed never reruns their DEM: the run rule's code version hashes this module and the
+DEM stages only.  Points whose DEM settings are equal share a run (`run_source`).
+"""
+from __future__ import annotations
+
+import copy
+import json
+import sys
+import time
+
+import xarray as xr
+
+from . import dem, pack, simulate
+from .io import provenance, write_dataset
+from .scene import Scene
+
+DEM_SECTIONS = ("physics", "pack", "simulate")
+SECTIONS = DEM_SECTIONS + ("profile",)
+
+
+def apply_overrides(cfg: dict, overrides: dict, sections=SECTIONS) -> dict:
+    """Copy of the config sections with dotted-key overrides, e.g. simulate.numerics.dt.
+
+    Overrides of sections not in `sections` are checked and skipped (the DEM step does
+    not see profile overrides)."""
+    out = {k: copy.deepcopy(cfg[k]) for k in sections}
+    for key, value in overrides.items():
+        parts = key.split(".")
+        if parts[0] not in SECTIONS:
+            raise KeyError(f"tradeoff override {key!r}: first part must be one of {SECTIONS}")
+        if parts[0] not in out:
+            continue
+        d = out[parts[0]]
+        for p in parts[1:-1]:
+            if not isinstance(d.get(p), dict):
+                raise KeyError(f"tradeoff override {key!r}: no such key in config section")
+            d = d[p]
+        if parts[-1] not in d:
+            raise KeyError(f"tradeoff override {key!r}: no such key in config section")
+        d[parts[-1]] = value
+    return out
+
+
+def point_seeds(point: dict) -> list[int]:
+    return [int(s) for s in point.get("seeds", [1])]
+
+
+def point_scene(point: dict, seed: int) -> Scene:
+    return Scene(point["width"], point.get("tilt_deg", 0.0), seed, "free",
+                 point.get("column", "lid"))
+
+
+def dem_config(point: dict, cfg: dict) -> dict:
+    """physics/pack/simulate for this point: the scene's production numerics (wide bins
+    take `simulate.wide_numerics`), then the point's overrides on top."""
+    base = {k: copy.deepcopy(cfg[k]) for k in DEM_SECTIONS}
+    base["simulate"] = simulate.scene_params(base["simulate"], float(point["width"]))
+    return apply_overrides(base, point.get("overrides", {}), DEM_SECTIONS)
+
+
+def _dem_signature(point: dict) -> str:
+    dem_over = {k: v for k, v in point.get("overrides", {}).items()
+                if k.split(".")[0] in DEM_SECTIONS}
+    return json.dumps([float(point["width"]), float(point.get("tilt_deg", 0.0)),
+                       point.get("column", "lid"), dem_over], sort_keys=True)
+
+
+def run_source(points: list[dict], name: str, seed: int) -> str:
+    """Run id '{point}_s{seed}' of the DEM run that point `name` uses for `seed`: the first
+    point in the study with the same scene and DEM overrides that runs this seed."""
+    point = next(p for p in points if p["name"] == name)
+    sig = _dem_signature(point)
+    for p in points:
+        if _dem_signature(p) == sig and seed in point_seeds(p):
+            return f"{p['name']}_s{seed}"
+    raise KeyError(f"tradeoff point {name!r} does not run seed {seed}")
+
+
+def split_run_id(run_id: str) -> tuple[str, int]:
+    name, seed = run_id.rsplit("_s", 1)
+    return name, int(seed)
+
+
+def run_dem(point: dict, seed: int, cfg: dict, log=sys.stderr) -> xr.Dataset:
+    """Pack and simulate one seed of a point; a guard's stop becomes a failed record."""
+    c = dem_config(point, cfg)
+    sc = point_scene(point, seed)
+    t0 = time.perf_counter()
+    try:
+        pk = pack.make_packing(sc, c["pack"], c["physics"], log)
+        t1 = time.perf_counter()
+        run = simulate.run_scene(sc, pk, c["physics"], c["simulate"], log)
+        run.attrs.update(failed=0, failure="", dem_seconds=time.perf_counter() - t1,
+                         pack_seconds=t1 - t0)
+    except dem.DEMError as exc:
+        message = f"{type(exc).__name__}: {exc}"
+        print(f"[tradeoff {point['name']} seed {seed}] failed: {message}", file=log, flush=True)
+        run = xr.Dataset(attrs={"failed": 1, "failure": message, "seed": seed,
+                                "dem_seconds": time.perf_counter() - t0,
+                                "title": f"failed tradeoff run {point['name']} seed {seed}"})
+    run.attrs.update(point=point["name"], width=sc.width, tilt_deg=sc.tilt_deg)
+    return run
+
+
+# --- I/O edge -------------------------------------------------------------------
+def _point(cfg: dict, name: str) -> dict:
+    return next(p for p in cfg["tradeoff"]["points"] if p["name"] == name)
+
+
+def run_dem_io(run_id: str, cfg: dict, out_path: str, log=sys.stderr):
+    t0 = time.perf_counter()
+    name, seed = split_run_id(run_id)
+    point = _point(cfg, name)
+    ds = run_dem(point, seed, cfg, log)
+    ds.attrs.update(provenance("tradeoff", cfg, time.perf_counter() - t0, point=point))
+    write_dataset(ds, out_path)
