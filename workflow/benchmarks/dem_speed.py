@@ -5,7 +5,7 @@
 2. Grain-steps per second against system size, and the growth exponent of the cost.
 
     python workflow/benchmarks/dem_speed.py [--sizes 500 2000 8000] [--steps 400]
-    python workflow/benchmarks/dem_speed.py --packings results/packings/*.nc --stack 2
+    python workflow/benchmarks/dem_speed.py --packings results/packings/*.nc --stack 2 4
 
 With --packings the sizes come from settled packings of a reproduction (each also stacked
 `--stack` times along the channel, which is quick where settling 8,000 grains is not).
@@ -63,21 +63,34 @@ def stacked(pk, copies):
     return out
 
 
-def scaling_from_packings(args, cfg):
+def _measure(path, copies, cfg, steps):
+    """One size in a fresh process: (grains, seconds per step, peak RSS in MB)."""
     import xarray as xr
 
+    pk = stacked(xr.open_dataset(path, engine="netcdf4").load(), copies)
+    per_step, n = bare_rate(pk, cfg, steps)
+    return n, per_step, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def scaling_from_packings(args, cfg):
+    import multiprocessing as mp
+
     rows = []
+    ctx = mp.get_context("spawn")
     for path in args.packings:
-        base = xr.open_dataset(path, engine="netcdf4").load()
-        for copies in sorted({1, args.stack}):
-            pk = stacked(base, copies)
-            per_step, n = bare_rate(pk, cfg, args.steps)
-            rows.append((n, per_step))
+        for copies in sorted(set([1] + list(args.stack))):
+            with ctx.Pool(1) as pool:
+                n, per_step, rss = pool.apply(_measure, (path, copies, cfg, args.steps))
+            rows.append((n, per_step, rss))
             print(f"{n:6d} grains ({Path(path).stem} x{copies}): {1 / per_step:8.1f} steps/s, "
-                  f"{n / per_step:10,.0f} grain-steps/s", flush=True)
+                  f"{n / per_step:10,.0f} grain-steps/s, peak RSS {rss:.0f} MB", flush=True)
+    rows.sort()
     ns, ts = np.log([r[0] for r in rows]), np.log([r[1] for r in rows])
-    print(f"cost per step ~ N^{np.polyfit(ns, ts, 1)[0]:.2f} (goal <= 1.1)")
-    print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    print(f"cost per step ~ N^{np.polyfit(ns, ts, 1)[0]:.2f} over {rows[0][0]}-{rows[-1][0]} "
+          f"grains (goal <= 1.1)")
+    big = [r for r in rows if r[0] >= 2000]
+    if len(big) >= 2:
+        print(f"  above 2,000 grains: N^{np.polyfit(np.log([r[0] for r in big]), np.log([r[1] for r in big]), 1)[0]:.2f}")
 
 
 def main():
@@ -86,7 +99,8 @@ def main():
     ap.add_argument("--steps", type=int, default=400)
     ap.add_argument("--config", default=str(ROOT / "config" / "config.yaml"))
     ap.add_argument("--packings", nargs="*", default=[])
-    ap.add_argument("--stack", type=int, default=1)
+    ap.add_argument("--stack", type=int, nargs="+", default=[1],
+                    help="also time each packing stacked this many times along the channel")
     ap.add_argument("--skip-overhead", action="store_true")
     args = ap.parse_args()
     cfg = yaml.safe_load(open(args.config))

@@ -178,8 +178,9 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
         mu_up = abs(np.sum((wgt * fxc)[up])) / max(abs(np.sum((wgt * fyc)[up])), 1e-12)
         # Stress fluctuations at the scale of a few grains, one snapshot at a time:
         # virial shear stress of the contacts whose midpoint lies in an l x l cell.
+        # (in force/length units here; divided by the same bulk density as the mean
+        # stresses after the loop, so std/mean ratios compare like with like)
         fl_std, fl_mean, fl_sy, fl_h = [], [], [], []
-        rho_bulk = float(np.mean(rho[np.abs(yg) <= b - 1]))
         mx = xa - 0.5 * lxc
         my = ay[cmask] - 0.5 * lyc
         for ell in scales:
@@ -193,9 +194,8 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
             cell = (s_local * ncx + ix) * ncy + iy
             ncell = ns * ncx * ncy
             tau_c = np.bincount(cell[ok], weights=(0.5 * (fxc * lyc + fyc * lxc))[ok],
-                                minlength=ncell) / (ell * ell * rho_bulk)
-            sy_c = np.bincount(cell[ok], weights=(fyc * lyc)[ok], minlength=ncell) / (
-                ell * ell * rho_bulk)
+                                minlength=ncell) / (ell * ell)
+            sy_c = np.bincount(cell[ok], weights=(fyc * lyc)[ok], minlength=ncell) / (ell * ell)
             tau_c = tau_c.reshape(ns * ncx, ncy)
             sy_c = sy_c.reshape(ns * ncx, ncy)
             ycell = -b + ell * (np.arange(ncy) + 0.5)
@@ -223,6 +223,8 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
         A[key] = A[key] / inside
     rho_bulk = float(np.mean(A["rho"][:, np.abs(yg) <= b - 1]))
     unit = rho_bulk  # stresses in rho_bulk g d (g = d = 1 in simulation units)
+    for key in ("fl_std", "fl_mean", "fl_sy_std"):
+        A[key] = A[key] / unit
     sx = (A["sxx"] + A["kxx"]) / unit
     sy = (A["syy"] + A["kyy"]) / unit
     tau = (A["sxy"] + A["kxy"]) / unit

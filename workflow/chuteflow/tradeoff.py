@@ -170,11 +170,15 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
     for p in points:
         if p.attrs["point"].startswith(ref_name + "_"):
             refs[key(p)] = p
-    cols = {k: [] for k in ("beta_error", "u_rms_error", "cost")}
+    cols = {k: [] for k in ("beta_error", "beta_error_se", "u_rms_error", "cost")}
     for p in points:
         ref = refs.get(key(p))
         ok = ref is not None and not int(p["failed"]) and not int(ref["failed"])
         cols["beta_error"].append(abs(float(p["beta"]) - float(ref["beta"])) if ok else math.nan)
+        # the reference is itself a finite sample: its error adds (zero for itself)
+        cols["beta_error_se"].append(
+            (0.0 if p is ref else math.hypot(float(p["beta_se"]), float(ref["beta_se"])))
+            if ok else math.nan)
         cols["u_rms_error"].append(float(np.sqrt(np.nanmean((p["u"].values - ref["u"].values) ** 2)))
                                    if ok and p.sizes["y_bin"] == ref.sizes["y_bin"] else math.nan)
         cols["cost"].append(float(p["dem_seconds"]))
@@ -183,6 +187,8 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
                    points[0][k].attrs["long_name"]) for k in scal}
     data["beta_error"] = var(np.array(cols["beta_error"]), ("point",), "d",
                              "|beta - beta_reference| for the same width and tilt")
+    data["beta_error_se"] = var(np.array(cols["beta_error_se"]), ("point",), "d",
+                                "standard error of beta - beta_reference (both bootstraps)")
     data["u_rms_error"] = var(np.array(cols["u_rms_error"]), ("point",), "1",
                               "rms of u(y) - u_reference(y)")
     data["width"] = var(np.array([float(p.attrs["width"]) for p in points]), ("point",), "d",

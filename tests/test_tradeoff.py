@@ -1,0 +1,81 @@
+"""The trade study's bookkeeping: which points share a DEM run, what each run sees."""
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from chuteflow import fits, tradeoff, tradeoff_run
+from conftest import ROOT
+
+CFG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+POINTS = [
+    {"name": "default", "width": 16, "seeds": [1, 2]},
+    {"name": "kernel", "width": 16, "seeds": [1, 2], "overrides": {"profile.kernel_width": 1.0}},
+    {"name": "more_seeds", "width": 16, "seeds": [1, 2, 3]},
+    {"name": "one_window", "width": 16, "seeds": [2], "windows": 1},
+    {"name": "dt", "width": 16, "seeds": [1], "overrides": {"simulate.numerics.dt": 0.01}},
+    {"name": "wide", "width": 44},
+]
+
+
+def test_analysis_only_points_share_the_dem_run():
+    src = lambda name, s: tradeoff.run_source(POINTS, name, s)  # noqa: E731
+    assert src("kernel", 1) == "default_s1" and src("kernel", 2) == "default_s2"
+    assert src("one_window", 2) == "default_s2"
+    assert src("more_seeds", 3) == "more_seeds_s3" and src("more_seeds", 1) == "default_s1"
+    assert src("dt", 1) == "dt_s1"          # a DEM override: its own run
+    assert src("wide", 1) == "wide_s1"      # another scene: its own run
+    with pytest.raises(KeyError, match="does not run seed 5"):
+        src("default", 5)
+
+
+def test_run_ids_split_on_the_last_seed_suffix():
+    assert tradeoff.split_run_id("margins_b_w44_s12") == ("margins_b_w44", 12)
+    assert tradeoff.split_run_id("V_0.1_s1") == ("V_0.1", 1)
+
+
+def test_dem_config_takes_wide_numerics_then_overrides():
+    wide = CFG["simulate"]["wide_numerics"]
+    c = tradeoff_run.dem_config({"name": "w", "width": 44}, CFG)
+    assert c["simulate"]["numerics"]["dt"] == wide["dt"]
+    assert "wide_numerics" not in c["simulate"]
+    c = tradeoff_run.dem_config({"name": "w", "width": 44,
+                                 "overrides": {"simulate.numerics.dt": 0.02}}, CFG)
+    assert c["simulate"]["numerics"]["dt"] == 0.02
+    c = tradeoff_run.dem_config({"name": "n", "width": 16}, CFG)
+    assert c["simulate"]["numerics"] == CFG["simulate"]["numerics"]
+    # a profile override never reaches the DEM sections
+    c = tradeoff_run.dem_config({"name": "k", "width": 16,
+                                 "overrides": {"profile.kernel_width": 9.0}}, CFG)
+    assert set(c) == {"physics", "pack", "simulate"}
+
+
+@pytest.mark.parametrize("key", ["simulate.numerics.dtt", "simulate.nosuch.dt", "fit.n_boot",
+                                 "simulate.plate_speed.x"])
+def test_bad_override_names_the_key(key):
+    with pytest.raises(KeyError, match=key.replace(".", r"\.")):
+        tradeoff_run.apply_overrides(CFG, {key: 1})
+
+
+def test_lag1_detects_correlated_windows():
+    rng = np.random.default_rng(0)
+    seeds = np.repeat([1, 2, 3, 4], 25)
+    white = rng.normal(size=100)
+    assert abs(tradeoff._lag1(white, seeds)) < 0.3
+    walk = np.concatenate([np.cumsum(rng.normal(size=25)) for _ in range(4)])
+    assert tradeoff._lag1(walk, seeds) > 0.5
+
+
+def test_two_level_bootstrap_is_not_degenerate_with_two_seeds():
+    """With two seeds a seed-only bootstrap has 3 distinct resamples; resampling windows
+    within seeds too must give an error of the size of the window scatter / sqrt(n)."""
+    rng = np.random.default_rng(1)
+    b, y = 8.0, np.arange(-7.5, 8.0, 1.0)
+    true = fits.plug_parabola(y, b, 1.2, 0.02, 4.0)
+    windows = true + rng.normal(scale=0.05, size=(6, len(y)))
+    r = fits.bootstrap_fit(y, windows, b, [1, 1, 1, 2, 2, 2], True, 300, 0)
+    single = [fits.fit_shear_zone(y, w, b)["beta"] for w in windows]
+    expect = np.std(single, ddof=1) / math.sqrt(len(single))
+    assert 0.4 * expect < r["beta_se"] < 2.5 * expect
