@@ -56,6 +56,7 @@ BAD = [  # (dotted key, bad value, text the message must contain)
     ("model.calibration_width", 99, "calibration_width"),             # names no scene
     ("simulate.max_travel", 5.0, "max_travel"),                       # contradictory
     ("pack.packed_fraction", 0.4, "loose_fraction"),
+    ("pack.margin_max", 2.0, "margin_max"),                            # below margin_min
 ]
 
 

@@ -71,6 +71,8 @@ properties:
       measure_height: {type: number, exclusiveMinimum: 0, default: 20}
       margin_min: {type: number, minimum: 0, default: 10}
       margin_widths: {type: number, minimum: 0, default: 1.0}
+      margin_max: {type: number, exclusiveMinimum: 0, default: 1.0e+6,
+                   description: "cap on the margin (d); the study shows where a cap costs no accuracy"}
       full_height: {type: number, exclusiveMinimum: 0, default: 480}
       check_interval: {type: number, exclusiveMinimum: 0, default: 0.5}
       max_settle_time: {type: number, exclusiveMinimum: 0, default: 400}

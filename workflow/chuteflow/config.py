@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 from pathlib import Path
 
 from .scene import Scene, scenes_from_config, fmt_num
@@ -70,6 +71,9 @@ def check(config: dict) -> None:
     pk = config["pack"]
     if pk["loose_fraction"] >= pk["packed_fraction"]:
         raise ConfigError("pack.loose_fraction must be below pack.packed_fraction")
+    if pk.get("margin_max", math.inf) < pk["margin_min"]:
+        raise ConfigError(f"pack.margin_max = {pk['margin_max']:g} must be >= pack.margin_min = "
+                          f"{pk['margin_min']:g}")
     groups = {scene_group(s) for s in scenes_from_config(sc)}
     cal = calibration_group(config)
     if cal not in groups:

@@ -34,8 +34,10 @@ def column_height(scene: Scene, p: dict) -> float:
 
 
 def measurement_margin(width: float, p: dict) -> float:
-    """Distance kept between the measured band and the lid or plate (in d)."""
-    return float(max(p["margin_min"], p["margin_widths"] * width))
+    """Distance kept between the measured band and the lid or plate (in d):
+    margin_widths x 2b, at least margin_min and at most margin_max (the trade study)."""
+    m = max(p["margin_min"], p["margin_widths"] * width)
+    return float(min(m, p.get("margin_max", math.inf)))
 
 
 def random_deposition(width: float, n: int, diameters, fraction_small: float,

@@ -46,6 +46,11 @@ def _window_cost_fraction(run: xr.Dataset, n_used: int) -> float:
     return float(ends[n_used - 1] / run.attrs["total_travel"])
 
 
+def _window_se(u_windows: np.ndarray):
+    n = u_windows.shape[0]
+    return np.nanstd(u_windows, axis=0, ddof=1) / math.sqrt(n) if n > 1 else None
+
+
 def _window_betas(prof: xr.Dataset, b: float, symmetric: bool) -> np.ndarray:
     """beta of every single window's profile (NaN where a window alone cannot be fitted)."""
     out = []
@@ -102,8 +107,11 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
             per.append(pr)
             attrs.append(dict(r.attrs))
             seeds.append(int(r.attrs["seed"]))
-            one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(pr["u_window"].values, 0),
-                                      b, None, point.get("tilt_deg", 0.0) == 0)
+            # weighted like the production fit (window standard errors): the weighting
+            # alone moves beta by a few tenths of d, so every beta here uses the same one
+            uw = pr["u_window"].values
+            one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(uw, 0), b,
+                                      _window_se(uw), point.get("tilt_deg", 0.0) == 0)
             per_seed_beta.append(one["beta"])
         prof = profile.combine(per, seeds, attrs, c)
         beta_window = _window_betas(prof, b, point.get("tilt_deg", 0.0) == 0)
