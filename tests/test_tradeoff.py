@@ -79,3 +79,14 @@ def test_two_level_bootstrap_is_not_degenerate_with_two_seeds():
     single = [fits.fit_shear_zone(y, w, b)["beta"] for w in windows]
     expect = np.std(single, ddof=1) / math.sqrt(len(single))
     assert 0.4 * expect < r["beta_se"] < 2.5 * expect
+
+
+def test_wide_bins_take_their_plate_speed_and_dt():
+    from chuteflow import simulate
+    sim = {"plate_speed": 0.05, "numerics": {"dt": 0.02, "iterations": 20},
+           "wide_numerics": {"min_width": 40, "dt": 0.01, "plate_speed": 0.1}}
+    wide = simulate.scene_params(sim, 44)
+    assert wide["plate_speed"] == 0.1 and wide["numerics"] == {"dt": 0.01, "iterations": 20}
+    narrow = simulate.scene_params(sim, 28)
+    assert narrow["plate_speed"] == 0.05 and narrow["numerics"]["dt"] == 0.02
+    assert "wide_numerics" not in wide and "wide_numerics" not in narrow

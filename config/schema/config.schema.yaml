@@ -89,12 +89,13 @@ properties:
       wide_numerics:
         type: object
         additionalProperties: false
-        description: "numerics overrides for bins with 2b >= min_width"
+        description: "numerics (and plate speed) overrides for bins with 2b >= min_width"
         required: [min_width]
         properties:
           min_width: {type: number, minimum: 4}
           dt: {type: number, exclusiveMinimum: 0, maximum: 0.1}
           iterations: {type: integer, minimum: 1, maximum: 1000}
+          plate_speed: {type: number, exclusiveMinimum: 0, maximum: 10}
       sample_travel: {type: number, exclusiveMinimum: 0, default: 0.25}
       window_travel: {type: number, exclusiveMinimum: 0, default: 10.0}
       min_travel: {type: number, minimum: 0, default: 20.0}

@@ -55,16 +55,22 @@ def lid_force(half_width: float, area_fraction: float, janssen_k_mu: float,
             * area_fraction * 2.0 * half_width)
 
 
+WIDE_TOP_LEVEL = ("plate_speed",)
+
+
 def scene_params(sim: dict, width: float) -> dict:
     """The simulate section one scene runs with: wide bins (2b >= wide_numerics.min_width)
-    take `wide_numerics` over `numerics` (deeper columns press harder, so contacts need a
-    smaller dt).  The `wide_numerics` key itself is dropped, so a change to it reruns only
-    the scenes it applies to."""
+    take `wide_numerics` over `numerics` (the lid stress grows with b, so contacts need a
+    smaller dt, and the same inertial number allows a faster plate); `plate_speed` there
+    replaces the section's.  The `wide_numerics` key itself is dropped, so a change to it
+    reruns only the scenes it applies to."""
     out = {k: v for k, v in sim.items() if k != "wide_numerics"}
     wide = sim.get("wide_numerics")
     if wide and width >= wide["min_width"]:
         out["numerics"] = {**out["numerics"],
-                           **{k: v for k, v in wide.items() if k != "min_width"}}
+                           **{k: v for k, v in wide.items()
+                              if k != "min_width" and k not in WIDE_TOP_LEVEL}}
+        out.update({k: wide[k] for k in WIDE_TOP_LEVEL if k in wide})
     return out
 
 
