@@ -35,8 +35,10 @@ simulate:
   plate_speed: 0.05             # V in sqrt(g d)
   # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
   numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}
-  # 2b = 44 with dt 0.02 trips the 3% overlap guard (deeper, higher pressure): dt 0.01 there
-  wide_numerics: {min_width: 40, dt: 0.01}
+  # 2b = 44: dt 0.02 trips the 3% overlap guard after 26 d (lid stress grows with b), so
+  # dt 0.01; the plate at 0.1 keeps the inertial number of 2b = 16 at 0.05 (3.3e-3 vs 3.1e-3)
+  # and gives the dt-0.01 reference's beta at half its cost (trade study, README)
+  wide_numerics: {min_width: 40, dt: 0.01, plate_speed: 0.1}
   sample_travel: 0.25           # plate travel between samples (d)
   window_travel: 10.0           # plate travel per measurement window (d)
   min_travel: 20.0              # the paper's 5 cm before steady state can be declared
