@@ -107,7 +107,6 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
     - {name: margins_b, width: 16, seeds: [1, 2], overrides: {pack.margin_widths: 0.5}}
     # column: a tall free-surface column (no lid; Janssen-saturated by its own weight)
     - {name: tall_free_surface, width: 16, seeds: [1, 2], column: full, overrides: {pack.full_height: 160}}
-    - {name: tall_dt_0.01, width: 16, seeds: [1, 2], column: full, overrides: {pack.full_height: 160, simulate.numerics.dt: 0.01}}
     # stability at the extremes: each must be stopped by a guard or flagged
     - {name: extreme_dt_0.05, width: 16, overrides: {simulate.numerics.dt: 0.05, simulate.overlap_max: 0.1}}
     - {name: extreme_iter_2, width: 16, overrides: {simulate.numerics.iterations: 2}}

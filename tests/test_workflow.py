@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from chuteflow import io
+from chuteflow import io, tradeoff
 from conftest import copy_workflow, dry_run_jobs, run_snakemake
 
 pytestmark = pytest.mark.workflow
@@ -131,6 +131,9 @@ def test_tradeoff_study_records_errors_costs_and_failures(smoke_run):
     assert float(d["dem_seconds"][i_k]) == float(d["dem_seconds"][i_def])
     assert float(d["dem_seconds"][i_w]) < float(d["dem_seconds"][i_def])
     assert int(d["n_windows"][i_w]) == 1 < int(d["n_windows"][i_def])
+    table = tradeoff.markdown_table(d)
+    assert "| extreme_dt_0.1 | 8 |" in table and "stopped: kinetic energy" in table
+    assert table.count("\n") == len(names) + 1
     # the kernel acts on the coarse-grained stresses (the binned u(y) does not use it)
     assert float(d["momentum_balance_error"][i_k]) != float(d["momentum_balance_error"][i_def])
 

@@ -1,4 +1,5 @@
-"""Command line: `python -m chuteflow provenance FILE...` prints where a result came from."""
+"""Command line: `python -m chuteflow provenance FILE...` prints where a result came from;
+`python -m chuteflow tradeoff-table results/tradeoff/summary.nc` prints the study as a table."""
 import argparse
 import json
 import sys
@@ -24,12 +25,28 @@ def provenance(paths):
     return 0
 
 
+def tradeoff_table(path):
+    try:
+        ds = open_dataset(path, stage="tradeoff")
+    except ResultFileError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    from .tradeoff import markdown_table
+
+    print(markdown_table(ds))
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m chuteflow")
     sub = ap.add_subparsers(dest="cmd", required=True)
     pv = sub.add_parser("provenance", help="print the provenance of result files")
     pv.add_argument("files", nargs="+")
+    tt = sub.add_parser("tradeoff-table", help="print a trade-study summary as a markdown table")
+    tt.add_argument("summary")
     args = ap.parse_args(argv)
+    if args.cmd == "tradeoff-table":
+        return tradeoff_table(args.summary)
     return provenance(args.files)
 
 

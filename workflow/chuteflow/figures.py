@@ -340,14 +340,15 @@ def fig_tradeoff(inp, outputs, cfg):
     names = [str(n) for n in d["point"].values]
     t = d["dem_seconds"].values
     width = d["width"].values
-    fig, axs = plt.subplots(1, 3, figsize=(10.5, 3.4))
+    fig, axs = plt.subplots(1, 3, figsize=(11.5, 3.8))
+    shown = sorted(set(width[np.isfinite(d["beta"].values)]))   # widths with a result
     markers = {w: m for w, m in zip(sorted(set(width)), "osD^v")}
     for ax, key, lab in ((axs[0], "u_rms_error", "rms error of u(y) vs reference"),
                          (axs[1], "beta_error", "|β − β_ref| (d)")):
         e = d[key].values
         ok = np.isfinite(e) & np.isfinite(t)
         par = d["pareto"].values.astype(bool) & ok
-        for w in sorted(set(width)):
+        for w in shown:
             sel = ok & (width == w)
             ax.scatter(t[sel & ~par], e[sel & ~par], s=14, c="0.5", marker=markers[w],
                        label=f"2b = {w:g}")
@@ -369,7 +370,7 @@ def fig_tradeoff(inp, outputs, cfg):
     # (c) statistics: beta against plate travel used (seeds x windows x 10 d)
     ax = axs[2]
     b, se, tr = d["beta"].values, d["beta_se"].values, d["travel_used"].values
-    for w in sorted(set(width)):
+    for w in shown:
         sel = np.isfinite(b) & np.isfinite(tr) & (width == w)
         ax.errorbar(tr[sel], b[sel], yerr=1.96 * np.nan_to_num(se[sel]), fmt=markers[w], ms=3,
                     lw=0.7, capsize=2, label=f"2b = {w:g} (95% bootstrap)")
@@ -377,13 +378,16 @@ def fig_tradeoff(inp, outputs, cfg):
             ax.annotate(names[i], (tr[i], b[i]), fontsize=5, xytext=(2, 2),
                         textcoords="offset points")
     ax.set_xscale("log")
+    ax.set_xticks([30, 60, 120, 240, 480])
+    ax.xaxis.set_major_formatter(plt.matplotlib.ticker.ScalarFormatter())
+    ax.xaxis.set_minor_formatter(plt.matplotlib.ticker.NullFormatter())
     ax.set_xlabel("plate travel averaged, seeds × windows (d)")
     ax.set_ylabel("β (d)")
     ax.legend(fontsize=5.5)
     failed = [n for n, f in zip(names, d["failed"].values) if f]
     fig.suptitle("Speed against accuracy (reference: " + d.attrs["reference"] + " of each scene)"
                  + (f"\nstopped by a guard: {', '.join(failed)}" if failed else ""), fontsize=8)
-    fig.tight_layout(rect=(0, 0, 1, 0.9))
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     _save(fig, outputs, cfg["dpi"])
 
 

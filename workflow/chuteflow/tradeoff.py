@@ -225,6 +225,33 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
     return ds
 
 
+def markdown_table(summary: xr.Dataset) -> str:
+    """The study as a markdown table (one row per point), for the README and reviews."""
+    seeds = json.loads(summary.attrs.get("seeds_json", "{}"))
+    fails = json.loads(summary.attrs.get("failures_json", "{}"))
+    rows = ["| point | 2b | seeds x windows | DEM s | β (d) ± se | vs reference (d) | rms u error "
+            "| momentum balance | max overlap | I |", "|" + "---|" * 10]
+    f = lambda x, fmt: "—" if not np.isfinite(x) else format(x, fmt)  # noqa: E731
+    for i, name in enumerate(summary["point"].values):
+        g = lambda k: float(summary[k].values[i])  # noqa: E731
+        name = str(name)
+        n_seeds = len(seeds.get(name, "1").split(","))
+        if g("failed"):
+            msg = fails.get(name, "")
+            # "DEMError: simulate <scene> (t=.., plate travel .. d): <guard> (<advice>)"
+            why = msg.split("): ", 1)[-1].split(" (")[0].split("; ")[0][:90] if msg else "failed"
+            rows.append(f"| {name} | {g('width'):g} | {n_seeds} x — | {f(g('dem_seconds'), '.0f')} "
+                        f"| stopped: {why} | | | | | |")
+            continue
+        rows.append(
+            f"| {name} | {g('width'):g} | {n_seeds} x {g('n_windows') / n_seeds:.0f} "
+            f"| {f(g('dem_seconds'), '.0f')} | {f(g('beta'), '.2f')} ± {f(g('beta_se'), '.2f')} "
+            f"| {f(g('beta_error'), '.2f')} ± {f(g('beta_error_se'), '.2f')} "
+            f"| {f(g('u_rms_error'), '.3f')} | {f(g('momentum_balance_error'), '.3f')} "
+            f"| {f(100 * g('overlap_max'), '.1f')}% | {f(g('inertial_number'), '.1e')} |")
+    return "\n".join(rows)
+
+
 # --- I/O edges ------------------------------------------------------------------
 def _point(cfg: dict, name: str) -> dict:
     return next(p for p in cfg["tradeoff"]["points"] if p["name"] == name)
