@@ -117,7 +117,7 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
     - {name: reference_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.01}}
     - {name: dt_0.02_w44, width: 44, seeds: [2], overrides: {simulate.numerics.dt: 0.02, simulate.measure_windows: 6}}
     # same inertial number as 2b = 16 at V = 0.05 needs a faster plate (P grows with b)
-    - {name: V_0.1_w44, width: 44, seeds: [1], overrides: {simulate.numerics.dt: 0.01, simulate.plate_speed: 0.1}}
+    - {name: V_0.1_w44, width: 44, seeds: [1, 2, 3], overrides: {simulate.numerics.dt: 0.01, simulate.plate_speed: 0.1}}
     - {name: margins_b_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.02, pack.margin_widths: 0.5}}
 
 figures:
