@@ -95,15 +95,14 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
         if failed:
             raise dem.DEMError(failed[0].split(": ", 1)[-1])
         per, attrs, seeds, per_seed_beta = [], [], [], []
+        travel_used = 0.0
         for r in runs:
             pr = profile.coarse_grain_run(r, c)
             n_used = pr.sizes["window"] if keep is None else min(int(keep), pr.sizes["window"])
             pr = pr.isel(window=slice(0, n_used))
             frac = _window_cost_fraction(r, n_used)
             cost.append(float(r.attrs["dem_seconds"]) * frac)
-            metrics["travel_used"] = (0 if math.isnan(metrics["travel_used"])
-                                      else metrics["travel_used"]) + n_used * float(
-                                          r.attrs["window_travel"])
+            travel_used += n_used * float(r.attrs["window_travel"])
             per.append(pr)
             attrs.append(dict(r.attrs))
             seeds.append(int(r.attrs["seed"]))
@@ -119,7 +118,7 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
         rr = fits.bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
                                 prof["seed"].values, point.get("tilt_deg", 0.0) == 0, n_boot, 0)
         metrics.update(
-            dem_seconds=float(sum(cost)),
+            dem_seconds=float(sum(cost)), travel_used=travel_used,
             grain_steps_per_second=float(np.mean([a["grain_steps_per_second"] for a in attrs])),
             overlap_max=float(max(float(r["overlap_max"].max()) for r in runs)),
             overlap_mean=float(np.mean([float(r["overlap_mean"].mean()) for r in runs])),
