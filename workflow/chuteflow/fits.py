@@ -85,6 +85,13 @@ def fit_shear_zone(y, u, half_width, u_se=None, symmetric=True, n_starts=8):
     return res
 
 
+def window_se(u_windows):
+    """Standard error of the window-mean profile (the fit's weights); None for one window."""
+    u_windows = np.asarray(u_windows, float)
+    n = u_windows.shape[0]
+    return np.nanstd(u_windows, axis=0, ddof=1) / math.sqrt(n) if n > 1 else None
+
+
 def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, seed=0):
     """Fit the mean profile; its uncertainty from a two-level bootstrap: resample the
     seeds (independent runs), then the windows within each drawn seed.  With only two
@@ -95,7 +102,7 @@ def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, 
     u_windows = np.asarray(u_windows, float)
     mean = np.nanmean(u_windows, axis=0)
     n = u_windows.shape[0]
-    se = np.nanstd(u_windows, axis=0, ddof=1) / math.sqrt(n) if n > 1 else None
+    se = window_se(u_windows)
     central = fit_shear_zone(y, mean, half_width, se, symmetric)
     groups = np.asarray(groups)
     keys = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wall_upper")

@@ -28,8 +28,8 @@ import numpy as np
 import xarray as xr
 
 from . import dem, fits, profile
-from .tradeoff_run import (DEM_SECTIONS, SECTIONS, apply_overrides, point_seeds,  # noqa: F401
-                           run_source, split_run_id)
+from .tradeoff_run import (DEM_SECTIONS, SECTIONS, apply_overrides, dem_overrides,  # noqa: F401
+                           point_named, point_seeds, run_source, split_run_id)
 from .io import open_dataset, provenance, var, write_dataset
 
 METRIC_UNITS = {"dem_seconds": "s", "grain_steps_per_second": "1/s", "beta": "d", "beta_se": "d",
@@ -44,11 +44,6 @@ def _window_cost_fraction(run: xr.Dataset, n_used: int) -> float:
     if n_used >= len(ends):
         return 1.0
     return float(ends[n_used - 1] / run.attrs["total_travel"])
-
-
-def _window_se(u_windows: np.ndarray):
-    n = u_windows.shape[0]
-    return np.nanstd(u_windows, axis=0, ddof=1) / math.sqrt(n) if n > 1 else None
 
 
 def _window_betas(prof: xr.Dataset, b: float, symmetric: bool) -> np.ndarray:
@@ -81,6 +76,7 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
     c = apply_overrides(cfg, point.get("overrides", {}), ("profile",))["profile"]
     b = 0.5 * float(point["width"])
     keep = point.get("windows")
+    symmetric = point.get("tilt_deg", 0.0) == 0
     metrics = {k: math.nan for k in (
         "dem_seconds", "grain_steps_per_second", "beta", "beta_se", "beta_seed_sd", "u_wall",
         "flux_error", "overlap_max", "overlap_mean", "inertial_number",
@@ -110,13 +106,13 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
             # alone moves beta by a few tenths of d, so every beta here uses the same one
             uw = pr["u_window"].values
             one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(uw, 0), b,
-                                      _window_se(uw), point.get("tilt_deg", 0.0) == 0)
+                                      fits.window_se(uw), symmetric)
             per_seed_beta.append(one["beta"])
         prof = profile.combine(per, seeds, attrs, c)
-        beta_window = _window_betas(prof, b, point.get("tilt_deg", 0.0) == 0)
+        beta_window = _window_betas(prof, b, symmetric)
         u = prof["u"].values
         rr = fits.bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
-                                prof["seed"].values, point.get("tilt_deg", 0.0) == 0, n_boot, 0)
+                                prof["seed"].values, symmetric, n_boot, 0)
         metrics.update(
             dem_seconds=float(sum(cost)), travel_used=travel_used,
             grain_steps_per_second=float(np.mean([a["grain_steps_per_second"] for a in attrs])),
@@ -252,14 +248,10 @@ def markdown_table(summary: xr.Dataset) -> str:
 
 
 # --- I/O edges ------------------------------------------------------------------
-def _point(cfg: dict, name: str) -> dict:
-    return next(p for p in cfg["tradeoff"]["points"] if p["name"] == name)
-
-
 def analyse_point_io(point_name: str, run_paths: list[str], cfg: dict, out_path: str,
                      log=sys.stderr):
     t0 = time.perf_counter()
-    point = _point(cfg, point_name)
+    point = point_named(cfg["tradeoff"]["points"], point_name)
     runs = [open_dataset(p, stage="tradeoff") for p in run_paths]
     ds = analyse_point(point, runs, cfg, cfg.get("fit", {}).get("n_boot", 200), log)
     ds.attrs.update(provenance("tradeoff", cfg, time.perf_counter() - t0, point=point,

@@ -44,6 +44,16 @@ def apply_overrides(cfg: dict, overrides: dict, sections=SECTIONS) -> dict:
     return out
 
 
+def point_named(points: list[dict], name: str) -> dict:
+    return next(p for p in points if p["name"] == name)
+
+
+def dem_overrides(point: dict) -> dict:
+    """The point's overrides that reach the DEM (physics/pack/simulate)."""
+    return {k: v for k, v in point.get("overrides", {}).items()
+            if k.split(".")[0] in DEM_SECTIONS}
+
+
 def point_seeds(point: dict) -> list[int]:
     return [int(s) for s in point.get("seeds", [1])]
 
@@ -62,17 +72,14 @@ def dem_config(point: dict, cfg: dict) -> dict:
 
 
 def _dem_signature(point: dict) -> str:
-    dem_over = {k: v for k, v in point.get("overrides", {}).items()
-                if k.split(".")[0] in DEM_SECTIONS}
     return json.dumps([float(point["width"]), float(point.get("tilt_deg", 0.0)),
-                       point.get("column", "lid"), dem_over], sort_keys=True)
+                       point.get("column", "lid"), dem_overrides(point)], sort_keys=True)
 
 
 def run_source(points: list[dict], name: str, seed: int) -> str:
     """Run id '{point}_s{seed}' of the DEM run that point `name` uses for `seed`: the first
     point in the study with the same scene and DEM overrides that runs this seed."""
-    point = next(p for p in points if p["name"] == name)
-    sig = _dem_signature(point)
+    sig = _dem_signature(point_named(points, name))
     for p in points:
         if _dem_signature(p) == sig and seed in point_seeds(p):
             return f"{p['name']}_s{seed}"
@@ -106,14 +113,10 @@ def run_dem(point: dict, seed: int, cfg: dict, log=sys.stderr) -> xr.Dataset:
 
 
 # --- I/O edge -------------------------------------------------------------------
-def _point(cfg: dict, name: str) -> dict:
-    return next(p for p in cfg["tradeoff"]["points"] if p["name"] == name)
-
-
 def run_dem_io(run_id: str, cfg: dict, out_path: str, log=sys.stderr):
     t0 = time.perf_counter()
     name, seed = split_run_id(run_id)
-    point = _point(cfg, name)
+    point = point_named(cfg["tradeoff"]["points"], name)
     ds = run_dem(point, seed, cfg, log)
     ds.attrs.update(provenance("tradeoff", cfg, time.perf_counter() - t0, point=point))
     write_dataset(ds, out_path)

@@ -7,7 +7,7 @@ TRADEOFF_POINTS = [p["name"] for p in TRADEOFF["points"]]
 
 
 def _tradeoff_point(name):
-    return next(p for p in TRADEOFF["points"] if p["name"] == name)
+    return _tradeoff.point_named(TRADEOFF["points"], name)
 
 
 def tradeoff_run_params(wildcards):
@@ -16,8 +16,7 @@ def tradeoff_run_params(wildcards):
     passed, so an analysis-only point or a new point never reruns an existing run."""
     name, _ = _tradeoff.split_run_id(wildcards.run)
     point = _tradeoff_point(name)
-    point = {**point, "overrides": {k: v for k, v in point.get("overrides", {}).items()
-                                    if k.split(".")[0] in _tradeoff.DEM_SECTIONS}}
+    point = {**point, "overrides": _tradeoff.dem_overrides(point)}
     point.pop("windows", None)
     point.pop("seeds", None)
     return {"tradeoff": {"points": [point]}, **params_of(*_tradeoff.DEM_SECTIONS)}
