@@ -48,7 +48,11 @@ simulate:
   steady_loss_tol: 0.1            # a measured window this far off eq. 1 withdraws steady state
   steady_profile_tol: 0.08
   steady_bin_width: 1.0
-  janssen_k_mu: 0.35            # K tan(delta_eff) measured at 2b = 16 (README, issue 3)
+  janssen_k_mu: 0.35            # K tan(delta_eff): the lid's first load (README, issue 3)
+  # the lid servo moves the lid load to the plate's reaction (saturated Janssen column) while
+  # not measuring: K mu_eff is 0.30-0.31 at 2b = 16, not 0.35, and smaller at 2b = 44 (issue 13)
+  lid_servo: {gain: 1.0, balance_tol: 0.06, max_change: 0.5}
+  gravity_scale: 1.0            # pressure-scaling check only (tradeoff point); keep 1
   overlap_max: 0.03             # accurate points stay <= 1.7%; dt = 0.05 (4.3%) is wrong
   ke_max: 1.0
   no_flow_flux: 0.3

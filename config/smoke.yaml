@@ -43,6 +43,7 @@ simulate:
   steady_profile_tol: 0.2
   steady_bin_width: 1.0
   janssen_k_mu: 0.35
+  lid_servo: {gain: 1.0, balance_tol: 0.06, max_change: 0.5}
   overlap_max: 0.1
   ke_max: 1.0
   no_flow_flux: 0.3

@@ -215,3 +215,50 @@ def test_full_column_mode_runs_with_a_free_surface(cfg):
     mid = 0.5 * pk.attrs["column_height"]
     assert ds.attrs["band_h_lo"] < mid < ds.attrs["band_h_hi"]
     assert ds.attrs["steady"] == 1
+
+
+def test_lid_servo_converges_to_a_janssen_fixed_point():
+    """Plate reaction of a Janssen column: F_sat + (F_lid - F_sat) q; the servo must reach
+    F_sat from either side, never move more than max_change per window, and stop at gain 0."""
+    f_sat, q = 300.0, 0.2
+    for f0 in (150.0, 500.0):
+        s = simulate.LidServo(f0, gain=1.0, balance_tol=0.02, max_change=0.5)
+        steps = []
+        for _ in range(8):
+            before = s.force
+            s.update(f_sat + (s.force - f_sat) * q)
+            steps.append(abs(s.force - before) / before)
+        assert s.force == pytest.approx(f_sat, rel=1e-4)
+        assert max(steps) <= 0.5 + 1e-12
+        assert s.balanced(f_sat + (s.force - f_sat) * q)
+    assert simulate.LidServo.from_params({"gain": 0.0, "balance_tol": 0.05}, 100.0) is None
+    assert simulate.LidServo.from_params(None, 100.0) is None
+
+
+def test_lid_servo_balances_plate_and_lid_in_a_run(small_packing, cfg):
+    """Under the servo the measured windows see a constant lid load that the plate's
+    reaction matches (the walls carry the weight), and the load actually moved."""
+    sim = copy.deepcopy(cfg["simulate"])
+    sim["lid_servo"] = {"gain": 1.0, "balance_tol": 0.06, "max_change": 0.5}
+    run = simulate.run_scene(Scene(8, 0, 1), small_packing, cfg["physics"], sim)
+    meas = run["window_steady"].values == 1
+    lid = run["window_lid_force"].values
+    ratio = run["window_plate_load"].values / lid
+    assert run.attrs["steady"] == 1
+    assert np.ptp(lid[meas]) == 0.0
+    assert run.attrs["lid_force"] != run.attrs["lid_force_initial"]
+    assert abs(ratio[meas].mean() - 1.0) < 0.1
+    assert run.attrs["lid_k_mu_eff"] == pytest.approx(
+        sim["janssen_k_mu"] * run.attrs["lid_force_initial"] / run.attrs["lid_force"])
+
+
+def test_gravity_scale_scales_the_lid_and_the_contact_forces(small_packing, cfg):
+    sim = copy.deepcopy(cfg["simulate"])
+    sim.update(gravity_scale=2.0, measure_windows=1)
+    run = simulate.run_scene(Scene(8, 0, 1), small_packing, cfg["physics"], sim)
+    base = simulate.lid_force(4.0, float(small_packing.attrs["area_fraction"]),
+                              sim["janssen_k_mu"])
+    assert run.attrs["lid_force_initial"] == pytest.approx(2.0 * base)
+    assert run.attrs["gravity_scale"] == 2.0
+    # the plate carries weight + lid minus wall friction: of the order of the lid load
+    assert 1.0 < run["window_plate_load"].values[-1] / base < 4.0

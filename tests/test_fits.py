@@ -49,3 +49,62 @@ def test_bootstrap_interval_covers_truth():
     r = fits.bootstrap_fit(y, windows, b, np.repeat([1, 2, 3], 4), n_boot=100)
     assert r["beta_lo"] <= 4.0 <= r["beta_hi"]
     assert r["beta_hi"] - r["beta_lo"] < 3.0
+
+
+@pytest.mark.parametrize("level", [0.1, float(np.exp(-1))])
+def test_defect_width_of_a_parabolic_layer(level):
+    """For u = U - U_s (beta - xi)^2 near the wall, the defect falls to `level` at
+    xi = beta (1 - sqrt(level)) (fine bins, so u_wall is taken almost at the wall)."""
+    b, beta, h = 10.0, 4.0, 0.02
+    y = np.arange(-b + h / 2, b, h)
+    u = fits.plug_parabola(y, b, 1.1, 0.5 / beta ** 2, beta)
+    lo, up = fits.defect_width(y, u, b, level)
+    expect = h / 2 + (beta - h / 2) * (1 - np.sqrt(level))
+    assert lo == pytest.approx(expect, abs=0.01)
+    assert up == pytest.approx(expect, abs=0.01)
+
+
+def test_defect_width_per_wall_in_a_tilted_profile():
+    b = 8.0
+    y = np.arange(-7.75, 8.0, 0.5)
+    u = fits.plug_parabola(y, b, 1.1, 0.02, 6.0, 0.05, 3.0)
+    lo, up = fits.defect_width(y, u, b, 0.1, symmetric=False)
+    assert lo > 1.5 * up  # the thicker layer at the lower wall is seen as thicker
+    assert lo == pytest.approx(0.25 + 5.75 * (1 - np.sqrt(0.1)), abs=0.1)
+
+
+def test_synthetic_control_fixed_shape_at_every_width():
+    """A width-independent layer shape with an exponential tail, fitted like the DEM
+    profiles: the plug-parabola beta grows with the width (the fit's own share of a
+    trend), the shape-free widths do not. A compact layer (cubic) gives neither."""
+    betas, d10, de = [], [], []
+    for width in (16, 28, 44):
+        b = width / 2
+        y = np.arange(-b + 0.5, b, 1.0)
+        u = 1.2 - 0.6 * np.exp(-(b - np.abs(y)) / 1.5)
+        betas.append(fits.fit_shear_zone(y, u, b)["beta"])
+        w = fits.defect_widths(y, u, b)
+        d10.append(w["delta_10"])
+        de.append(w["delta_e"])
+    assert betas[-1] - betas[0] > 0.25
+    assert max(d10) - min(d10) < 0.15
+    assert max(de) - min(de) < 0.05
+    cubic = []
+    for width in (10, 16, 28, 44):
+        b = width / 2
+        y = np.arange(-b + 0.5, b, 1.0)
+        u = 1.2 - 0.6 * np.clip(1 - (b - np.abs(y)) / 4.5, 0, None) ** 3
+        cubic.append((fits.fit_shear_zone(y, u, b)["beta"], fits.defect_widths(y, u, b)["delta_10"]))
+    assert np.ptp([c[0] for c in cubic]) < 0.1 and np.ptp([c[1] for c in cubic]) < 1e-9
+
+
+def test_bootstrap_reports_shape_free_width_with_error():
+    rng = np.random.default_rng(4)
+    b = 8.0
+    y = np.arange(-7.5, 8.0, 1.0)
+    truth = fits.plug_parabola(y, b, 1.05, 0.4 / 16, 4.0)
+    windows = truth + rng.normal(0, 0.02, (12, len(y)))
+    r = fits.bootstrap_fit(y, windows, b, np.repeat([1, 2, 3, 4], 3), n_boot=100)
+    exact = fits.defect_widths(y, truth, b)["delta_10"]
+    assert r["delta_10_se"] > 0
+    assert abs(r["delta_10"] - exact) < 4 * r["delta_10_se"] + 0.05

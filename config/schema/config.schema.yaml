@@ -105,7 +105,18 @@ properties:
       steady_profile_tol: {type: number, exclusiveMinimum: 0, default: 0.08}
       steady_loss_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "a measured window whose flux is off eq. 1 by more than this withdraws steady state"}
       steady_bin_width: {type: number, exclusiveMinimum: 0, default: 1.0}
-      janssen_k_mu: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.35}
+      janssen_k_mu: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.35, description: "K tan(delta_eff) for the initial lid stress b cos(theta)/(K mu) (rho g d); the lid servo corrects it per scene"}
+      lid_servo:
+        type: object
+        additionalProperties: false
+        description: "brings the lid load to the column's saturated Janssen stress while not measuring (plate load = lid load); gain 0 keeps the janssen_k_mu load"
+        default: {gain: 0.0, balance_tol: 0.05, max_change: 0.5}
+        required: [gain, balance_tol]
+        properties:
+          gain: {type: number, minimum: 0, maximum: 1, description: "fraction of the plate-minus-lid load difference applied per window (1: fixed-point step; 0: servo off)"}
+          balance_tol: {type: number, exclusiveMinimum: 0, maximum: 1, description: "steady state needs |plate load / lid load - 1| within this (window mean)"}
+          max_change: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "largest relative change of the lid load per window"}
+      gravity_scale: {type: number, exclusiveMinimum: 0, maximum: 100, default: 1.0, description: "multiplies gravity (and the lid load): every stress scales with it; with V ~ sqrt(g) the inertial number is unchanged, so u(y) must not move (pressure-scaling check, issue 13)"}
       overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}
       ke_max: {type: number, exclusiveMinimum: 0, default: 1.0}
       no_flow_flux: {type: number, minimum: 0, maximum: 1, default: 0.3}

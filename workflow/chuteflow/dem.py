@@ -107,10 +107,10 @@ class Chute:
             lid_mass = 2.0 * self.b * 0.8  # about one layer of grains
             lid = pymunk.Body(lid_mass, math.inf)
             lid.position = (float(lid_x), 0.0)
-            accel = lid_force / lid_mass
+            self._lid_accel = lid_force / lid_mass
 
             def lid_velocity(body, _gravity, damping, dt):
-                pymunk.Body.update_velocity(body, (accel, 0.0), damping, dt)
+                pymunk.Body.update_velocity(body, (self._lid_accel, 0.0), damping, dt)
                 body.velocity = (body.velocity.x, 0.0)
 
             lid.velocity_func = lid_velocity
@@ -236,6 +236,10 @@ class Chute:
         return {"a": a2[keep].astype(np.int32), "b": b2[keep].astype(np.int32),
                 "fx": fx[keep], "fy": fy[keep], "cx": cx[keep], "cy": cy[keep],
                 "overlap": overlap[keep]}
+
+    def set_lid_force(self, force: float) -> None:
+        """Change the constant force pressing the lid down the channel (lid servo)."""
+        self._lid_accel = float(force) / float(self.lid.mass)
 
     def set_plate_velocity(self, v: float) -> None:
         self.plate.velocity = (float(v), 0.0)

@@ -85,6 +85,62 @@ def fit_shear_zone(y, u, half_width, u_se=None, symmetric=True, n_starts=8):
     return res
 
 
+DEFECT_LEVELS = {"10": 0.1, "e": math.exp(-1.0)}
+
+
+def defect_width(y, u, half_width, level, symmetric=True):
+    """Shape-free thickness of the wall layers: the distance from the wall at which the
+    velocity defect D = (U_max - u) / (U_max - u_wall) first falls to `level`.
+
+    No profile shape is assumed (the plug-parabola's beta is tied to its parabola, and a
+    width-independent shape of another form fitted by it gives a beta that grows with the
+    width).  u_wall is the bin next to the wall, U_max the largest binned velocity;
+    symmetric profiles are folded about y = 0 first.  The crossing is interpolated
+    linearly between bins; a profile whose defect never reaches `level` before the
+    maximum (layers merged) returns the distance from the wall to the maximum.
+    For a parabolic layer of thickness beta (u_wall at the wall) the width is
+    beta (1 - sqrt(level)): 0.68 beta at 10%, 0.39 beta at 1/e.
+    Returns (width at y = -b, width at y = +b)."""
+    y = np.asarray(y, float)
+    u = np.asarray(u, float)
+    b = float(half_width)
+    if symmetric:
+        order = np.argsort(y)
+        y, u = y[order], u[order]
+        u = 0.5 * (u + u[::-1])  # bins are symmetric about y = 0
+    imax = int(np.nanargmax(u))
+    u_max = float(u[imax])
+    out = []
+    for idx in (np.arange(0, imax + 1), np.arange(len(u) - 1, imax - 1, -1)):
+        xi = b - np.abs(y[idx]) if symmetric else np.abs(y[idx] - (-b if idx[0] == 0 else b))
+        uu = u[idx]
+        ok = np.isfinite(uu)
+        xi, uu = xi[ok], uu[ok]
+        drop = u_max - uu[0]
+        if len(uu) < 2 or drop <= 0:
+            out.append(float(xi[0]) if len(xi) else math.nan)
+            continue
+        D = (u_max - uu) / drop
+        below = np.nonzero(D <= level)[0]
+        j = int(below[0]) if len(below) else len(D) - 1
+        if j == 0 or not len(below):
+            out.append(float(xi[j]))
+            continue
+        f = (D[j - 1] - level) / (D[j - 1] - D[j])
+        out.append(float(xi[j - 1] + f * (xi[j] - xi[j - 1])))
+    return out[0], out[1]
+
+
+def defect_widths(y, u, half_width, symmetric=True) -> dict:
+    """defect_width at every level of DEFECT_LEVELS, per wall and their mean."""
+    res = {}
+    for name, level in DEFECT_LEVELS.items():
+        lo, up = defect_width(y, u, half_width, level, symmetric)
+        res[f"delta_{name}_lower"], res[f"delta_{name}_upper"] = lo, up
+        res[f"delta_{name}"] = 0.5 * (lo + up)
+    return res
+
+
 def window_se(u_windows):
     """Standard error of the window-mean profile (the fit's weights); None for one window."""
     u_windows = np.asarray(u_windows, float)
@@ -104,17 +160,21 @@ def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, 
     n = u_windows.shape[0]
     se = window_se(u_windows)
     central = fit_shear_zone(y, mean, half_width, se, symmetric)
+    central.update(defect_widths(y, mean, half_width, symmetric))
     groups = np.asarray(groups)
-    keys = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wall_upper")
+    keys = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wall_upper",
+            *(f"delta_{n}{w}" for n in DEFECT_LEVELS for w in ("", "_lower", "_upper")))
     samples = {k: [] for k in keys}
     members = [np.nonzero(groups == g)[0] for g in np.unique(groups)]
     for _ in range(n_boot if n > 1 else 0):
         pick = rng.integers(0, len(members), len(members))
         rows = np.concatenate([rng.choice(members[g], len(members[g])) for g in pick])
+        u_boot = np.nanmean(u_windows[rows], axis=0)
         try:
-            r = fit_shear_zone(y, np.nanmean(u_windows[rows], axis=0), half_width, se, symmetric)
+            r = fit_shear_zone(y, u_boot, half_width, se, symmetric)
         except FitError:
             continue
+        r.update(defect_widths(y, u_boot, half_width, symmetric))
         for k in keys:
             samples[k].append(r[k])
     for k in keys:
@@ -161,6 +221,12 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
         "u_wall_upper": "fitted velocity at the wall y = +b (slip)",
         "chi2_per_dof": "reduced chi-square of the fit", "rms": "rms residual of the fit",
     }
+    for n, level in DEFECT_LEVELS.items():
+        what = f"shape-free layer width: distance from the wall where (U_max - u)/(U_max - u_wall) falls to {level:.3g}"
+        names[f"delta_{n}"] = what + " (mean of both walls)"
+        names[f"delta_{n}_lower"] = what + " (wall y = -b)"
+        names[f"delta_{n}_upper"] = what + " (wall y = +b)"
+        units[f"delta_{n}"] = "d"
     data = {}
     for k, v in res.items():
         base = k.rsplit("_", 1)[0] if k.endswith(("_lo", "_hi", "_se")) else k
@@ -205,9 +271,18 @@ def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
             "beta_lo": var(get("beta_lo"), ("width",), "d", "2.5% bootstrap bound of beta"),
             "beta_hi": var(get("beta_hi"), ("width",), "d", "97.5% bootstrap bound of beta"),
             "beta_se": var(get("beta_se"), ("width",), "d", "bootstrap sd of beta"),
+            "delta_10": var(get("delta_10"), ("width",), "d",
+                            "shape-free layer width: defect (U_max - u)/(U_max - u_wall) at 10%"),
+            "delta_10_se": var(get("delta_10_se"), ("width",), "d", "bootstrap sd of delta_10"),
+            "delta_e": var(get("delta_e"), ("width",), "d",
+                           "shape-free layer width: defect (U_max - u)/(U_max - u_wall) at 1/e"),
+            "delta_e_se": var(get("delta_e_se"), ("width",), "d", "bootstrap sd of delta_e"),
             "u_inf": var(get("u_inf"), ("width",), "1", "plug velocity over plate speed"),
+            "u_inf_se": var(get("u_inf_se"), ("width",), "1", "bootstrap sd of u_inf"),
             "u_wall": var(0.5 * (get("u_wall_lower") + get("u_wall_upper")), ("width",), "1",
                           "wall slip velocity over plate speed"),
+            "u_wall_se": var(0.5 * np.hypot(get("u_wall_lower_se"), get("u_wall_upper_se")),
+                             ("width",), "1", "bootstrap sd of u_wall (walls independent)"),
             "merged": var(get("merged").astype(int), ("width",), "1", "1: layers merge"),
             "steady": var(get("profile_steady").astype(int), ("width",), "1",
                           "1: the profile passed the flux condition (else unsteady)"),

@@ -222,7 +222,8 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
     for key in ("rho", "C_kernel", "sxx", "syy", "sxy", "kxx", "kyy", "kxy"):
         A[key] = A[key] / inside
     rho_bulk = float(np.mean(A["rho"][:, np.abs(yg) <= b - 1]))
-    unit = rho_bulk  # stresses in rho_bulk g d (g = d = 1 in simulation units)
+    # stresses in rho_bulk g d (d = 1; g = 1 unless the run scaled gravity)
+    unit = rho_bulk * float(run.attrs.get("gravity_scale", 1.0))
     for key in ("fl_std", "fl_mean", "fl_sy_std"):
         A[key] = A[key] / unit
     sx = (A["sxx"] + A["kxx"]) / unit
@@ -324,6 +325,12 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
     slope = float(np.polyfit(yg[core], ds["tau"].values[core], 1)[0]) if core.sum() > 2 else math.nan
     expected = math.cos(math.radians(tilt))
     mom_err = abs(slope - expected) / expected
+    # Signed balance per window, so that its error comes from seeds (or windows) like
+    # every other profile quantity: d tau/dy / cos theta - 1 (eq. 2/7: 0).
+    slopes_w = (np.array([np.polyfit(yg[core], t[core], 1)[0] for t in ds["tau_window"].values])
+                if core.sum() > 2 else np.full(ds.sizes["window"], math.nan))
+    mb_w = xr.DataArray(slopes_w / expected - 1.0, dims="window")
+    mb_mean, mb_se = _mean_se(mb_w, seed_w)
     sy = ds["sigma_y"].values[core]
     sy_spread = float((sy.max() - sy.min()) / sy.mean()) if core.any() else math.nan
     ds["flux_check"] = ((), int(flux_ok), {"units": "1", "long_name":
@@ -332,6 +339,10 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
                        "d tau/dy away from the walls (expected cos theta, eq. 2/7)"})
     ds["momentum_balance_error"] = ((), mom_err, {"units": "1", "long_name":
                                     "relative error of d tau/dy against cos theta"})
+    ds["momentum_balance"] = ((), float(mb_mean), {"units": "1", "long_name":
+                              "signed momentum balance (d tau/dy)/cos theta - 1, mean of windows"})
+    ds["momentum_balance_se"] = ((), float(mb_se), {"units": "1", "long_name":
+                                 "standard error of momentum_balance (seeds, else windows)"})
     ds["sigma_y_spread"] = ((), sy_spread, {"units": "1", "long_name":
                             "(max - min)/mean of sigma_y away from the walls (eq. 3: 0)"})
     mu_eff = 0.5 * (float(ds["wall_mu_lower"]) + float(ds["wall_mu_upper"]))

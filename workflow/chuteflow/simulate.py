@@ -55,6 +55,40 @@ def lid_force(half_width: float, area_fraction: float, janssen_k_mu: float,
             * area_fraction * 2.0 * half_width)
 
 
+class LidServo:
+    """Brings the lid load to the column's own saturated Janssen stress (issue 13).
+
+    In a column at saturation the walls carry the whole weight and the plate pushes back
+    exactly the lid's load; with an under-loaded lid the stress still grows towards the
+    plate (and over-loaded, falls), over a Janssen length b/(K mu) that at 2b = 44 is
+    comparable with the margins.  Fixed-point iteration F <- F + gain (F_plate - F) at
+    window ends converges by exp(-H K mu / b) per step (H: column height) for gain 1.
+    `balance_tol`: steady state needs |F_plate / F - 1| within it."""
+
+    def __init__(self, force: float, gain: float, balance_tol: float, max_change: float):
+        self.force, self.gain, self.balance_tol = float(force), float(gain), float(balance_tol)
+        self.max_change = float(max_change)
+
+    @classmethod
+    def from_params(cls, q: dict | None, force: float) -> "LidServo | None":
+        if not q or not q.get("gain", 0.0):
+            return None
+        return cls(force, q["gain"], q["balance_tol"], q.get("max_change", 0.5))
+
+    @property
+    def active(self) -> bool:
+        return self.gain > 0.0
+
+    def balanced(self, plate_load: float) -> bool:
+        return abs(plate_load / self.force - 1.0) <= self.balance_tol
+
+    def update(self, plate_load: float) -> float:
+        step = self.gain * (plate_load - self.force)
+        lim = self.max_change * self.force  # one noisy window must not throw the lid off
+        self.force += float(np.clip(step, -lim, lim))
+        return self.force
+
+
 WIDE_TOP_LEVEL = ("plate_speed",)
 
 
@@ -96,9 +130,15 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         h_lo, h_hi = mid - half, mid + half
     top = float(np.min(x0 - radius))
     max_travel = float(p["max_travel"])
-    f_lid = (lid_force(b, area_fraction, p["janssen_k_mu"], scene.tilt_deg)
+    # gravity_scale g: every stress scales with g; for rigid grains at the same inertial
+    # number (V ~ sqrt(g)) u(y) must not change, so a shift is numerical (issue 13)
+    g_scale = float(p.get("gravity_scale", 1.0))
+    gravity = (g_scale * scene.gravity[0], g_scale * scene.gravity[1])
+    f_lid = (g_scale * lid_force(b, area_fraction, p["janssen_k_mu"], scene.tilt_deg)
              if scene.column == "lid" else 0.0)
-    chute = dem.Chute(b, radius, x0, y0, scene.gravity, physics, numerics,
+    f_lid_initial = f_lid
+    servo = LidServo.from_params(p.get("lid_servo"), f_lid) if scene.column == "lid" else None
+    chute = dem.Chute(b, radius, x0, y0, gravity, physics, numerics,
                       wall_x_range=(top - 5.0, max_travel + 5.0), plate_x=0.0,
                       rotation_blocked=(scene.variant == "blocked"),
                       lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
@@ -118,7 +158,8 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
     con = {k: [] for k in ("sample", "a", "b", "fx", "fy", "ax", "ay", "lx", "ly", "overlap")}
     diag = {k: [] for k in ("travel", "time", "plate_x", "lid_x", "ke_mean", "overlap_max",
                             "overlap_mean", "n_contacts", "flux")}
-    win = {k: [] for k in ("start", "end", "flux", "change", "steady", "pressure", "flux_all")}
+    win = {k: [] for k in ("start", "end", "flux", "change", "steady", "pressure", "flux_all",
+                           "plate_load", "lid_force")}
     win_profiles = []
     st_prev = chute.state()
     n_recorded = 0
@@ -130,6 +171,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
     top_prev = chute.lid_x if chute.lid is not None else float(np.min(x0 - radius))
     window_buf = []  # (y_mid, dx, mass) of the current window, for the steady test
     pressure_buf = []
+    plate_buf = []  # force of the plate on the column along -x, per sample
     last_log = time.perf_counter()
     t_step = 0.0
     where = scene.id
@@ -166,6 +208,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         # Virial pressure (trace/2 of the contact stress) over contacts within the band.
         both = band[a] & ((bb < 0) | band[np.maximum(bb, 0)])
         pressure_buf.append(float(np.sum((ct["fx"] * lx + ct["fy"] * ly)[both]) / (2 * band_area)))
+        plate_buf.append(-float(np.sum(ct["fx"][bb == dem.PLATE])))
         if travel >= record_from - 1e-9:
             n_recorded += 1
             s_id = len(diag["travel"]) - 1
@@ -206,9 +249,11 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             column_follows = (abs(flux_all - 1.0) <= p["steady_loss_tol"]
                               if chute.lid is not None else True)
             n_jam = n_jam + 1 if (travel >= p["min_travel"] and top_speed < 0.1) else 0
+            plate_load = float(np.mean(plate_buf))
+            lid_ok = servo is None or servo.balanced(plate_load)
             steady_now = (travel - window_travel >= p["min_travel"] - 1e-9
                           and abs(flux2 - 1.0) <= p["steady_flux_tol"]
-                          and change <= p["steady_profile_tol"] and column_follows)
+                          and change <= p["steady_profile_tol"] and column_follows and lid_ok)
             if not math.isnan(steady_travel) and (abs(flux - 1.0) > p["steady_loss_tol"]
                                                   or not column_follows):
                 # Steady state lost (e.g. the column jammed): the windows measured so far
@@ -231,8 +276,16 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             win["steady"].append(int(measuring))
             win["pressure"].append(float(np.mean(pressure_buf)))
             win["flux_all"].append(flux_all)
+            win["plate_load"].append(plate_load)
+            win["lid_force"].append(f_lid)
             win_profiles.append(prof)
-            window_buf, pressure_buf = [], []
+            window_buf, pressure_buf, plate_buf = [], [], []
+            if servo is not None and not measuring and servo.active:
+                # Saturated Janssen column: the walls carry all the weight, so the plate
+                # pushes back exactly the lid's load; move the lid toward that fixed point
+                # only while not measuring (measured windows see a constant load).
+                f_lid = servo.update(plate_load)
+                chute.set_lid_force(f_lid)
             if travel >= p["min_travel"] and flux < p["no_flow_flux"]:
                 raise dem.DEMError(
                     f"{tag}: no flow — the measured section moves at {flux:.2f} of the plate "
@@ -337,6 +390,10 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
                                    "the plate; well below 1: jammed)"),
             "window_pressure": var(np.array(win["pressure"]), ("window",), "rho_s g d",
                                    "virial contact pressure in the measured band"),
+            "window_plate_load": var(np.array(win["plate_load"]), ("window",), "rho_s g d^2",
+                                     "mean force of the plate on the column (along -x)"),
+            "window_lid_force": var(np.array(win["lid_force"]), ("window",), "rho_s g d^2",
+                                    "force pressing the lid during the window (0: no lid)"),
         },
         coords={
             "grain": var(np.arange(len(radius)), ("grain",), "1", "grain index"),
@@ -351,7 +408,10 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             "steps_per_sample": steps_per_sample, "sample_interval_travel": sample_travel,
             "window_travel": window_travel, "band_h_lo": h_lo, "band_h_hi": h_hi,
             "column_height": column_h, "area_fraction_packed": area_fraction,
-            "lid_force": f_lid, "steady": int(steady), "steady_travel": steady_travel,
+            "lid_force": f_lid, "lid_force_initial": f_lid_initial,
+            "lid_servo_gain": servo.gain if servo is not None else 0.0,
+            "lid_k_mu_eff": (p["janssen_k_mu"] * f_lid_initial / f_lid if f_lid > 0 else math.nan),
+            "gravity_scale": g_scale, "steady": int(steady), "steady_travel": steady_travel,
             "n_steady_resets": n_resets, "jammed": int(jammed),
             "total_travel": travel, "n_windows_measured": int(meas.sum()),
             "inertial_number": inertial, "band_pressure_sim_units": pressure,
