@@ -123,6 +123,21 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
     # same inertial number as 2b = 16 at V = 0.05 needs a faster plate (P grows with b)
     - {name: V_0.1_w44, width: 44, seeds: [1, 2, 3], overrides: {simulate.numerics.dt: 0.01, simulate.plate_speed: 0.1}}
     - {name: margins_b_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.02, pack.margin_widths: 0.5}}
+    # --- issue 13: beta(2b) against solver, lid, fit and noise (lid servo on) ---------------
+    # 2b = 44 at the production numerics (dt 0.01, 20 iterations, V 0.1), seeds 3 and 4: with
+    # the production runs (seeds 1, 2) four seeds at 20 iterations
+    - {name: default_w44, width: 44, seeds: [3, 4]}
+    # solver convergence at 2b = 44: iterations and dt one at a time
+    - {name: iter_40_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.iterations: 40}}
+    - {name: iter_80_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.iterations: 80}}
+    - {name: dt_0.005_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.005}}
+    # pressure scaling: 2b = 16 at the stress level of 2b = 44 (gravity x 2.75, V x sqrt(2.75):
+    # same inertial number) against 2b = 16 at the same dt; rigid grains: same beta
+    - {name: pressure_ref_w16, width: 16, seeds: [1, 2, 3, 4], overrides: {simulate.numerics.dt: 0.01, simulate.measure_windows: 6}}
+    - {name: pressure_x2.75_w16, width: 16, seeds: [1, 2, 3, 4], overrides: {simulate.numerics.dt: 0.01, simulate.measure_windows: 6, simulate.gravity_scale: 2.75, simulate.plate_speed: 0.0829}}
+    # margins converged: 3b against the production 2b
+    - {name: margins_3b_w16, width: 16, seeds: [1, 2], overrides: {pack.margin_widths: 1.5}}
+    - {name: margins_3b_w44, width: 44, seeds: [1, 2], overrides: {pack.margin_widths: 1.5}}
 
 figures:
   dpi: 150

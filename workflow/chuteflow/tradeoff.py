@@ -33,7 +33,8 @@ from .tradeoff_run import (DEM_SECTIONS, SECTIONS, apply_overrides, dem_override
 from .io import open_dataset, provenance, var, write_dataset
 
 METRIC_UNITS = {"dem_seconds": "s", "grain_steps_per_second": "1/s", "beta": "d", "beta_se": "d",
-                "beta_seed_sd": "d", "steady_travel": "d", "total_travel": "d",
+                "beta_seed_sd": "d", "delta_10": "d", "delta_10_se": "d", "delta_e": "d",
+                "delta_e_se": "d", "steady_travel": "d", "total_travel": "d",
                 "travel_used": "d", "beta_window_sd": "d"}
 
 
@@ -81,7 +82,9 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
         "dem_seconds", "grain_steps_per_second", "beta", "beta_se", "beta_seed_sd", "u_wall",
         "flux_error", "overlap_max", "overlap_mean", "inertial_number",
         "momentum_balance_error", "steady_travel", "total_travel", "travel_used",
-        "beta_window_sd", "beta_window_lag1")}
+        "beta_window_sd", "beta_window_lag1", "momentum_balance", "momentum_balance_se",
+        "delta_10", "delta_10_se", "delta_e", "delta_e_se", "u_inf", "u_wall_se",
+        "lid_k_mu_eff")}
     metrics.update(failed=0, n_grains=0, n_seeds=len(runs), n_windows=0)
     u = np.full(int(round(2 * b / c["bin_width"])), np.nan)
     failed = [r.attrs["failure"] for r in runs if int(r.attrs["failed"])]
@@ -124,6 +127,12 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
             total_travel=float(np.sum([a["total_travel"] for a in attrs])),
             flux_error=abs(float(prof["flux"]) - 1.0),
             momentum_balance_error=float(prof["momentum_balance_error"]),
+            momentum_balance=float(prof["momentum_balance"]),
+            momentum_balance_se=float(prof["momentum_balance_se"]),
+            delta_10=rr["delta_10"], delta_10_se=rr["delta_10_se"],
+            delta_e=rr["delta_e"], delta_e_se=rr["delta_e_se"], u_inf=rr["u_inf"],
+            u_wall_se=0.5 * math.hypot(rr["u_wall_lower_se"], rr["u_wall_upper_se"]),
+            lid_k_mu_eff=float(np.mean([a.get("lid_k_mu_eff", math.nan) for a in attrs])),
             beta=rr["beta"], beta_se=rr["beta_se"],
             beta_seed_sd=float(np.std(per_seed_beta, ddof=1)) if len(runs) > 1 else math.nan,
             u_wall=0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]),
