@@ -90,3 +90,17 @@ def test_wide_bins_take_their_plate_speed_and_dt():
     narrow = simulate.scene_params(sim, 28)
     assert narrow["plate_speed"] == 0.05 and narrow["numerics"]["dt"] == 0.02
     assert "wide_numerics" not in wide and "wide_numerics" not in narrow
+
+
+def test_window_trend_finds_a_drift_and_not_a_seed_offset():
+    from chuteflow.tradeoff import window_trend
+    rng = np.random.default_rng(1)
+    order = np.tile(np.arange(6), 4)
+    seeds = np.repeat([1, 2, 3, 4], 6)
+    offsets = np.repeat([0.0, 2.0, -1.0, 5.0], 6)  # seed offsets must not read as a trend
+    flat = offsets + rng.normal(0, 0.3, 24)
+    s0, se0 = window_trend(flat, order, seeds)
+    assert abs(s0) < 3 * se0
+    drift = flat + 0.4 * order
+    s1, se1 = window_trend(drift, order, seeds)
+    assert s1 == pytest.approx(0.4, abs=3 * se1) and s1 > 5 * se1

@@ -96,7 +96,14 @@ def fig_beta(inp, outputs, cfg):
     yerr = np.vstack([np.nan_to_num(beta - lo), np.nan_to_num(hi - beta)])
     fig, ax = plt.subplots(figsize=(3.6, 2.8))
     ax.errorbar(w, beta, yerr=yerr, fmt="o", color="k", mfc="none", capsize=3,
-                label="DEM (95% bootstrap CI)")
+                label="β, plug-parabola fit (95% CI)")
+    # shape-free layer widths (no profile shape assumed; issue 13): a parabolic layer of
+    # thickness β has δ_10 = 0.68 β, so δ_10 / 0.68 is on β's scale
+    if "delta_10" in d:
+        scale = 1.0 - math.sqrt(0.1)
+        ax.errorbar(w + 0.8, d["delta_10"].values / scale, yerr=2 * d["delta_10_se"].values / scale,
+                    fmt="s", color="C3", mfc="none", ms=4, capsize=2,
+                    label="δ₁₀ / 0.68, shape-free (±2 se)")
     for i in np.nonzero(d["merged"].values)[0]:
         ax.annotate("layers merge", (w[i], beta[i]), textcoords="offset points",
                     xytext=(5, 8), fontsize=7)
@@ -392,6 +399,21 @@ def fig_tradeoff(inp, outputs, cfg):
 
 
 # --- claims table ------------------------------------------------------------------
+def width_slope(width, value, se):
+    """Weighted least-squares slope of value against width with its standard error
+    (weights 1/se^2; the error is scaled by sqrt(chi2/dof) when the points scatter more
+    than their errors, never below the errors alone)."""
+    width, value = np.asarray(width, float), np.asarray(value, float)
+    se = np.maximum(np.asarray(se, float), 1e-3)
+    A = np.vstack([width, np.ones_like(width)]).T / se[:, None]
+    coef, *_ = np.linalg.lstsq(A, value / se, rcond=None)
+    cov = np.linalg.inv(A.T @ A)
+    dof = len(width) - 2
+    chi2 = float(np.sum(((A @ coef) - value / se) ** 2))
+    inflate = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    return float(coef[0]), float(math.sqrt(cov[0, 0] * inflate))
+
+
 def _verdict(ours, se, paper, tol_rel):
     if not np.isfinite(ours):
         return "not measured"
@@ -414,15 +436,19 @@ def claims(inp, outputs, cfg):
     bm = float(np.mean(bvals[unmerged])) if unmerged.any() else math.nan
     bm_se = float(np.sqrt(np.nansum(bse[unmerged] ** 2)) / max(unmerged.sum(), 1))
     rows.append(("shear-zone thickness beta (d), mean over unmerged widths", "≈ 5", bm, bm_se,
-                 _verdict(bm, bm_se, 5.0, 0.2)))
-    if len(w) >= 2:
-        wt = 1 / np.maximum(bse, 1e-3) ** 2
-        slope, _ = np.polyfit(w, bvals, 1, w=np.sqrt(wt))
-        span = slope * (w.max() - w.min())
-        rows.append(("change of beta across the widths (d)", "≈ 0 (independent of 2b)",
-                     float(span), math.nan,
-                     "agrees (width-independent)" if abs(span) < max(1.0, 0.2 * bm)
-                     else f"differs: beta grows by {span:+.1f} d"))
+                 "no verdict on a mean: see the slope rows" if len(w) >= 2
+                 else _verdict(bm, bm_se, 5.0, 0.2)))
+    for key, what in (("beta", "plug-parabola beta"), ("delta_10", "shape-free delta_10"),
+                      ("delta_e", "shape-free delta_e")):
+        if len(w) < 2 or key not in beta:
+            continue
+        slope, slope_se = width_slope(w, beta[key].values, beta[f"{key}_se"].values)
+        span, span_se = slope * (w.max() - w.min()), slope_se * (w.max() - w.min())
+        rows.append((f"change of {what} from 2b = {w.min():g} to {w.max():g} (d; weighted "
+                     "linear fit)", "≈ 0 (independent of 2b)", span, span_se,
+                     "agrees (width-independent)" if abs(span) <= 2 * span_se
+                     else f"differs: grows by {span:+.1f} ± {span_se:.1f} d ("
+                     + ", ".join(f"{x:g}: {v:.2f}" for x, v in zip(w, beta[key].values)) + ")"))
     rows.append(("alpha (fit at calibration scene)", "0.43", float(par["alpha"]),
                  float(par["alpha_se"]), _verdict(float(par["alpha"]), float(par["alpha_se"]),
                                                   0.43, 0.2)))
@@ -470,13 +496,22 @@ def claims(inp, outputs, cfg):
                      "grows with tilt", asym[-1], math.nan,
                      ("agrees: " if grows else "differs: ") +
                      ", ".join(f"{k[1]:g}°: {a:+.1f}" for k, a in zip(tilts, asym))))
-    mom = [(float(p["momentum_balance_error"]), p) for p in profs]
+    vert = [p for p in profs if float(p.attrs["tilt_deg"]) == 0]
+    mom = [(abs(float(p["momentum_balance"])), p) for p in vert]
     worst = max(mom, key=lambda m: m[0])
-    rows.append(("momentum balance: max relative error of d tau/dy against cos theta",
-                 "0 (eq. 2/7)", worst[0], math.nan,
-                 ("within 5%" if worst[0] <= 0.05 else
-                  f"exceeds 5% (worst {_label(worst[1])}): the band is not yet free of "
-                  "lid/plate end effects")))
+    rows.append(("momentum balance in the vertical bins: max |d tau/dy / cos theta - 1|",
+                 "0 (eq. 2)", worst[0], float(worst[1]["momentum_balance_se"]),
+                 ("within 5%: " if worst[0] <= 0.05 else
+                  f"exceeds 5% (worst {_label(worst[1])}): ") + ", ".join(
+                     f"2b={float(p.attrs['width']):g}: {float(p['momentum_balance']):+.3f}"
+                     f"±{float(p['momentum_balance_se']):.3f}"
+                     for p in sorted(vert, key=lambda q: (q.attrs['width'], q.attrs['variant'])))))
+    tilted = [p for p in profs if float(p.attrs["tilt_deg"]) > 0]
+    if tilted:
+        rows.append(("momentum balance in the tilted bins: max |d tau/dy / cos theta - 1|",
+                     "0 (eq. 7)", max(abs(float(p["momentum_balance"])) for p in tilted),
+                     math.nan, ", ".join(f"{float(p.attrs['tilt_deg']):g}°: "
+                                         f"{float(p['momentum_balance']):+.3f}" for p in tilted)))
     excl = [f"{_label(p)} ({p.attrs['seeds_excluded']})" for p in profs
             if p.attrs.get("seeds_excluded", "none") != "none"]
     rows.append(("runs excluded from the profiles (jammed or never steady)", "none",

@@ -32,7 +32,9 @@ from .tradeoff_run import (DEM_SECTIONS, SECTIONS, apply_overrides, dem_override
                            point_named, point_seeds, run_source, split_run_id)
 from .io import open_dataset, provenance, var, write_dataset
 
-METRIC_UNITS = {"dem_seconds": "s", "grain_steps_per_second": "1/s", "beta": "d", "beta_se": "d",
+WINDOW_STRIDE = 1000  # profile.combine numbers windows 1000 x run + index
+METRIC_UNITS = {"beta_window_trend": "d", "beta_window_trend_se": "d", "wall_drift": "d",
+                "dem_seconds": "s", "grain_steps_per_second": "1/s", "beta": "d", "beta_se": "d",
                 "beta_seed_sd": "d", "delta_10": "d", "delta_10_se": "d", "delta_e": "d",
                 "delta_e_se": "d", "steady_travel": "d", "total_travel": "d",
                 "travel_used": "d", "beta_window_sd": "d"}
@@ -56,6 +58,33 @@ def _window_betas(prof: xr.Dataset, b: float, symmetric: bool) -> np.ndarray:
         except fits.FitError:
             out.append(math.nan)
     return np.array(out, float)
+
+
+def window_trend(x: np.ndarray, order: np.ndarray, seeds: np.ndarray) -> tuple[float, float]:
+    """Slope of single-window values against their measured-window index (so per window
+    of plate travel) within seeds, pooled (each seed's mean removed), with its standard
+    error.  In a closed (lid) column the wall material drifts up through the band by
+    (1 - u_wall) per unit travel and recirculates past the plate: a beta that depends on
+    how much material has recirculated shows as a trend over the windows."""
+    x, order, seeds = (np.asarray(a, float) for a in (x, order, seeds))
+    ok = np.isfinite(x)
+    x, order, seeds = x[ok], order[ok], seeds[ok]
+    xs, ts = [], []
+    for s_ in np.unique(seeds):
+        m = seeds == s_
+        if m.sum() >= 2:
+            xs.append(x[m] - x[m].mean())
+            ts.append(order[m] - order[m].mean())
+    if not xs or sum(len(a) for a in xs) < 4:
+        return math.nan, math.nan
+    xc, tc = np.concatenate(xs), np.concatenate(ts)
+    sxx = float(np.sum(tc * tc))
+    if sxx == 0:
+        return math.nan, math.nan
+    slope = float(np.sum(tc * xc) / sxx)
+    dof = len(xc) - len(xs) - 1
+    resid = xc - slope * tc
+    return slope, (float(math.sqrt(np.sum(resid ** 2) / max(dof, 1) / sxx)))
 
 
 def _lag1(x: np.ndarray, seeds: np.ndarray) -> float:
@@ -84,7 +113,7 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
         "momentum_balance_error", "steady_travel", "total_travel", "travel_used",
         "beta_window_sd", "beta_window_lag1", "momentum_balance", "momentum_balance_se",
         "delta_10", "delta_10_se", "delta_e", "delta_e_se", "u_inf", "u_wall_se",
-        "lid_k_mu_eff")}
+        "lid_k_mu_eff", "beta_window_trend", "beta_window_trend_se", "wall_drift")}
     metrics.update(failed=0, n_grains=0, n_seeds=len(runs), n_windows=0)
     u = np.full(int(round(2 * b / c["bin_width"])), np.nan)
     failed = [r.attrs["failure"] for r in runs if int(r.attrs["failed"])]
@@ -133,6 +162,10 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
             delta_e=rr["delta_e"], delta_e_se=rr["delta_e_se"], u_inf=rr["u_inf"],
             u_wall_se=0.5 * math.hypot(rr["u_wall_lower_se"], rr["u_wall_upper_se"]),
             lid_k_mu_eff=float(np.mean([a.get("lid_k_mu_eff", math.nan) for a in attrs])),
+            # how far the wall material has drifted up relative to the band by the run's
+            # end (closed columns recirculate it), in d, mean over seeds
+            wall_drift=(1.0 - 0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]))
+            * float(np.mean([a["total_travel"] for a in attrs])),
             beta=rr["beta"], beta_se=rr["beta_se"],
             beta_seed_sd=float(np.std(per_seed_beta, ddof=1)) if len(runs) > 1 else math.nan,
             u_wall=0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]),
@@ -140,6 +173,8 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
             beta_window_sd=float(np.nanstd(beta_window, ddof=1)) if len(beta_window) > 1
             else math.nan,
             beta_window_lag1=_lag1(beta_window, prof["seed"].values))
+        metrics["beta_window_trend"], metrics["beta_window_trend_se"] = window_trend(
+            beta_window, prof["window"].values % WINDOW_STRIDE, prof["seed"].values)
     except (dem.DEMError, profile.ProfileError, fits.FitError) as exc:
         metrics["failed"] = 1
         message = f"{type(exc).__name__}: {exc}"
