@@ -48,6 +48,8 @@ simulate:
   steady_loss_tol: 0.1            # a measured window this far off eq. 1 withdraws steady state
   steady_profile_tol: 0.08
   steady_bin_width: 1.0
+  jam_top_speed: 0.1            # column top slower than this (x V) after min_travel ...
+  jam_windows: 3                #   ... for this many windows: arched and jammed, the run stops
   janssen_k_mu: 0.35            # K tan(delta_eff): the lid's first load (README, issue 3)
   # the lid servo moves the lid load to the plate's reaction (saturated Janssen column) while
   # not measuring: K mu_eff is 0.30-0.31 at 2b = 16, not 0.35, and smaller at 2b = 44 (issue 13)

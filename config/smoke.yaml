@@ -42,6 +42,8 @@ simulate:
   steady_loss_tol: 0.15
   steady_profile_tol: 0.2
   steady_bin_width: 1.0
+  jam_top_speed: 0.1            # column top slower than this (x V) after min_travel ...
+  jam_windows: 3                #   ... for this many windows: arched and jammed, the run stops
   janssen_k_mu: 0.35
   lid_servo: {gain: 1.0, balance_tol: 0.06, max_change: 0.5}
   overlap_max: 0.1

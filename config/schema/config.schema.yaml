@@ -105,6 +105,8 @@ properties:
       steady_profile_tol: {type: number, exclusiveMinimum: 0, default: 0.08}
       steady_loss_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "a measured window whose flux is off eq. 1 by more than this withdraws steady state"}
       steady_bin_width: {type: number, exclusiveMinimum: 0, default: 1.0}
+      jam_top_speed: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "a column top moving slower than this fraction of the plate speed after min_travel counts towards a jam"}
+      jam_windows: {type: integer, minimum: 1, default: 3, description: "that many consecutive slow windows: the column has arched and jammed; the run stops, flagged"}
       janssen_k_mu: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.35, description: "K tan(delta_eff) for the initial lid stress b cos(theta)/(K mu) (rho g d); the lid servo corrects it per scene"}
       lid_servo:
         type: object

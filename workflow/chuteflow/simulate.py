@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
@@ -108,87 +109,183 @@ def scene_params(sim: dict, width: float) -> dict:
     return out
 
 
+@dataclass(frozen=True)
+class Schedule:
+    """When to sample and where windows end, in plate travel (d)."""
+    steps_per_sample: int
+    sample_travel: float
+    samples_per_window: int
+    window_travel: float
+    record_from: float       # grain/contact records start one window before min_travel
+    total_samples: int       # up to max_travel
+    expected_travel: float   # run length if steady at min_travel (for the progress ETA)
+
+    @classmethod
+    def from_params(cls, p: dict, plate_speed: float, dt: float) -> "Schedule":
+        steps = max(1, int(round(p["sample_travel"] / (plate_speed * dt))))
+        sample_travel = steps * plate_speed * dt
+        per_window = max(2, int(round(p["window_travel"] / sample_travel)))
+        window_travel = per_window * sample_travel
+        return cls(steps, sample_travel, per_window, window_travel,
+                   max(0.0, p["min_travel"] - window_travel),
+                   int(math.ceil(float(p["max_travel"]) / sample_travel)),
+                   p["min_travel"] + (p["measure_windows"] + 1) * window_travel)
+
+
+@dataclass(frozen=True)
+class WindowStats:
+    """What the steady-state monitor needs of one finished window."""
+    start: float          # plate travel at the window's start (d)
+    end: float            # plate travel at its end (d)
+    flux: float           # band flux, eq. 1 (1 in steady state)
+    change: float         # mean |u_k(y) - u_{k-1}(y)| against the previous window
+    flux_all: float       # whole-column relative velocity (1: it follows the plate)
+    top_speed: float      # speed of the column top over the plate speed
+    lid_balanced: bool = True  # the lid servo's balance (always True without a servo)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    measuring: bool   # the window counts as measured in steady state
+    lost: bool        # steady state was withdrawn at this window
+    done: bool        # enough windows measured: stop
+    jammed: bool      # the column has arched: stop, flagged
+
+
+class SteadyMonitor:
+    """Steady-state / loss / jam state machine of one run, fed window by window.
+
+    States: transient -> steady (onset: after `min_travel`, the flux averaged with the
+    previous window within `steady_flux_tol` of eq. 1, the profile within
+    `steady_profile_tol` of the previous window, a closed column following the plate and
+    the lid balanced) -> done after `measure_windows` steady windows.  A steady window
+    whose own flux is off by more than `steady_loss_tol` (or a closed column that stops
+    following the plate) withdraws steady state: the windows measured so far are
+    un-flagged and onset must be shown again.  Independently, a column top slower than
+    `jam_top_speed` for `jam_windows` windows after `min_travel` has jammed."""
+
+    def __init__(self, p: dict, closed: bool):
+        self.min_travel = float(p["min_travel"])
+        self.flux_tol, self.profile_tol = p["steady_flux_tol"], p["steady_profile_tol"]
+        self.loss_tol, self.measure_windows = p["steady_loss_tol"], int(p["measure_windows"])
+        self.jam_top_speed, self.jam_windows = p["jam_top_speed"], int(p["jam_windows"])
+        self.closed = closed
+        self.flags: list[int] = []    # per window: 1 if measured in steady state
+        self.fluxes: list[float] = []
+        self.onset = math.nan          # plate travel at the first steady window's start
+        self.n_measured = self.n_resets = self.n_jam = 0
+        self.jammed = False
+
+    @property
+    def steady(self) -> bool:
+        return not math.isnan(self.onset)
+
+    def window(self, w: WindowStats) -> Verdict:
+        # single windows scatter by a few percent (intermittent slips of the whole
+        # column): onset uses the flux over this and the previous window
+        flux2 = 0.5 * (w.flux + self.fluxes[-1]) if self.fluxes else w.flux
+        follows = abs(w.flux_all - 1.0) <= self.loss_tol if self.closed else True
+        slow = w.end >= self.min_travel and w.top_speed < self.jam_top_speed
+        self.n_jam = self.n_jam + 1 if slow else 0
+        steady_now = (w.start >= self.min_travel - 1e-9 and abs(flux2 - 1.0) <= self.flux_tol
+                      and w.change <= self.profile_tol and follows and w.lid_balanced)
+        lost = self.steady and (abs(w.flux - 1.0) > self.loss_tol or not follows)
+        if lost:
+            for j in range(len(self.flags) - self.n_measured, len(self.flags)):
+                self.flags[j] = 0
+            self.onset, self.n_measured = math.nan, 0
+            self.n_resets += 1
+            steady_now = False
+        if not self.steady and steady_now:
+            self.onset = w.start
+        measuring = self.steady
+        self.n_measured += int(measuring)
+        self.flags.append(int(measuring))
+        self.fluxes.append(w.flux)
+        done = self.n_measured >= self.measure_windows
+        self.jammed = not done and self.n_jam >= self.jam_windows
+        return Verdict(measuring, lost, done, self.jammed)
+
+
+class Recorder:
+    """Grain records and contact records of the measured band, sample by sample."""
+
+    GRAIN = ("sample", "grain", "x", "y", "dx", "dy", "vx", "vy", "omega")
+    CONTACT = ("sample", "a", "b", "fx", "fy", "ax", "ay", "lx", "ly", "overlap")
+
+    def __init__(self):
+        self.rec = {k: [] for k in self.GRAIN}
+        self.con = {k: [] for k in self.CONTACT}
+
+    def add(self, s_id: int, idx, st: dict, st_prev: dict, dxs, ct: dict, geo: dict) -> None:
+        rec, con = self.rec, self.con
+        rec["sample"].append(np.full(len(idx), s_id, np.int32))
+        rec["grain"].append(idx.astype(np.int32))
+        for key in ("x", "y", "vx", "vy", "omega"):
+            rec[key].append(st[key][idx].astype(np.float32))
+        rec["dx"].append(dxs[idx].astype(np.float32))
+        rec["dy"].append((st["y"] - st_prev["y"])[idx].astype(np.float32))
+        sel = np.nonzero(geo["in_band"])[0]
+        con["sample"].append(np.full(len(sel), s_id, np.int32))
+        con["a"].append(ct["a"][sel])
+        con["b"].append(ct["b"][sel])
+        for key, arr in (("fx", ct["fx"]), ("fy", ct["fy"]), ("ax", geo["ax"]),
+                         ("ay", geo["ay"]), ("lx", geo["lx"]), ("ly", geo["ly"]),
+                         ("overlap", ct["overlap"])):
+            con[key].append(arr[sel].astype(np.float32))
+
+    def arrays(self) -> tuple[dict, dict]:
+        cat = {k: (np.concatenate(v) if v else np.zeros(0)) for k, v in self.rec.items()}
+        ccat = {k: (np.concatenate(v) if v else np.zeros(0)) for k, v in self.con.items()}
+        return cat, ccat
+
+
+def contact_geometry(st: dict, ct: dict, band: np.ndarray) -> dict:
+    """Branch vectors (centre a minus centre b, or minus the contact point for walls,
+    plate and lid) and which contacts touch the band."""
+    a, bb = ct["a"], ct["b"]
+    partner = np.maximum(bb, 0)
+    ax, ay = st["x"][a], st["y"][a]
+    lx = np.where(bb >= 0, ax - st["x"][partner], ax - ct["cx"])
+    ly = np.where(bb >= 0, ay - st["y"][partner], ay - ct["cy"])
+    return {"ax": ax, "ay": ay, "lx": lx, "ly": ly,
+            "in_band": band[a] | ((bb >= 0) & band[partner]),
+            "both_in_band": band[a] & ((bb < 0) | band[partner])}
+
+
 def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
               log=sys.stderr) -> xr.Dataset:
+    """Drive one scene until `measure_windows` steady windows (or max_travel / a jam);
+    returns the run dataset (records, per-sample and per-window diagnostics, attrs)."""
     t_wall0 = time.perf_counter()
-    physics = dem.Physics.from_params(physics_p)
-    numerics = dem.Numerics.from_params(p["numerics"])
-    b = scene.half_width
     if abs(float(packing.attrs["width"]) - scene.width) > 1e-9:
         raise ValueError(f"packing width {packing.attrs['width']} does not match scene {scene.id}")
-    radius = packing["radius"].values
-    x0, y0 = packing["x"].values, packing["y"].values
-    V = float(p["plate_speed"])
-    dt = numerics.dt
-    area_fraction = float(packing.attrs["area_fraction"])
-    column_h = float(packing.attrs["column_height"])
-    margin = float(packing.attrs["measure_margin"])
-    if scene.column == "lid":
-        h_lo, h_hi = margin, column_h - margin
-    else:
-        mid, half = 0.5 * column_h, 0.5 * float(packing.attrs["measure_height"])
-        h_lo, h_hi = mid - half, mid + half
-    top = float(np.min(x0 - radius))
-    max_travel = float(p["max_travel"])
-    # gravity_scale g: every stress scales with g; for rigid grains at the same inertial
-    # number (V ~ sqrt(g)) u(y) must not change, so a shift is numerical (issue 13)
-    g_scale = float(p.get("gravity_scale", 1.0))
-    gravity = (g_scale * scene.gravity[0], g_scale * scene.gravity[1])
-    f_lid = (g_scale * lid_force(b, area_fraction, p["janssen_k_mu"], scene.tilt_deg)
-             if scene.column == "lid" else 0.0)
-    f_lid_initial = f_lid
-    servo = LidServo.from_params(p.get("lid_servo"), f_lid) if scene.column == "lid" else None
-    chute = dem.Chute(b, radius, x0, y0, gravity, physics, numerics,
-                      wall_x_range=(top - 5.0, max_travel + 5.0), plate_x=0.0,
-                      rotation_blocked=(scene.variant == "blocked"),
-                      lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
-    chute.set_plate_velocity(V)
-    mass = chute.mass
-
-    steps_per_sample = max(1, int(round(p["sample_travel"] / (V * dt))))
-    sample_travel = steps_per_sample * V * dt
-    samples_per_window = max(2, int(round(p["window_travel"] / sample_travel)))
-    window_travel = samples_per_window * sample_travel
-    record_from = max(0.0, p["min_travel"] - window_travel)
-    total_samples = int(math.ceil(max_travel / sample_travel))
-    # Expected length if steady at min_travel (for the progress ETA).
-    expected = p["min_travel"] + (p["measure_windows"] + 1) * window_travel
-
-    rec = {k: [] for k in ("sample", "grain", "x", "y", "dx", "dy", "vx", "vy", "omega")}
-    con = {k: [] for k in ("sample", "a", "b", "fx", "fy", "ax", "ay", "lx", "ly", "overlap")}
-    diag = {k: [] for k in ("travel", "time", "plate_x", "lid_x", "ke_mean", "overlap_max",
-                            "overlap_mean", "n_contacts", "flux")}
-    win = {k: [] for k in ("start", "end", "flux", "change", "steady", "pressure", "flux_all",
-                           "plate_load", "lid_force")}
-    win_profiles = []
+    setup = _setup(scene, packing, physics_p, p)
+    chute, servo, sched = setup["chute"], setup["servo"], setup["schedule"]
+    b, radius, mass = scene.half_width, setup["radius"], chute.mass
+    h_lo, h_hi, V = setup["h_lo"], setup["h_hi"], setup["V"]
+    monitor = SteadyMonitor(p, closed=chute.lid is not None)
+    recorder = Recorder()
+    diag = {k: [] for k in DIAG_KEYS}
+    win = {k: [] for k in WINDOW_KEYS}
+    win["steady"] = monitor.flags
+    win_profiles, window_buf, pressure_buf, plate_buf = [], [], [], []
     st_prev = chute.state()
-    n_recorded = 0
-    steady_travel = math.nan
-    n_measured = 0
-    n_resets = 0
-    n_jam = 0
-    jammed = False
-    top_prev = chute.lid_x if chute.lid is not None else float(np.min(x0 - radius))
-    window_buf = []  # (y_mid, dx, mass) of the current window, for the steady test
-    pressure_buf = []
-    plate_buf = []  # force of the plate on the column along -x, per sample
-    last_log = time.perf_counter()
-    t_step = 0.0
-    where = scene.id
-    for k in range(1, total_samples + 1):
+    top_prev = chute.lid_x if chute.lid is not None else float(np.min(st_prev["x"] - radius))
+    last_log, t_step, where = time.perf_counter(), 0.0, scene.id
+    band_area = 2 * b * (h_hi - h_lo)
+    for k in range(1, sched.total_samples + 1):
         t0 = time.perf_counter()
-        chute.step(steps_per_sample)
+        chute.step(sched.steps_per_sample)
         t_step += time.perf_counter() - t0
-        travel = k * sample_travel
-        st = chute.state()
-        ct = chute.contacts()
+        travel = k * sched.sample_travel
+        st, ct = chute.state(), chute.contacts()
         tag = f"simulate {where} (t={chute.time:.1f}, plate travel {travel:.2f} d)"
         d = dem.check_state(st, ct, chute, tag, overlap_max=p["overlap_max"],
                             ke_max=p["ke_max"], x_top=chute.lid_x)
         dxs = st["x"] - st_prev["x"]
-        flux_inst = float(np.sum(mass * dxs) / (np.sum(mass) * sample_travel))
-        h = chute.plate_x - st["x"]
-        band = (h >= h_lo) & (h <= h_hi)
+        flux_inst = float(np.sum(mass * dxs) / (np.sum(mass) * sched.sample_travel))
+        band = (chute.plate_x - st["x"] >= h_lo) & (chute.plate_x - st["x"] <= h_hi)
         for key, val in (("travel", travel), ("time", chute.time), ("plate_x", chute.plate_x),
                          ("lid_x", chute.lid_x if chute.lid is not None else math.nan),
                          ("ke_mean", d["ke_mean"]), ("overlap_max", d["overlap_max"]),
@@ -199,230 +296,243 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         idx = np.nonzero(band)[0]
         y_mid = st["y"][idx] - 0.5 * (st["y"][idx] - st_prev["y"][idx])
         window_buf.append((y_mid, dxs[idx], mass[idx]))
-        a, bb = ct["a"], ct["b"]
-        in_c = band[a] | ((bb >= 0) & band[np.maximum(bb, 0)])
-        ax, ay = st["x"][a], st["y"][a]
-        lx = np.where(bb >= 0, ax - st["x"][np.maximum(bb, 0)], ax - ct["cx"])
-        ly = np.where(bb >= 0, ay - st["y"][np.maximum(bb, 0)], ay - ct["cy"])
-        band_area = 2 * b * (h_hi - h_lo)
+        geo = contact_geometry(st, ct, band)
         # Virial pressure (trace/2 of the contact stress) over contacts within the band.
-        both = band[a] & ((bb < 0) | band[np.maximum(bb, 0)])
-        pressure_buf.append(float(np.sum((ct["fx"] * lx + ct["fy"] * ly)[both]) / (2 * band_area)))
-        plate_buf.append(-float(np.sum(ct["fx"][bb == dem.PLATE])))
-        if travel >= record_from - 1e-9:
-            n_recorded += 1
-            s_id = len(diag["travel"]) - 1
-            rec["sample"].append(np.full(len(idx), s_id, np.int32))
-            rec["grain"].append(idx.astype(np.int32))
-            for key in ("x", "y", "vx", "vy", "omega"):
-                rec[key].append(st[key][idx].astype(np.float32))
-            rec["dx"].append(dxs[idx].astype(np.float32))
-            rec["dy"].append((st["y"] - st_prev["y"])[idx].astype(np.float32))
-            sel = np.nonzero(in_c)[0]
-            con["sample"].append(np.full(len(sel), s_id, np.int32))
-            con["a"].append(a[sel])
-            con["b"].append(bb[sel])
-            for key, arr in (("fx", ct["fx"]), ("fy", ct["fy"]), ("ax", ax), ("ay", ay),
-                             ("lx", lx), ("ly", ly), ("overlap", ct["overlap"])):
-                con[key].append(arr[sel].astype(np.float32))
+        pressure_buf.append(float(np.sum((ct["fx"] * geo["lx"] + ct["fy"] * geo["ly"])
+                                         [geo["both_in_band"]]) / (2 * band_area)))
+        plate_buf.append(-float(np.sum(ct["fx"][ct["b"] == dem.PLATE])))
+        if travel >= sched.record_from - 1e-9:
+            recorder.add(len(diag["travel"]) - 1, idx, st, st_prev, dxs, ct, geo)
         st_prev = st
 
-        if k % samples_per_window == 0:
-            yy = np.concatenate([w[0] for w in window_buf])
-            dd = np.concatenate([w[1] for w in window_buf])
-            mm = np.concatenate([w[2] for w in window_buf])
-            flux = float(np.sum(mm * dd) / (np.sum(mm) * sample_travel))
-            prof = window_profile(yy, dd, sample_travel, b, p["steady_bin_width"])
+        if k % sched.samples_per_window == 0:
+            yy, dd, mm = (np.concatenate([w[i] for w in window_buf]) for i in range(3))
+            flux = float(np.sum(mm * dd) / (np.sum(mm) * sched.sample_travel))
+            prof = window_profile(yy, dd, sched.sample_travel, b, p["steady_bin_width"])
             change = (float(np.nanmean(np.abs(prof - win_profiles[-1])))
                       if win_profiles else math.inf)
-            # Flux over this and the previous window: single windows scatter by a few
-            # percent from intermittent slips of the whole column.
-            flux2 = 0.5 * (flux + win["flux"][-1]) if win["flux"] else flux
             # An arched (jammed) column stands still while the plate recedes, and grains
             # resting on the plate then look like a steady plug: watch the column top (lid
             # or free surface).  Under a lid, steady state also needs the whole column to
             # follow the plate (incompressible); a free-surface column may still be dilating.
-            flux_all = float(np.mean(diag["flux"][-samples_per_window:]))
+            flux_all = float(np.mean(diag["flux"][-sched.samples_per_window:]))
             top_now = chute.lid_x if chute.lid is not None else float(np.min(st["x"] - radius))
-            top_speed = (top_now - top_prev) / window_travel
+            top_speed = (top_now - top_prev) / sched.window_travel
             top_prev = top_now
-            column_follows = (abs(flux_all - 1.0) <= p["steady_loss_tol"]
-                              if chute.lid is not None else True)
-            n_jam = n_jam + 1 if (travel >= p["min_travel"] and top_speed < 0.1) else 0
             plate_load = float(np.mean(plate_buf))
-            lid_ok = servo is None or servo.balanced(plate_load)
-            steady_now = (travel - window_travel >= p["min_travel"] - 1e-9
-                          and abs(flux2 - 1.0) <= p["steady_flux_tol"]
-                          and change <= p["steady_profile_tol"] and column_follows and lid_ok)
-            if not math.isnan(steady_travel) and (abs(flux - 1.0) > p["steady_loss_tol"]
-                                                  or not column_follows):
-                # Steady state lost (e.g. the column jammed): the windows measured so far
-                # no longer count, and steady state must be shown again from here.
-                for j in range(len(win["steady"]) - n_measured, len(win["steady"])):
-                    win["steady"][j] = 0
+            f_lid = servo.force if servo is not None else setup["f_lid"]
+            verdict = monitor.window(WindowStats(
+                travel - sched.window_travel, travel, flux, change, flux_all, top_speed,
+                servo is None or servo.balanced(plate_load)))
+            if verdict.lost:
                 print(f"[simulate {where}] steady state lost at travel {travel:.1f} d "
                       f"(window flux {flux:.3f}); measuring again", file=log, flush=True)
-                steady_travel, n_measured = math.nan, 0
-                n_resets += 1
-                steady_now = False
-            if math.isnan(steady_travel) and steady_now:
-                steady_travel = travel - window_travel  # this window is the first steady one
-            measuring = not math.isnan(steady_travel)
-            n_measured += int(measuring)
-            win["start"].append(travel - window_travel)
-            win["end"].append(travel)
-            win["flux"].append(flux)
-            win["change"].append(change)
-            win["steady"].append(int(measuring))
-            win["pressure"].append(float(np.mean(pressure_buf)))
-            win["flux_all"].append(flux_all)
-            win["plate_load"].append(plate_load)
-            win["lid_force"].append(f_lid)
+            for key, val in (("start", travel - sched.window_travel), ("end", travel),
+                             ("flux", flux), ("change", change),
+                             ("pressure", float(np.mean(pressure_buf))),
+                             ("flux_all", flux_all), ("plate_load", plate_load),
+                             ("lid_force", f_lid)):
+                win[key].append(val)
             win_profiles.append(prof)
             window_buf, pressure_buf, plate_buf = [], [], []
-            if servo is not None and not measuring and servo.active:
+            if servo is not None and not verdict.measuring and servo.active:
                 # Saturated Janssen column: the walls carry all the weight, so the plate
                 # pushes back exactly the lid's load; move the lid toward that fixed point
                 # only while not measuring (measured windows see a constant load).
-                f_lid = servo.update(plate_load)
-                chute.set_lid_force(f_lid)
+                chute.set_lid_force(servo.update(plate_load))
             if travel >= p["min_travel"] and flux < p["no_flow_flux"]:
                 raise dem.DEMError(
                     f"{tag}: no flow — the measured section moves at {flux:.2f} of the plate "
                     f"speed (guard no_flow_flux = {p['no_flow_flux']}); the tilt "
                     f"{scene.tilt_deg:g} deg may be beyond the flow limit 90 deg - wall "
                     "friction angle, or the material has arched")
-            if n_measured >= p["measure_windows"]:
+            if verdict.done:
                 break
-            if n_jam >= 3:
-                jammed = True
-                print(f"[simulate {where}] JAMMED: for 3 windows the column top has stood "
-                      f"still while the plate receded (top speed {top_speed:.3f}, whole-column "
-                      f"flux {flux_all:.3f}: arching between the walls); stopping, the run is "
-                      "flagged unsteady", file=log, flush=True)
+            if verdict.jammed:
+                print(f"[simulate {where}] JAMMED: for {monitor.jam_windows} windows the "
+                      f"column top has stood still while the plate receded (top speed "
+                      f"{top_speed:.3f}, whole-column flux {flux_all:.3f}: arching between "
+                      "the walls); stopping, the run is flagged unsteady", file=log, flush=True)
                 break
         now = time.perf_counter()
         if now - last_log >= p["progress_seconds"] or k == 1:
-            rate = k * steps_per_sample / max(t_step, 1e-9)
-            goal = expected if math.isnan(steady_travel) else (
-                steady_travel + p["measure_windows"] * window_travel)
-            left_steps = max(0.0, goal - travel) / (V * dt)
-            print(f"[simulate {where}] travel {travel:6.2f}/{goal:.1f} d "
-                  f"({100 * travel / goal:5.1f}%), flux {flux_inst:5.3f}, "
-                  f"steady {'yes @%.1f d' % steady_travel if not math.isnan(steady_travel) else 'no'}, "
-                  f"{rate:,.0f} steps/s ({rate * chute.n:,.0f} grain-steps/s), "
-                  f"~{left_steps / rate:,.0f} s left", file=log, flush=True)
+            _progress(where, travel, flux_inst, monitor, sched, p, V, chute, k, t_step, log)
             last_log = now
     wall = time.perf_counter() - t_wall0
-    steady = not math.isnan(steady_travel) and not jammed
-    steps = k * steps_per_sample
+    steady = monitor.steady and not monitor.jammed
+    steps = k * sched.steps_per_sample
     print(f"[simulate {where}] done: travel {travel:.2f} d, steady "
-          f"{'from %.1f d' % steady_travel if steady else 'NOT reached'}, {steps} steps in "
+          f"{'from %.1f d' % monitor.onset if steady else 'NOT reached'}, {steps} steps in "
           f"{wall:.1f} s ({steps / t_step:,.0f} steps/s stepping)", file=log, flush=True)
+    cat, ccat = recorder.arrays()
+    inertial, pressure = _inertial_number(win, win_profiles, p["steady_bin_width"], V)
+    f_lid = servo.force if servo is not None else setup["f_lid"]
+    attrs = {
+        "title": f"chuteflow DEM run {scene.id}",
+        "width": scene.width, "half_width": b, "tilt_deg": scene.tilt_deg,
+        "seed": scene.seed, "variant": scene.variant, "column": scene.column,
+        "n_grains": chute.n, "plate_speed": V, "dt": chute.numerics.dt,
+        "steps_per_sample": sched.steps_per_sample,
+        "sample_interval_travel": sched.sample_travel,
+        "window_travel": sched.window_travel, "band_h_lo": h_lo, "band_h_hi": h_hi,
+        "column_height": setup["column_h"], "area_fraction_packed": setup["area_fraction"],
+        "lid_force": f_lid, "lid_force_initial": setup["f_lid"],
+        "lid_servo_gain": servo.gain if servo is not None else 0.0,
+        "lid_k_mu_eff": (p["janssen_k_mu"] * setup["f_lid"] / f_lid if f_lid > 0 else math.nan),
+        "gravity_scale": setup["g_scale"], "steady": int(steady),
+        "steady_travel": monitor.onset,
+        "n_steady_resets": monitor.n_resets, "jammed": int(monitor.jammed),
+        "total_travel": travel, "n_windows_measured": int(np.sum(monitor.flags)),
+        "inertial_number": inertial, "band_pressure_sim_units": pressure,
+        "steps": steps, "stepping_seconds": t_step,
+        "steps_per_second": steps / t_step,
+        "grain_steps_per_second": steps * chute.n / t_step,
+        "overhead_fraction": (wall - t_step) / wall,
+        "grain_density_g_cm3": GRAIN_DENSITY_G_CM3, "grain_diameter_mm": GRAIN_DIAMETER_MM,
+    }
+    return build_dataset(radius, mass, diag, cat, ccat, win, attrs)
 
-    cat = {key: (np.concatenate(v) if v else np.zeros(0)) for key, v in rec.items()}
-    ccat = {key: (np.concatenate(v) if v else np.zeros(0)) for key, v in con.items()}
-    win_prof = np.array(win_profiles)
-    # Inertial number I = gamma_dot d / sqrt(P / rho_s) from the measured windows.
-    meas = np.array(win["steady"], bool)
-    if meas.any():
-        u_mean = np.nanmean(win_prof[meas], axis=0)
-        grad = np.nanmax(np.abs(np.diff(u_mean))) / p["steady_bin_width"] * V
-        pressure = float(np.mean(np.array(win["pressure"])[meas]))
-        inertial = float(grad / math.sqrt(max(pressure, 1e-12)))
+
+DIAG_KEYS = ("travel", "time", "plate_x", "lid_x", "ke_mean", "overlap_max", "overlap_mean",
+             "n_contacts", "flux")
+WINDOW_KEYS = ("start", "end", "flux", "change", "steady", "pressure", "flux_all",
+               "plate_load", "lid_force")
+
+
+def _setup(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict) -> dict:
+    """The chute of a scene from its packing: band position, lid (and servo), schedule."""
+    physics = dem.Physics.from_params(physics_p)
+    numerics = dem.Numerics.from_params(p["numerics"])
+    b = scene.half_width
+    radius = packing["radius"].values
+    x0, y0 = packing["x"].values, packing["y"].values
+    V = float(p["plate_speed"])
+    area_fraction = float(packing.attrs["area_fraction"])
+    column_h = float(packing.attrs["column_height"])
+    margin = float(packing.attrs["measure_margin"])
+    if scene.column == "lid":
+        h_lo, h_hi = margin, column_h - margin
     else:
-        pressure, inertial = math.nan, math.nan
-    n_diag = len(diag["travel"])
-    ds = xr.Dataset(
-        {
-            "radius": var(radius, ("grain",), "d", "grain radius"),
-            "mass": var(mass, ("grain",), "rho_s d^2", "grain mass (2D, grain density 1)"),
-            "sample_travel": var(np.array(diag["travel"]), ("sample",), "d",
-                                 "plate travel at the sample"),
-            "sample_time": var(np.array(diag["time"]), ("sample",), "sqrt(d/g)", "time"),
-            "plate_x": var(np.array(diag["plate_x"]), ("sample",), "d", "plate position"),
-            "lid_x": var(np.array(diag["lid_x"]), ("sample",), "d", "lid position (NaN: no lid)"),
-            "ke_mean": var(np.array(diag["ke_mean"]), ("sample",), "m g d",
-                           "mean kinetic energy per grain"),
-            "overlap_max": var(np.array(diag["overlap_max"]), ("sample",), "1",
-                               "largest contact overlap over grain diameter"),
-            "overlap_mean": var(np.array(diag["overlap_mean"]), ("sample",), "1",
-                                "mean contact overlap over grain diameter"),
-            "n_contacts": var(np.array(diag["n_contacts"]), ("sample",), "1", "number of contacts"),
-            "flux_all": var(np.array(diag["flux"]), ("sample",), "1",
-                            "mass-weighted mean relative displacement of all grains over the "
-                            "sample interval"),
-            "record_sample": var(cat["sample"].astype(np.int32), ("record",), "1",
-                                 "sample index of the grain record"),
-            "record_grain": var(cat["grain"].astype(np.int32), ("record",), "1", "grain index"),
-            "x": var(cat["x"], ("record",), "d", "grain centre along the channel"),
-            "y": var(cat["y"], ("record",), "d", "grain centre across the channel"),
-            "dx": var(cat["dx"], ("record",), "d", "displacement along x since the previous sample"),
-            "dy": var(cat["dy"], ("record",), "d", "displacement along y since the previous sample"),
-            "vx": var(cat["vx"], ("record",), "sqrt(g d)", "grain velocity along x"),
-            "vy": var(cat["vy"], ("record",), "sqrt(g d)", "grain velocity along y"),
-            "omega": var(cat["omega"], ("record",), "sqrt(g/d)", "grain angular velocity"),
-            "contact_sample": var(ccat["sample"].astype(np.int32), ("contact",), "1",
-                                  "sample index of the contact"),
-            "contact_a": var(ccat["a"].astype(np.int32), ("contact",), "1", "grain index of body a"),
-            "contact_b": var(ccat["b"].astype(np.int32), ("contact",), "1",
-                             "grain index of body b, or -1 wall, -2 plate, -3 lid"),
-            "fx": var(ccat["fx"], ("contact",), "rho_s g d^2", "contact force on a from b, x"),
-            "fy": var(ccat["fy"], ("contact",), "rho_s g d^2", "contact force on a from b, y"),
-            "ax": var(ccat["ax"], ("contact",), "d", "centre of grain a, x"),
-            "ay": var(ccat["ay"], ("contact",), "d", "centre of grain a, y"),
-            "lx": var(ccat["lx"], ("contact",), "d",
-                      "branch vector x: centre a minus centre b (or minus contact point)"),
-            "ly": var(ccat["ly"], ("contact",), "d",
-                      "branch vector y: centre a minus centre b (or minus contact point)"),
-            "overlap": var(ccat["overlap"], ("contact",), "d", "contact overlap"),
-            "window_start": var(np.array(win["start"]), ("window",), "d",
-                                "plate travel at window start"),
-            "window_end": var(np.array(win["end"]), ("window",), "d", "plate travel at window end"),
-            "window_flux": var(np.array(win["flux"]), ("window",), "1",
-                               "flux condition eq. 1: mass-weighted mean u in the measured band"),
-            "window_change": var(np.array(win["change"]), ("window",), "1",
-                                 "mean |u_k(y) - u_{k-1}(y)| against the previous window"),
-            "window_steady": var(np.array(win["steady"], np.int8), ("window",), "1",
-                                 "1: window measured in steady state (from steady onset on)"),
-            "window_flux_all": var(np.array(win["flux_all"]), ("window",), "1",
-                                   "mean relative velocity of the whole column (1: it follows "
-                                   "the plate; well below 1: jammed)"),
-            "window_pressure": var(np.array(win["pressure"]), ("window",), "rho_s g d",
-                                   "virial contact pressure in the measured band"),
-            "window_plate_load": var(np.array(win["plate_load"]), ("window",), "rho_s g d^2",
-                                     "mean force of the plate on the column (along -x)"),
-            "window_lid_force": var(np.array(win["lid_force"]), ("window",), "rho_s g d^2",
-                                    "force pressing the lid during the window (0: no lid)"),
-        },
-        coords={
-            "grain": var(np.arange(len(radius)), ("grain",), "1", "grain index"),
-            "sample": var(np.arange(n_diag), ("sample",), "1", "sample index"),
-            "window": var(np.arange(len(win["start"])), ("window",), "1", "window index"),
-        },
-        attrs={
-            "title": f"chuteflow DEM run {scene.id}",
-            "width": scene.width, "half_width": b, "tilt_deg": scene.tilt_deg,
-            "seed": scene.seed, "variant": scene.variant, "column": scene.column,
-            "n_grains": chute.n, "plate_speed": V, "dt": dt,
-            "steps_per_sample": steps_per_sample, "sample_interval_travel": sample_travel,
-            "window_travel": window_travel, "band_h_lo": h_lo, "band_h_hi": h_hi,
-            "column_height": column_h, "area_fraction_packed": area_fraction,
-            "lid_force": f_lid, "lid_force_initial": f_lid_initial,
-            "lid_servo_gain": servo.gain if servo is not None else 0.0,
-            "lid_k_mu_eff": (p["janssen_k_mu"] * f_lid_initial / f_lid if f_lid > 0 else math.nan),
-            "gravity_scale": g_scale, "steady": int(steady), "steady_travel": steady_travel,
-            "n_steady_resets": n_resets, "jammed": int(jammed),
-            "total_travel": travel, "n_windows_measured": int(meas.sum()),
-            "inertial_number": inertial, "band_pressure_sim_units": pressure,
-            "steps": steps, "stepping_seconds": t_step,
-            "steps_per_second": steps / t_step,
-            "grain_steps_per_second": steps * chute.n / t_step,
-            "overhead_fraction": (wall - t_step) / wall,
-            "grain_density_g_cm3": GRAIN_DENSITY_G_CM3, "grain_diameter_mm": GRAIN_DIAMETER_MM,
-        },
-    )
-    return ds
+        mid, half = 0.5 * column_h, 0.5 * float(packing.attrs["measure_height"])
+        h_lo, h_hi = mid - half, mid + half
+    top = float(np.min(x0 - radius))
+    # gravity_scale g: every stress scales with g; for rigid grains at the same inertial
+    # number (V ~ sqrt(g)) u(y) must not change, so a shift is numerical (issue 13)
+    g_scale = float(p.get("gravity_scale", 1.0))
+    gravity = (g_scale * scene.gravity[0], g_scale * scene.gravity[1])
+    f_lid = (g_scale * lid_force(b, area_fraction, p["janssen_k_mu"], scene.tilt_deg)
+             if scene.column == "lid" else 0.0)
+    servo = LidServo.from_params(p.get("lid_servo"), f_lid) if scene.column == "lid" else None
+    chute = dem.Chute(b, radius, x0, y0, gravity, physics, numerics,
+                      wall_x_range=(top - 5.0, float(p["max_travel"]) + 5.0), plate_x=0.0,
+                      rotation_blocked=(scene.variant == "blocked"),
+                      lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
+    chute.set_plate_velocity(V)
+    return {"chute": chute, "servo": servo, "radius": radius, "h_lo": h_lo, "h_hi": h_hi,
+            "V": V, "f_lid": f_lid, "g_scale": g_scale, "column_h": column_h,
+            "area_fraction": area_fraction,
+            "schedule": Schedule.from_params(p, V, numerics.dt)}
+
+
+def _progress(where, travel, flux_inst, monitor, sched, p, V, chute, k, t_step, log):
+    """One progress line: travel against the goal, flux, steady state, rate, time left."""
+    rate = k * sched.steps_per_sample / max(t_step, 1e-9)
+    goal = sched.expected_travel if not monitor.steady else (
+        monitor.onset + p["measure_windows"] * sched.window_travel)
+    left_steps = max(0.0, goal - travel) / (V * chute.numerics.dt)
+    print(f"[simulate {where}] travel {travel:6.2f}/{goal:.1f} d "
+          f"({100 * travel / goal:5.1f}%), flux {flux_inst:5.3f}, "
+          f"steady {'yes @%.1f d' % monitor.onset if monitor.steady else 'no'}, "
+          f"{rate:,.0f} steps/s ({rate * chute.n:,.0f} grain-steps/s), "
+          f"~{left_steps / rate:,.0f} s left", file=log, flush=True)
+
+
+def _inertial_number(win: dict, win_profiles: list, bin_width: float, V: float):
+    """I = gamma_dot d / sqrt(P / rho_s) and the band pressure, from the measured windows."""
+    meas = np.array(win["steady"], bool)
+    if not meas.any():
+        return math.nan, math.nan
+    u_mean = np.nanmean(np.array(win_profiles)[meas], axis=0)
+    grad = np.nanmax(np.abs(np.diff(u_mean))) / bin_width * V
+    pressure = float(np.mean(np.array(win["pressure"])[meas]))
+    return float(grad / math.sqrt(max(pressure, 1e-12))), pressure
+
+
+# (name, source, key, dims, units, long_name[, dtype]) of every variable of a run file
+RUN_VARIABLES = (
+    ("sample_travel", "diag", "travel", "sample", "d", "plate travel at the sample"),
+    ("sample_time", "diag", "time", "sample", "sqrt(d/g)", "time"),
+    ("plate_x", "diag", "plate_x", "sample", "d", "plate position"),
+    ("lid_x", "diag", "lid_x", "sample", "d", "lid position (NaN: no lid)"),
+    ("ke_mean", "diag", "ke_mean", "sample", "m g d", "mean kinetic energy per grain"),
+    ("overlap_max", "diag", "overlap_max", "sample", "1",
+     "largest contact overlap over grain diameter"),
+    ("overlap_mean", "diag", "overlap_mean", "sample", "1",
+     "mean contact overlap over grain diameter"),
+    ("n_contacts", "diag", "n_contacts", "sample", "1", "number of contacts"),
+    ("flux_all", "diag", "flux", "sample", "1",
+     "mass-weighted mean relative displacement of all grains over the sample interval"),
+    ("record_sample", "rec", "sample", "record", "1", "sample index of the grain record",
+     np.int32),
+    ("record_grain", "rec", "grain", "record", "1", "grain index", np.int32),
+    ("x", "rec", "x", "record", "d", "grain centre along the channel"),
+    ("y", "rec", "y", "record", "d", "grain centre across the channel"),
+    ("dx", "rec", "dx", "record", "d", "displacement along x since the previous sample"),
+    ("dy", "rec", "dy", "record", "d", "displacement along y since the previous sample"),
+    ("vx", "rec", "vx", "record", "sqrt(g d)", "grain velocity along x"),
+    ("vy", "rec", "vy", "record", "sqrt(g d)", "grain velocity along y"),
+    ("omega", "rec", "omega", "record", "sqrt(g/d)", "grain angular velocity"),
+    ("contact_sample", "con", "sample", "contact", "1", "sample index of the contact", np.int32),
+    ("contact_a", "con", "a", "contact", "1", "grain index of body a", np.int32),
+    ("contact_b", "con", "b", "contact", "1",
+     "grain index of body b, or -1 wall, -2 plate, -3 lid", np.int32),
+    ("fx", "con", "fx", "contact", "rho_s g d^2", "contact force on a from b, x"),
+    ("fy", "con", "fy", "contact", "rho_s g d^2", "contact force on a from b, y"),
+    ("ax", "con", "ax", "contact", "d", "centre of grain a, x"),
+    ("ay", "con", "ay", "contact", "d", "centre of grain a, y"),
+    ("lx", "con", "lx", "contact", "d",
+     "branch vector x: centre a minus centre b (or minus contact point)"),
+    ("ly", "con", "ly", "contact", "d",
+     "branch vector y: centre a minus centre b (or minus contact point)"),
+    ("overlap", "con", "overlap", "contact", "d", "contact overlap"),
+    ("window_start", "win", "start", "window", "d", "plate travel at window start"),
+    ("window_end", "win", "end", "window", "d", "plate travel at window end"),
+    ("window_flux", "win", "flux", "window", "1",
+     "flux condition eq. 1: mass-weighted mean u in the measured band"),
+    ("window_change", "win", "change", "window", "1",
+     "mean |u_k(y) - u_{k-1}(y)| against the previous window"),
+    ("window_steady", "win", "steady", "window", "1",
+     "1: window measured in steady state (from steady onset on)", np.int8),
+    ("window_flux_all", "win", "flux_all", "window", "1",
+     "mean relative velocity of the whole column (1: it follows the plate; well below 1: "
+     "jammed)"),
+    ("window_pressure", "win", "pressure", "window", "rho_s g d",
+     "virial contact pressure in the measured band"),
+    ("window_plate_load", "win", "plate_load", "window", "rho_s g d^2",
+     "mean force of the plate on the column (along -x)"),
+    ("window_lid_force", "win", "lid_force", "window", "rho_s g d^2",
+     "force pressing the lid during the window (0: no lid)"),
+)
+
+
+def build_dataset(radius, mass, diag: dict, rec: dict, con: dict, win: dict,
+                  attrs: dict) -> xr.Dataset:
+    """The run file, from the per-sample, record, contact and window tables."""
+    src = {"diag": diag, "rec": rec, "con": con, "win": win}
+    data = {
+        "radius": var(radius, ("grain",), "d", "grain radius"),
+        "mass": var(mass, ("grain",), "rho_s d^2", "grain mass (2D, grain density 1)"),
+    }
+    for name, source, key, dim, units, long_name, *dtype in RUN_VARIABLES:
+        values = src[source][key]
+        values = np.asarray(values).astype(dtype[0]) if dtype else np.array(values)
+        data[name] = var(values, (dim,), units, long_name)
+    coords = {
+        "grain": var(np.arange(len(radius)), ("grain",), "1", "grain index"),
+        "sample": var(np.arange(len(diag["travel"])), ("sample",), "1", "sample index"),
+        "window": var(np.arange(len(win["start"])), ("window",), "1", "window index"),
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 def run(scene_id: str, packing_path: str, cfg: dict, out_path: str, log=sys.stderr) -> None:
