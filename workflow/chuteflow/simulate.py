@@ -207,6 +207,38 @@ class SteadyMonitor:
         return Verdict(measuring, lost, done, self.jammed)
 
 
+class WindowAccumulator:
+    """Per-sample band statistics of the current window, reduced when the window ends."""
+
+    def __init__(self, half_width: float, sched: Schedule, bin_width: float):
+        self.b, self.sched, self.bin_width = half_width, sched, bin_width
+        self.profiles: list[np.ndarray] = []
+        self._clear()
+
+    def _clear(self):
+        self.moves, self.pressure, self.plate = [], [], []
+
+    def add(self, y_mid, dx, mass, pressure: float, plate_load: float) -> None:
+        self.moves.append((y_mid, dx, mass))
+        self.pressure.append(pressure)
+        self.plate.append(plate_load)
+
+    def close(self) -> dict:
+        """Flux (eq. 1), profile change against the previous window, mean pressure and
+        plate load; starts the next window."""
+        yy, dd, mm = (np.concatenate([w[i] for w in self.moves]) for i in range(3))
+        st = self.sched.sample_travel
+        flux = float(np.sum(mm * dd) / (np.sum(mm) * st))
+        prof = window_profile(yy, dd, st, self.b, self.bin_width)
+        change = (float(np.nanmean(np.abs(prof - self.profiles[-1])))
+                  if self.profiles else math.inf)
+        self.profiles.append(prof)
+        out = {"flux": flux, "change": change, "pressure": float(np.mean(self.pressure)),
+               "plate_load": float(np.mean(self.plate))}
+        self._clear()
+        return out
+
+
 class Recorder:
     """Grain records and contact records of the measured band, sample by sample."""
 
@@ -269,7 +301,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
     diag = {k: [] for k in DIAG_KEYS}
     win = {k: [] for k in WINDOW_KEYS}
     win["steady"] = monitor.flags
-    win_profiles, window_buf, pressure_buf, plate_buf = [], [], [], []
+    acc = WindowAccumulator(b, sched, p["steady_bin_width"])
     st_prev = chute.state()
     top_prev = chute.lid_x if chute.lid is not None else float(np.min(st_prev["x"] - radius))
     last_log, t_step, where = time.perf_counter(), 0.0, scene.id
@@ -286,31 +318,28 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         dxs = st["x"] - st_prev["x"]
         flux_inst = float(np.sum(mass * dxs) / (np.sum(mass) * sched.sample_travel))
         band = (chute.plate_x - st["x"] >= h_lo) & (chute.plate_x - st["x"] <= h_hi)
-        for key, val in (("travel", travel), ("time", chute.time), ("plate_x", chute.plate_x),
-                         ("lid_x", chute.lid_x if chute.lid is not None else math.nan),
-                         ("ke_mean", d["ke_mean"]), ("overlap_max", d["overlap_max"]),
-                         ("overlap_mean", d["overlap_mean"]), ("n_contacts", d["n_contacts"]),
-                         ("flux", flux_inst)):
+        for key, val in zip(DIAG_KEYS, (
+                travel, chute.time, chute.plate_x,
+                chute.lid_x if chute.lid is not None else math.nan, d["ke_mean"],
+                d["overlap_max"], d["overlap_mean"], d["n_contacts"], flux_inst)):
             diag[key].append(val)
         # Band statistics for the steady-state test (mass-weighted flux, eq. 1).
         idx = np.nonzero(band)[0]
         y_mid = st["y"][idx] - 0.5 * (st["y"][idx] - st_prev["y"][idx])
-        window_buf.append((y_mid, dxs[idx], mass[idx]))
         geo = contact_geometry(st, ct, band)
-        # Virial pressure (trace/2 of the contact stress) over contacts within the band.
-        pressure_buf.append(float(np.sum((ct["fx"] * geo["lx"] + ct["fy"] * geo["ly"])
-                                         [geo["both_in_band"]]) / (2 * band_area)))
-        plate_buf.append(-float(np.sum(ct["fx"][ct["b"] == dem.PLATE])))
+        # Virial pressure (trace/2 of the contact stress) over contacts within the band;
+        # the plate's push on the column (the lid servo's measure).
+        acc.add(y_mid, dxs[idx], mass[idx],
+                float(np.sum((ct["fx"] * geo["lx"] + ct["fy"] * geo["ly"])
+                             [geo["both_in_band"]]) / (2 * band_area)),
+                -float(np.sum(ct["fx"][ct["b"] == dem.PLATE])))
         if travel >= sched.record_from - 1e-9:
             recorder.add(len(diag["travel"]) - 1, idx, st, st_prev, dxs, ct, geo)
         st_prev = st
 
         if k % sched.samples_per_window == 0:
-            yy, dd, mm = (np.concatenate([w[i] for w in window_buf]) for i in range(3))
-            flux = float(np.sum(mm * dd) / (np.sum(mm) * sched.sample_travel))
-            prof = window_profile(yy, dd, sched.sample_travel, b, p["steady_bin_width"])
-            change = (float(np.nanmean(np.abs(prof - win_profiles[-1])))
-                      if win_profiles else math.inf)
+            w = acc.close()
+            flux = w["flux"]
             # An arched (jammed) column stands still while the plate recedes, and grains
             # resting on the plate then look like a steady plug: watch the column top (lid
             # or free surface).  Under a lid, steady state also needs the whole column to
@@ -319,27 +348,23 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             top_now = chute.lid_x if chute.lid is not None else float(np.min(st["x"] - radius))
             top_speed = (top_now - top_prev) / sched.window_travel
             top_prev = top_now
-            plate_load = float(np.mean(plate_buf))
             f_lid = servo.force if servo is not None else setup["f_lid"]
             verdict = monitor.window(WindowStats(
-                travel - sched.window_travel, travel, flux, change, flux_all, top_speed,
-                servo is None or servo.balanced(plate_load)))
+                travel - sched.window_travel, travel, flux, w["change"], flux_all, top_speed,
+                servo is None or servo.balanced(w["plate_load"])))
             if verdict.lost:
                 print(f"[simulate {where}] steady state lost at travel {travel:.1f} d "
                       f"(window flux {flux:.3f}); measuring again", file=log, flush=True)
             for key, val in (("start", travel - sched.window_travel), ("end", travel),
-                             ("flux", flux), ("change", change),
-                             ("pressure", float(np.mean(pressure_buf))),
-                             ("flux_all", flux_all), ("plate_load", plate_load),
-                             ("lid_force", f_lid)):
+                             ("flux", flux), ("change", w["change"]),
+                             ("pressure", w["pressure"]), ("flux_all", flux_all),
+                             ("plate_load", w["plate_load"]), ("lid_force", f_lid)):
                 win[key].append(val)
-            win_profiles.append(prof)
-            window_buf, pressure_buf, plate_buf = [], [], []
             if servo is not None and not verdict.measuring and servo.active:
                 # Saturated Janssen column: the walls carry all the weight, so the plate
                 # pushes back exactly the lid's load; move the lid toward that fixed point
                 # only while not measuring (measured windows see a constant load).
-                chute.set_lid_force(servo.update(plate_load))
+                chute.set_lid_force(servo.update(w["plate_load"]))
             if travel >= p["min_travel"] and flux < p["no_flow_flux"]:
                 raise dem.DEMError(
                     f"{tag}: no flow — the measured section moves at {flux:.2f} of the plate "
@@ -349,10 +374,10 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
             if verdict.done:
                 break
             if verdict.jammed:
-                print(f"[simulate {where}] JAMMED: for {monitor.jam_windows} windows the "
-                      f"column top has stood still while the plate receded (top speed "
-                      f"{top_speed:.3f}, whole-column flux {flux_all:.3f}: arching between "
-                      "the walls); stopping, the run is flagged unsteady", file=log, flush=True)
+                print(f"[simulate {where}] JAMMED: for {monitor.jam_windows} windows the column "
+                      f"top has stood still while the plate receded (top speed {top_speed:.3f}, "
+                      f"whole-column flux {flux_all:.3f}: arching between the walls); stopping, "
+                      "the run is flagged unsteady", file=log, flush=True)
                 break
         now = time.perf_counter()
         if now - last_log >= p["progress_seconds"] or k == 1:
@@ -365,21 +390,32 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
           f"{'from %.1f d' % monitor.onset if steady else 'NOT reached'}, {steps} steps in "
           f"{wall:.1f} s ({steps / t_step:,.0f} steps/s stepping)", file=log, flush=True)
     cat, ccat = recorder.arrays()
+    attrs = _run_attrs(scene, setup, sched, monitor, win, acc.profiles, p, chute,
+                       dict(travel=travel, steps=steps, t_step=t_step, wall=wall))
+    return build_dataset(radius, mass, diag, cat, ccat, win, attrs)
+
+
+def _run_attrs(scene, setup, sched, monitor, win, win_profiles, p, chute, t) -> dict:
+    """The run's global attributes: scene, numerics, steady-state outcome, lid, cost."""
+    servo, b, V = setup["servo"], scene.half_width, setup["V"]
     inertial, pressure = _inertial_number(win, win_profiles, p["steady_bin_width"], V)
     f_lid = servo.force if servo is not None else setup["f_lid"]
-    attrs = {
+    travel, steps, t_step, wall = t["travel"], t["steps"], t["t_step"], t["wall"]
+    return {
         "title": f"chuteflow DEM run {scene.id}",
         "width": scene.width, "half_width": b, "tilt_deg": scene.tilt_deg,
         "seed": scene.seed, "variant": scene.variant, "column": scene.column,
         "n_grains": chute.n, "plate_speed": V, "dt": chute.numerics.dt,
         "steps_per_sample": sched.steps_per_sample,
         "sample_interval_travel": sched.sample_travel,
-        "window_travel": sched.window_travel, "band_h_lo": h_lo, "band_h_hi": h_hi,
+        "window_travel": sched.window_travel, "band_h_lo": setup["h_lo"],
+        "band_h_hi": setup["h_hi"],
         "column_height": setup["column_h"], "area_fraction_packed": setup["area_fraction"],
         "lid_force": f_lid, "lid_force_initial": setup["f_lid"],
         "lid_servo_gain": servo.gain if servo is not None else 0.0,
         "lid_k_mu_eff": (p["janssen_k_mu"] * setup["f_lid"] / f_lid if f_lid > 0 else math.nan),
-        "gravity_scale": setup["g_scale"], "steady": int(steady),
+        "gravity_scale": setup["g_scale"],
+        "steady": int(monitor.steady and not monitor.jammed),
         "steady_travel": monitor.onset,
         "n_steady_resets": monitor.n_resets, "jammed": int(monitor.jammed),
         "total_travel": travel, "n_windows_measured": int(np.sum(monitor.flags)),
@@ -390,7 +426,6 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         "overhead_fraction": (wall - t_step) / wall,
         "grain_density_g_cm3": GRAIN_DENSITY_G_CM3, "grain_diameter_mm": GRAIN_DIAMETER_MM,
     }
-    return build_dataset(radius, mass, diag, cat, ccat, win, attrs)
 
 
 DIAG_KEYS = ("travel", "time", "plate_x", "lid_x", "ke_mean", "overlap_max", "overlap_mean",
