@@ -79,143 +79,200 @@ def _window_of_samples(run: xr.Dataset) -> np.ndarray:
     return w_of_s
 
 
-def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
-    """Per-window profiles of one run (windows in steady state only)."""
-    scene_id = run.attrs["title"].split()[-1]
+# Fields of one window, one function each; all take the window's grain records `g` and
+# contact records `c` (dicts of arrays, see _window_records) and the band geometry.
+HIST_RANGE, HIST_BINS = 6.0, 60   # normalised deviations -6..6 in 0.2-wide bins
+
+
+def velocity_bins(g: dict, band: dict) -> tuple[np.ndarray, np.ndarray]:
+    """u(y) the experiment's way: relative displacement dx/dX binned at mid-step y."""
+    edges = band["edges"]
+    nb = len(edges) - 1
+    y_mid = g["y"] - 0.5 * g["dy"]
+    idx = np.clip(np.digitize(y_mid, edges) - 1, 0, nb - 1)
+    cnt = np.bincount(idx, minlength=nb)
+    sdx = np.bincount(idx, weights=g["dx"], minlength=nb)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = np.where(cnt > 0, sdx / np.maximum(cnt, 1) / band["ds_travel"], np.nan)
+    return u, cnt
+
+
+def band_flux(g: dict, band: dict) -> float:
+    """Flux condition eq. 1: mass-weighted mean relative displacement in the band."""
+    return float(np.sum(g["m"] * g["dx"]) / (np.sum(g["m"]) * band["ds_travel"]))
+
+
+def kernel_fields(g: dict, band: dict, ns: int) -> dict:
+    """Kernel density, concentration, velocity and kinetic stress (before the wall
+    correction): rho, C_kernel, ucg, kxx, kyy, kxy on the grid y."""
+    yg, L = band["yg"], band["L"]
+    Kg = kernel_pdf(yg[:, None] - g["y"][None, :], band["kind"], band["kw"])
+    m_r = g["m"]
+    rho = Kg @ m_r / (L * ns)
+    C_k = Kg @ (math.pi * g["r"] ** 2) / (L * ns)
+    mom = Kg @ (m_r * g["vx"]) / (L * ns)
+    ucg = np.where(rho > 1e-9, mom / np.maximum(rho, 1e-12), np.nan)
+    # Kinetic stress from velocity fluctuations about the local mean.
+    vpx = g["vx"] - np.interp(g["y"], yg, np.nan_to_num(ucg))
+    vpy = g["vy"]
+    return {"rho": rho, "C_kernel": C_k, "ucg": ucg,
+            "kxx": Kg @ (m_r * vpx * vpx) / (L * ns), "kyy": Kg @ (m_r * vpy * vpy) / (L * ns),
+            "kxy": Kg @ (m_r * vpx * vpy) / (L * ns)}
+
+
+def box_concentration(g: dict, band: dict, ns: int) -> np.ndarray:
+    """The experiment's concentration: area fraction in a sliding box box_width wide."""
+    b, half, L = band["b"], band["box_half"], band["L"]
+    return np.array([disk_strip_area(g["y"], g["r"], max(-b, yy - half), min(b, yy + half)).sum()
+                     / ((min(b, yy + half) - max(-b, yy - half)) * L * ns)
+                     for yy in band["yg"]])
+
+
+def contact_weights(c: dict, band: dict) -> np.ndarray:
+    """Fraction of a contact's two ends inside the band (a top-hat average along x)."""
+    xa, xb = c["ax"], c["ax"] - c["lx"]
+    in_a = ((c["px"] - xa) >= band["h_lo"]) & ((c["px"] - xa) <= band["h_hi"])
+    in_b = ((c["px"] - xb) >= band["h_lo"]) & ((c["px"] - xb) <= band["h_hi"])
+    return 0.5 * (in_a.astype(float) + in_b.astype(float))
+
+
+def contact_stress(c: dict, band: dict, ns: int, wgt: np.ndarray) -> dict:
+    """Contact stress, each contact spread along its branch vector: sxx, syy, sxy."""
+    Kl = line_kernel(band["yg"], c["ay"], c["ly"], band["kind"], band["kw"])
+    L = band["L"]
+    return {"sxx": Kl @ (wgt * c["fx"] * c["lx"]) / (L * ns),
+            "syy": Kl @ (wgt * c["fy"] * c["ly"]) / (L * ns),
+            "sxy": Kl @ (wgt * 0.5 * (c["fx"] * c["ly"] + c["fy"] * c["lx"])) / (L * ns)}
+
+
+def wall_friction(c: dict, wgt: np.ndarray) -> tuple[float, float]:
+    """Effective wall friction |sum f_x| / |sum f_y| on each wall (paper: 18 deg)."""
+    wall = c["b"] == dem.WALL
+    low, up = wall & (c["ay"] < 0), wall & (c["ay"] > 0)
+    fx, fy = c["fx"], c["fy"]
+    mu_lo = abs(np.sum((wgt * fx)[low])) / max(abs(np.sum((wgt * fy)[low])), 1e-12)
+    mu_up = abs(np.sum((wgt * fx)[up])) / max(abs(np.sum((wgt * fy)[up])), 1e-12)
+    return mu_lo, mu_up
+
+
+def stress_fluctuations(c: dict, band: dict, s_in: np.ndarray, scales: list[float]) -> dict:
+    """Stress fluctuations at the scale of a few grains, one snapshot at a time: virial
+    shear (and normal sigma_y) stress of the contacts whose midpoint lies in an l x l cell,
+    per cell size l: std and mean over snapshots and cells along x, on the grid y, and the
+    pdf of the normalised deviations.  In force/length units here; divided by the same
+    bulk density as the mean stresses later, so std/mean ratios compare like with like."""
+    b, L, yg = band["b"], band["L"], band["yg"]
+    ns = len(s_in)
+    hist_edges = np.linspace(-HIST_RANGE, HIST_RANGE, HIST_BINS + 1)
+    fxc, fyc, lxc, lyc = c["fx"], c["fy"], c["lx"], c["ly"]
+    mx = c["ax"] - 0.5 * lxc
+    my = c["ay"] - 0.5 * lyc
+    out = {"fl_std": [], "fl_mean": [], "fl_sy_std": [], "fl_hist": []}
+    for ell in scales:
+        ncy = max(1, int(math.floor(2 * b / ell)))
+        ncx = max(1, int(math.floor(L / ell)))
+        hh = c["px"] - mx - band["h_lo"]
+        iy = np.floor((my + b) / ell).astype(int)
+        ix = np.floor(hh / ell).astype(int)
+        ok = (iy >= 0) & (iy < ncy) & (ix >= 0) & (ix < ncx)
+        s_local = np.searchsorted(s_in, c["sample"])
+        cell = (s_local * ncx + ix) * ncy + iy
+        ncell = ns * ncx * ncy
+        tau_c = np.bincount(cell[ok], weights=(0.5 * (fxc * lyc + fyc * lxc))[ok],
+                            minlength=ncell) / (ell * ell)
+        sy_c = np.bincount(cell[ok], weights=(fyc * lyc)[ok], minlength=ncell) / (ell * ell)
+        tau_c = tau_c.reshape(ns * ncx, ncy)
+        sy_c = sy_c.reshape(ns * ncx, ncy)
+        ycell = -b + ell * (np.arange(ncy) + 0.5)
+        # Interpolate column statistics onto the common grid for storage.
+        out["fl_std"].append(np.interp(yg, ycell, tau_c.std(axis=0)))
+        out["fl_mean"].append(np.interp(yg, ycell, tau_c.mean(axis=0)))
+        out["fl_sy_std"].append(np.interp(yg, ycell, sy_c.std(axis=0)))
+        dev = (tau_c - tau_c.mean(axis=0)) / max(float(np.mean(tau_c.std(axis=0))), 1e-12)
+        out["fl_hist"].append(np.histogram(dev.ravel(), bins=hist_edges, density=True)[0])
+    return out
+
+
+def _band_geometry(run: xr.Dataset, p: dict) -> dict:
+    b = float(run.attrs["half_width"])
+    nb = int(round(2 * b / p["bin_width"]))
+    edges = np.linspace(-b, b, nb + 1)
+    return {"b": b, "tilt": float(run.attrs["tilt_deg"]),
+            "L": float(run.attrs["band_h_hi"] - run.attrs["band_h_lo"]),
+            "h_lo": float(run.attrs["band_h_lo"]), "h_hi": float(run.attrs["band_h_hi"]),
+            "ds_travel": float(run.attrs["sample_interval_travel"]),
+            "edges": edges, "yc": 0.5 * (edges[1:] + edges[:-1]),
+            "yg": np.linspace(-b, b, int(round(2 * b / p["grid_spacing"])) + 1),
+            "kind": p["kernel"], "kw": float(p["kernel_width"]),
+            "box_half": 0.5 * p["box_width"]}
+
+
+def _run_records(run: xr.Dataset) -> tuple[dict, dict]:
+    """The run's grain and contact records as float arrays (plate position per contact)."""
+    g = {"sample": run["record_sample"].values}
+    for key in ("x", "y", "dx", "dy", "vx", "vy"):
+        g[key] = run[key].values.astype(float)
+    grain = run["record_grain"].values
+    g["m"], g["r"] = run["mass"].values[grain], run["radius"].values[grain]
+    c = {"sample": run["contact_sample"].values, "b": run["contact_b"].values}
+    for key in ("fx", "fy", "ax", "ay", "lx", "ly"):
+        c[key] = run[key].values.astype(float)
+    c["px"] = run["plate_x"].values[c["sample"]]
+    return g, c
+
+
+def _select(records: dict, samples: np.ndarray) -> dict:
+    mask = np.isin(records["sample"], samples)
+    return {k: v[mask] for k, v in records.items()}
+
+
+def _steady_windows(run: xr.Dataset, p: dict, scene_id: str) -> np.ndarray:
     if not run.attrs.get("steady", 0) and not p["allow_unsteady"]:
         raise ProfileError(
             f"{scene_id}: the run never reached steady state (flux condition eq. 1 and "
             "window-to-window agreement); refusing to report a profile. Lengthen "
             "simulate.max_travel or set profile.allow_unsteady to inspect it anyway.")
-    b = float(run.attrs["half_width"])
-    tilt = float(run.attrs["tilt_deg"])
-    kind, kw = p["kernel"], float(p["kernel_width"])
-    L = float(run.attrs["band_h_hi"] - run.attrs["band_h_lo"])
-    h_lo, h_hi = float(run.attrs["band_h_lo"]), float(run.attrs["band_h_hi"])
-    ds_travel = float(run.attrs["sample_interval_travel"])
-    nb = int(round(2 * b / p["bin_width"]))
-    edges = np.linspace(-b, b, nb + 1)
-    yc = 0.5 * (edges[1:] + edges[:-1])
-    yg = np.linspace(-b, b, int(round(2 * b / p["grid_spacing"])) + 1)
-    box_half = 0.5 * p["box_width"]
-
-    w_of_s = _window_of_samples(run)
     windows = np.nonzero(run["window_steady"].values == 1)[0]
     if p["allow_unsteady"] and len(windows) == 0:
         windows = np.arange(run.sizes["window"])
     if len(windows) == 0:
         raise ProfileError(f"{scene_id}: no steady window to coarse-grain")
-    rs = run["record_sample"].values
-    cs = run["contact_sample"].values
-    r_grain = run["record_grain"].values
-    radius = run["radius"].values
-    mass = run["mass"].values
-    plate_x = run["plate_x"].values
-    x, y = run["x"].values.astype(float), run["y"].values.astype(float)
-    dxr, dyr = run["dx"].values.astype(float), run["dy"].values.astype(float)
-    vx, vy = run["vx"].values.astype(float), run["vy"].values.astype(float)
-    ca, cb = run["contact_a"].values, run["contact_b"].values
-    fx, fy = run["fx"].values.astype(float), run["fy"].values.astype(float)
-    ax, ay = run["ax"].values.astype(float), run["ay"].values.astype(float)
-    lx, ly = run["lx"].values.astype(float), run["ly"].values.astype(float)
-    scales = [float(s) for s in p["fluct_cells"]]
+    return windows
 
-    out = {k: [] for k in ("u", "u_n", "rho", "C", "C_kernel", "ucg", "sxx", "syy", "sxy",
-                           "kxx", "kyy", "kxy", "flux", "mu_lower", "mu_upper",
+
+def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
+    """Per-window profiles of one run (windows in steady state only)."""
+    scene_id = run.attrs["title"].split()[-1]
+    windows = _steady_windows(run, p, scene_id)
+    band = _band_geometry(run, p)
+    grains, contacts = _run_records(run)
+    w_of_s = _window_of_samples(run)
+    scales = [float(s) for s in p["fluct_cells"]]
+    out = {k: [] for k in ("u", "u_n", "flux", "rho", "C", "C_kernel", "ucg", "sxx", "syy",
+                           "sxy", "kxx", "kyy", "kxy", "mu_lower", "mu_upper",
                            "fl_std", "fl_mean", "fl_sy_std", "fl_hist")}
-    hist_edges = np.linspace(-6, 6, 61)
     for w in windows:
         s_in = np.nonzero(w_of_s == w)[0]
         ns = len(s_in)
         if ns == 0:
             continue
-        rmask = np.isin(rs, s_in)
-        cmask = np.isin(cs, s_in)
-        # Velocity profile, experiment's way: relative displacement dx/dX binned at mid-step y.
-        y_mid = y[rmask] - 0.5 * dyr[rmask]
-        idx = np.clip(np.digitize(y_mid, edges) - 1, 0, nb - 1)
-        cnt = np.bincount(idx, minlength=nb)
-        sdx = np.bincount(idx, weights=dxr[rmask], minlength=nb)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            u = np.where(cnt > 0, sdx / np.maximum(cnt, 1) / ds_travel, np.nan)
-        m_r = mass[r_grain[rmask]]
-        flux = float(np.sum(m_r * dxr[rmask]) / (np.sum(m_r) * ds_travel))
-        # Kernel density, concentration and momentum.
-        Kg = kernel_pdf(yg[:, None] - y[rmask][None, :], kind, kw)
-        rho = Kg @ m_r / (L * ns)
-        C_k = Kg @ (math.pi * radius[r_grain[rmask]] ** 2) / (L * ns)
-        mom = Kg @ (m_r * vx[rmask]) / (L * ns)
-        ucg = np.where(rho > 1e-9, mom / np.maximum(rho, 1e-12), np.nan)
-        # Experiment's concentration: area fraction in a sliding box 1.5 d wide.
-        rr = radius[r_grain[rmask]]
-        C_box = np.array([disk_strip_area(y[rmask], rr, max(-b, yy - box_half),
-                                          min(b, yy + box_half)).sum()
-                          / ((min(b, yy + box_half) - max(-b, yy - box_half)) * L * ns)
-                          for yy in yg])
-        # Kinetic stress from velocity fluctuations about the local mean.
-        vpx = vx[rmask] - np.interp(y[rmask], yg, np.nan_to_num(ucg))
-        vpy = vy[rmask]
-        kxx = Kg @ (m_r * vpx * vpx) / (L * ns)
-        kyy = Kg @ (m_r * vpy * vpy) / (L * ns)
-        kxy = Kg @ (m_r * vpx * vpy) / (L * ns)
-        # Contact stress: each contact spread along its branch vector; weighted by the
-        # fraction of its two ends inside the band (a top-hat average along x).
-        c_s = cs[cmask]
-        px = plate_x[c_s]
-        xa, xb = ax[cmask], ax[cmask] - lx[cmask]
-        in_a = ((px - xa) >= h_lo) & ((px - xa) <= h_hi)
-        in_b = ((px - xb) >= h_lo) & ((px - xb) <= h_hi)
-        wgt = 0.5 * (in_a.astype(float) + in_b.astype(float))
-        Kl = line_kernel(yg, ay[cmask], ly[cmask], kind, kw)
-        fxc, fyc, lxc, lyc = fx[cmask], fy[cmask], lx[cmask], ly[cmask]
-        sxx = Kl @ (wgt * fxc * lxc) / (L * ns)
-        syy = Kl @ (wgt * fyc * lyc) / (L * ns)
-        sxy = Kl @ (wgt * 0.5 * (fxc * lyc + fyc * lxc)) / (L * ns)
-        # Effective wall friction |sum f_x| / |sum f_y| on each wall (paper: 18 deg).
-        wall = cb[cmask] == dem.WALL
-        low, up = wall & (ay[cmask] < 0), wall & (ay[cmask] > 0)
-        mu_lo = abs(np.sum((wgt * fxc)[low])) / max(abs(np.sum((wgt * fyc)[low])), 1e-12)
-        mu_up = abs(np.sum((wgt * fxc)[up])) / max(abs(np.sum((wgt * fyc)[up])), 1e-12)
-        # Stress fluctuations at the scale of a few grains, one snapshot at a time:
-        # virial shear stress of the contacts whose midpoint lies in an l x l cell.
-        # (in force/length units here; divided by the same bulk density as the mean
-        # stresses after the loop, so std/mean ratios compare like with like)
-        fl_std, fl_mean, fl_sy, fl_h = [], [], [], []
-        mx = xa - 0.5 * lxc
-        my = ay[cmask] - 0.5 * lyc
-        for ell in scales:
-            ncy = max(1, int(math.floor(2 * b / ell)))
-            ncx = max(1, int(math.floor(L / ell)))
-            hh = px - mx - h_lo
-            iy = np.floor((my + b) / ell).astype(int)
-            ix = np.floor(hh / ell).astype(int)
-            ok = (iy >= 0) & (iy < ncy) & (ix >= 0) & (ix < ncx)
-            s_local = np.searchsorted(s_in, c_s)
-            cell = (s_local * ncx + ix) * ncy + iy
-            ncell = ns * ncx * ncy
-            tau_c = np.bincount(cell[ok], weights=(0.5 * (fxc * lyc + fyc * lxc))[ok],
-                                minlength=ncell) / (ell * ell)
-            sy_c = np.bincount(cell[ok], weights=(fyc * lyc)[ok], minlength=ncell) / (ell * ell)
-            tau_c = tau_c.reshape(ns * ncx, ncy)
-            sy_c = sy_c.reshape(ns * ncx, ncy)
-            ycell = -b + ell * (np.arange(ncy) + 0.5)
-            # Interpolate column statistics onto the common grid for storage.
-            col_std = np.interp(yg, ycell, tau_c.std(axis=0))
-            col_mean = np.interp(yg, ycell, tau_c.mean(axis=0))
-            col_sy = np.interp(yg, ycell, sy_c.std(axis=0))
-            dev = (tau_c - tau_c.mean(axis=0)) / max(float(np.mean(tau_c.std(axis=0))), 1e-12)
-            fl_h.append(np.histogram(dev.ravel(), bins=hist_edges, density=True)[0])
-            fl_std.append(col_std)
-            fl_mean.append(col_mean)
-            fl_sy.append(col_sy)
-        for key, val in (("u", u), ("u_n", cnt), ("rho", rho), ("C", C_box),
-                         ("C_kernel", C_k), ("ucg", ucg), ("sxx", sxx), ("syy", syy),
-                         ("sxy", sxy), ("kxx", kxx), ("kyy", kyy), ("kxy", kxy),
-                         ("flux", flux), ("mu_lower", mu_lo), ("mu_upper", mu_up),
-                         ("fl_std", fl_std), ("fl_mean", fl_mean), ("fl_sy_std", fl_sy),
-                         ("fl_hist", fl_h)):
-            out[key].append(val)
+        g, c = _select(grains, s_in), _select(contacts, s_in)
+        u, cnt = velocity_bins(g, band)
+        wgt = contact_weights(c, band)
+        fields = {"u": u, "u_n": cnt, "flux": band_flux(g, band), "C": box_concentration(g, band, ns),
+                  **kernel_fields(g, band, ns), **contact_stress(c, band, ns, wgt),
+                  **dict(zip(("mu_lower", "mu_upper"), wall_friction(c, wgt))),
+                  **stress_fluctuations(c, band, s_in, scales)}
+        for key in out:
+            out[key].append(fields[key])
     A = {k: np.array(v) for k, v in out.items()}
+    return _profile_dataset(A, band, windows, scales, float(run.attrs.get("gravity_scale", 1.0)))
+
+
+def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float) -> xr.Dataset:
+    """Wall (Shepard) correction, units of rho_bulk g d, and the per-window dataset."""
+    b, yg, yc = band["b"], band["yg"], band["yc"]
+    kind, kw = band["kind"], band["kw"]
     # Kernel mass falling outside [-b, b] is lost next to the walls; renormalise the
     # kernel fields by the kernel's integral over the section (Shepard correction).
     inside = kernel_cdf(b - yg, kind, kw) - kernel_cdf(-b - yg, kind, kw)
@@ -223,12 +280,13 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
         A[key] = A[key] / inside
     rho_bulk = float(np.mean(A["rho"][:, np.abs(yg) <= b - 1]))
     # stresses in rho_bulk g d (d = 1; g = 1 unless the run scaled gravity)
-    unit = rho_bulk * float(run.attrs.get("gravity_scale", 1.0))
+    unit = rho_bulk * g_scale
     for key in ("fl_std", "fl_mean", "fl_sy_std"):
         A[key] = A[key] / unit
     sx = (A["sxx"] + A["kxx"]) / unit
     sy = (A["syy"] + A["kyy"]) / unit
     tau = (A["sxy"] + A["kxy"]) / unit
+    hist_edges = np.linspace(-HIST_RANGE, HIST_RANGE, HIST_BINS + 1)
     nw = A["u"].shape[0]
     wdim, ydim, gdim = "window", "y_bin", "y"
     ds = xr.Dataset(
@@ -275,7 +333,7 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
             "dev_bin": var(0.5 * (hist_edges[1:] + hist_edges[:-1]), ("dev_bin",), "1",
                            "normalised shear-stress deviation"),
         },
-        attrs={"rho_bulk_sim": rho_bulk, "half_width": b, "tilt_deg": tilt},
+        attrs={"rho_bulk_sim": rho_bulk, "half_width": b, "tilt_deg": band["tilt"]},
     )
     return ds
 
