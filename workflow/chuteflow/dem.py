@@ -17,6 +17,8 @@ import numpy as np
 import pymunk
 import pymunk.batch as pb
 
+from .scene import shape_friction, wall_rod_positions
+
 # Codes for non-grain partners in contact records.
 WALL, PLATE, LID = -1, -2, -3
 
@@ -75,53 +77,64 @@ class Chute:
         s.collision_slop = numerics.collision_slop
         s.collision_bias = numerics.collision_bias
         s.damping = damping  # fraction of velocity kept per time unit (1: none)
-        f_grain = math.sqrt(physics.friction)
-        e_grain = math.sqrt(physics.restitution)
+        # pymunk multiplies the two shapes' values: grains carry sqrt(mu), the rest
+        # mu_contact / sqrt(mu) (scene.shape_friction)
+        self._f_grain = math.sqrt(physics.friction)
+        self._e_grain = math.sqrt(physics.restitution)
+        self._add_walls(wall_x_range)
+        self._add_plate(plate_x)
+        self.lid = self._add_lid(lid_x, lid_force) if lid_x is not None else None
+        self._add_grains(x, y, rotation_blocked, angle, velocity)
+        self._index_bodies()
+        self.time = 0.0
 
-        # Wall rods (static circles of diameter 1) at y = -(b + 1/2) and +(b + 1/2).
-        xs = np.arange(math.floor(wall_x_range[0]), math.ceil(wall_x_range[1]) + 1.0, 1.0)
-        f_wall = physics.wall_friction / f_grain
+    def _add_walls(self, wall_x_range) -> None:
+        """Static rods of diameter 1 at y = -(b + 1/2) and +(b + 1/2), touching."""
+        xs, yc = wall_rod_positions(self.b, *wall_x_range)
+        f_wall = shape_friction(self.physics.wall_friction, self._f_grain)
         wall_filter = pymunk.ShapeFilter(categories=_CAT_WALL,
                                          mask=pymunk.ShapeFilter.ALL_MASKS() ^ (_CAT_LID | _CAT_PLATE))
+        s = self.space
         for sign in (-1.0, 1.0):
             for xr in xs:
-                c = pymunk.Circle(s.static_body, 0.5, (float(xr), sign * (self.b + 0.5)))
-                c.friction, c.elasticity, c.filter = f_wall, e_grain, wall_filter
+                c = pymunk.Circle(s.static_body, 0.5, (float(xr), sign * yc))
+                c.friction, c.elasticity, c.filter = f_wall, self._e_grain, wall_filter
                 s.add(c)
         self.wall_x_range = (float(xs[0]), float(xs[-1]))
 
-        # Bottom plate: kinematic, flat, spanning the gap (it does not touch the rods).
+    def _add_plate(self, plate_x: float) -> None:
+        """Kinematic flat plate spanning the gap (it does not touch the rods)."""
         self.plate = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.plate.position = (float(plate_x), 0.0)
         seg = pymunk.Segment(self.plate, (0.0, -self.b - 0.5), (0.0, self.b + 0.5), 0.0)
-        seg.friction = physics.plate_friction / f_grain
-        seg.elasticity = e_grain
+        seg.friction = shape_friction(self.physics.plate_friction, self._f_grain)
+        seg.elasticity = self._e_grain
         seg.filter = pymunk.ShapeFilter(categories=_CAT_PLATE,
                                         mask=pymunk.ShapeFilter.ALL_MASKS() ^ _CAT_WALL)
-        s.add(self.plate, seg)
+        self.space.add(self.plate, seg)
 
-        # Optional lid: frictionless, pressed down the channel by a constant force,
-        # free to move only along x (it carries the saturated Janssen stress).
-        self.lid = None
-        if lid_x is not None:
-            lid_mass = 2.0 * self.b * 0.8  # about one layer of grains
-            lid = pymunk.Body(lid_mass, math.inf)
-            lid.position = (float(lid_x), 0.0)
-            self._lid_accel = lid_force / lid_mass
+    def _add_lid(self, lid_x: float, lid_force: float) -> pymunk.Body:
+        """Frictionless lid pressed down the channel by a constant force, free to move
+        only along x (it carries the saturated Janssen stress; see set_lid_force)."""
+        lid_mass = 2.0 * self.b * 0.8  # about one layer of grains
+        lid = pymunk.Body(lid_mass, math.inf)
+        lid.position = (float(lid_x), 0.0)
+        self._lid_accel = lid_force / lid_mass
 
-            def lid_velocity(body, _gravity, damping, dt):
-                pymunk.Body.update_velocity(body, (self._lid_accel, 0.0), damping, dt)
-                body.velocity = (body.velocity.x, 0.0)
+        def lid_velocity(body, _gravity, damping, dt):
+            pymunk.Body.update_velocity(body, (self._lid_accel, 0.0), damping, dt)
+            body.velocity = (body.velocity.x, 0.0)
 
-            lid.velocity_func = lid_velocity
-            lseg = pymunk.Segment(lid, (0.0, -self.b - 0.5), (0.0, self.b + 0.5), 0.0)
-            lseg.friction, lseg.elasticity = 0.0, 0.0
-            lseg.filter = pymunk.ShapeFilter(categories=_CAT_LID,
-                                             mask=pymunk.ShapeFilter.ALL_MASKS() ^ _CAT_WALL)
-            s.add(lid, lseg)
-            self.lid = lid
+        lid.velocity_func = lid_velocity
+        lseg = pymunk.Segment(lid, (0.0, -self.b - 0.5), (0.0, self.b + 0.5), 0.0)
+        lseg.friction, lseg.elasticity = 0.0, 0.0
+        lseg.filter = pymunk.ShapeFilter(categories=_CAT_LID,
+                                         mask=pymunk.ShapeFilter.ALL_MASKS() ^ _CAT_WALL)
+        self.space.add(lid, lseg)
+        return lid
 
-        # Grains: solid disks (inertia m r^2 / 2), or rotation blocked.
+    def _add_grains(self, x, y, rotation_blocked: bool, angle, velocity) -> None:
+        """Solid disks (inertia m r^2 / 2), or rotation blocked."""
         gfilter = pymunk.ShapeFilter(categories=_CAT_GRAIN)
         self.bodies = []
         for i in range(self.n):
@@ -133,15 +146,16 @@ class Chute:
             if velocity is not None:
                 body.velocity = (float(velocity[0][i]), float(velocity[1][i]))
             c = pymunk.Circle(body, r)
-            c.friction, c.elasticity, c.filter = f_grain, e_grain, gfilter
-            s.add(body, c)
+            c.friction, c.elasticity, c.filter = self._f_grain, self._e_grain, gfilter
+            self.space.add(body, c)
             self.bodies.append(body)
 
-        # Map pymunk body ids to our indices once; batch output is in native order.
+    def _index_bodies(self) -> None:
+        """Map pymunk body ids to our indices once; batch output is in native order."""
         ids = np.array([bd.id for bd in self.bodies], dtype=np.int64)
         self._id_sorted = np.sort(ids)
         self._id_to_index = np.argsort(ids)
-        self._static_id = s.static_body.id
+        self._static_id = self.space.static_body.id
         self._plate_id = self.plate.id
         self._lid_id = self.lid.id if self.lid is not None else None
         self._bbuf = pb.Buffer()
@@ -154,7 +168,6 @@ class Chute:
                          | pb.ArbiterFields.DISTANCE_1)
         self._alayout = pb.get_arbiter_layout(self._afields)
         self._blayout = pb.get_body_layout(self._bfields)
-        self.time = 0.0
 
     # --- stepping -------------------------------------------------------------
     def step(self, nsteps: int) -> None:
