@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from chuteflow.figures import width_slope
+from chuteflow.claims import width_slope
 
 
 def test_width_slope_recovers_a_line_and_its_error():
@@ -21,3 +21,102 @@ def test_width_slope_error_grows_with_scatter_beyond_the_errors():
     s, loose = width_slope(w, np.array([5.0, 6.0, 4.0, 5.5]), se)
     assert loose > 3 * tight
     assert abs(s) < 2 * loose
+
+
+# --- each claim's verdict on hand-made inputs --------------------------------------------
+import math  # noqa: E402
+
+import xarray as xr  # noqa: E402
+
+from chuteflow import claims  # noqa: E402
+from chuteflow.config import STAGE_MODULES  # noqa: E402
+
+
+def beta_table(beta, se, d10=None, widths=(10, 16, 28, 44)):
+    w = np.array(widths, float)
+    data = {"beta": ("width", np.array(beta, float)), "beta_se": ("width", np.array(se, float)),
+            "merged": ("width", np.zeros(len(w), int)), "steady": ("width", np.ones(len(w), int))}
+    if d10 is not None:
+        data["delta_10"] = ("width", np.array(d10, float))
+        data["delta_10_se"] = ("width", np.array(se, float))
+    return xr.Dataset(data, coords={"width": w})
+
+
+def profile(width, tilt=0.0, variant="free", mb=0.0, mb_se=0.01, flux_ok=1, excluded="none"):
+    return xr.Dataset({"momentum_balance": ((), mb), "momentum_balance_se": ((), mb_se),
+                       "flux_check": ((), flux_ok), "wall_friction_angle_deg": ((), 17.0)},
+                      attrs={"width": width, "tilt_deg": tilt, "variant": variant,
+                             "half_width": width / 2, "seeds_excluded": excluded})
+
+
+def fit(width, tilt=0.0, variant="free", uw=0.6, beta_lo=4.0, beta_up=4.0, steady=1):
+    return xr.Dataset({k: ((), v) for k, v in dict(
+        u_wall_lower=uw, u_wall_upper=uw, u_wall_lower_se=0.01, u_wall_upper_se=0.01,
+        beta=0.5 * (beta_lo + beta_up), beta_se=0.2, beta_lower=beta_lo, beta_upper=beta_up,
+        profile_steady=steady).items()}, attrs={"width": width, "tilt_deg": tilt,
+                                                "variant": variant})
+
+
+def test_verdict_agrees_within_tolerance_or_two_errors():
+    assert claims.verdict(5.5, 0.1, "beta").startswith("agrees")       # within 20% of 5
+    assert claims.verdict(7.0, 0.1, "beta").startswith("differs by +2")
+    assert claims.verdict(7.0, 1.1, "beta").startswith("agrees")       # within 2 se
+    assert claims.verdict(math.nan, 0.1, "beta") == "not measured"
+
+
+def test_width_trend_flags_growth_and_accepts_a_flat_width_dependence():
+    grows = claims.width_trend(beta_table([3.0, 4.9, 6.4, 7.8], [0.2] * 4), "beta", "beta")
+    assert grows.verdict.startswith("differs: grows by +")
+    assert grows.ours == pytest.approx(4.6, abs=0.6)
+    flat = claims.width_trend(beta_table([5.0, 5.1, 4.9, 5.0], [0.2] * 4), "beta", "beta")
+    assert flat.verdict == "agrees (width-independent)"
+    assert claims.width_trend(beta_table([5.0] * 4, [0.2] * 4), "delta_10", "d") is None
+
+
+def test_mean_beta_gives_no_verdict_across_widths():
+    row = claims.beta_mean(beta_table([3.0, 4.9, 6.4, 7.8], [0.2] * 4))
+    assert "no verdict" in row.verdict and row.ours == pytest.approx(5.525)
+
+
+def test_momentum_balance_names_the_worst_bin():
+    profs = [profile(16, mb=0.02), profile(44, mb=-0.12)]
+    row = claims.momentum_vertical(profs)
+    assert row.ours == pytest.approx(0.12) and "exceeds 5% (worst 2b = 44)" in row.verdict
+    assert claims.momentum_vertical([profile(16, mb=0.03)]).verdict.startswith("within 5%")
+    assert claims.momentum_tilted(profs) is None
+
+
+def test_wall_slip_refuses_an_unsteady_profile_and_reports_missing_variants():
+    fby = {(16.0, 0.0, "free"): fit(16, uw=0.57)}
+    assert claims.wall_slip(fby, 16.0, "free").verdict.startswith("agrees")
+    assert claims.wall_slip(fby, 16.0, "blocked").verdict == "not simulated"
+    bad = {(16.0, 0.0, "free"): fit(16, uw=0.57, steady=0)}
+    assert "not a valid measurement" in claims.wall_slip(bad, 16.0, "free").verdict
+
+
+def test_asymmetry_must_grow_with_tilt():
+    grow = {(16.0, t, "free"): fit(16, t, beta_lo=4 + a, beta_up=4.0)
+            for t, a in ((0, 0.0), (33, 3.8), (45, 5.4))}
+    assert claims.asymmetry(grow, 16.0).verdict.startswith("agrees")
+    shrink = {(16.0, t, "free"): fit(16, t, beta_lo=4 + a, beta_up=4.0)
+              for t, a in ((0, 0.0), (33, 5.0), (45, 2.0))}
+    assert claims.asymmetry(shrink, 16.0).verdict.startswith("differs")
+
+
+def test_excluded_and_unsteady_runs_are_listed():
+    profs = [profile(16, excluded="seed 2: jammed"), profile(44, flux_ok=0)]
+    assert claims.excluded_runs(profs).verdict == "2b = 16 (seed 2: jammed)"
+    assert claims.unsteady_profiles(profs).verdict == "2b = 44"
+
+
+def test_the_paper_values_live_in_one_table():
+    assert claims.PAPER["alpha"][0] == 0.43 and claims.PAPER["dtau"][0] == 0.9
+    par = xr.Dataset({"alpha": ((), 0.54), "alpha_se": ((), 0.06)})
+    assert claims.model_parameter(par, "alpha", "alpha").paper == "0.43"
+
+
+def test_stage_code_versions_follow_the_imports():
+    # figures imports fits and model (and the claims module): changing them reruns figures
+    assert {"figures.py", "claims.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
+    assert "io.py" not in STAGE_MODULES["figures"]
+    assert set(STAGE_MODULES["simulate"]) == {"dem.py", "scene.py", "simulate.py"}

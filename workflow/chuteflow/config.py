@@ -1,6 +1,7 @@
 """Config checks beyond the JSON schema, scene lists, and per-stage code versions."""
 from __future__ import annotations
 
+import ast
 import hashlib
 import math
 from pathlib import Path
@@ -12,27 +13,45 @@ class ConfigError(ValueError):
     pass
 
 
-# Which package modules each stage's results depend on: a change to one reruns that
-# stage and everything downstream, nothing upstream (io/config are plumbing only).
-STAGE_MODULES = {
-    "pack": ("dem.py", "pack.py", "scene.py"),
-    "simulate": ("dem.py", "simulate.py", "scene.py"),
-    "profile": ("profile.py",),
-    "fit": ("fits.py",),
-    "model": ("model.py",),
-    "ngf": ("ngf.py", "model.py"),
-    "figures": ("figures.py",),
-    "tradeoff_run": ("tradeoff_run.py", "dem.py", "pack.py", "simulate.py", "scene.py"),
-    "tradeoff": ("tradeoff.py", "tradeoff_run.py", "profile.py", "fits.py"),
+# The module each stage runs; its results depend on that module and every package
+# module it imports, directly or not (STAGE_MODULES, derived from the imports), so a
+# change to one reruns that stage and everything downstream, nothing upstream.  io and
+# config are plumbing (file writing, checks) and never rerun anything.
+STAGE_ENTRY = {
+    "pack": "pack.py", "simulate": "simulate.py", "profile": "profile.py", "fit": "fits.py",
+    "model": "model.py", "ngf": "ngf.py", "figures": "figures.py",
+    "tradeoff_run": "tradeoff_run.py", "tradeoff": "tradeoff.py",
 }
+PLUMBING = ("io.py", "config.py", "__init__.py", "__main__.py")
+_HERE = Path(__file__).resolve().parent
+
+
+def package_imports(module: str) -> set[str]:
+    """Package modules (file names) that `module` imports, transitively, itself included."""
+    seen, todo = set(), [module]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        for node in ast.walk(ast.parse((_HERE / name).read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                targets = ([node.module] if node.module
+                           else [a.name for a in node.names])
+                todo += [f"{t.split('.')[0]}.py" for t in targets
+                         if (_HERE / f"{t.split('.')[0]}.py").exists()]
+    return seen
+
+
+STAGE_MODULES = {stage: tuple(sorted(package_imports(entry) - set(PLUMBING)))
+                 for stage, entry in STAGE_ENTRY.items()}
 
 
 def code_version(stage: str) -> str:
-    here = Path(__file__).resolve().parent
     h = hashlib.sha256()
     for name in STAGE_MODULES[stage]:
         h.update(name.encode())
-        h.update((here / name).read_bytes())
+        h.update((_HERE / name).read_bytes())
     return h.hexdigest()[:16]
 
 

@@ -1,10 +1,7 @@
 """Figures in the paper's form, and the claims table. Each reads only netCDF results."""
 from __future__ import annotations
 
-import csv
 import math
-import os
-from pathlib import Path
 
 import matplotlib
 
@@ -12,9 +9,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from . import claims  # noqa: E402
 from . import fits as fitmod  # noqa: E402
 from . import model  # noqa: E402
-from .io import open_dataset  # noqa: E402
+from .io import atomic_path, open_dataset  # noqa: E402
 
 plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 7,
                      "figure.constrained_layout.use": True})
@@ -22,21 +20,13 @@ plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 7,
 
 def _save(fig, outputs, dpi):
     for out in outputs:
-        Path(out).parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(out).with_name(f".{Path(out).name}.tmp{os.getpid()}{Path(out).suffix}")
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, out)
+        with atomic_path(out) as tmp:
+            fig.savefig(tmp, dpi=dpi)
     plt.close(fig)
 
 
 def _profiles(paths):
     return [open_dataset(p, stage="profile") for p in paths]
-
-
-def _label(ds):
-    t = float(ds.attrs["tilt_deg"])
-    return (f"2b = {ds.attrs['width']:g}" if t == 0 else f"θ = {t:g}°") + (
-        " (rot. blocked)" if ds.attrs.get("variant") == "blocked" else "")
 
 
 def _finish_grid(fig, axes, n_used, title, outputs, dpi):
@@ -77,7 +67,7 @@ def fig_velocity(inp, outputs, cfg):
                                              float(f["beta_lower"]), float(f["us_upper"]),
                                              float(f["beta_upper"])), "r-", lw=1,
                     label=f"fit, β = {float(f['beta']):.1f} d")
-        ax.set_title(_label(d) + ("" if int(d["flux_check"]) else " UNSTEADY"))
+        ax.set_title(claims.label(d) + ("" if int(d["flux_check"]) else " UNSTEADY"))
         ax.set_xlabel("y (d)")
         ax.set_xlim(-b, b)
         ax.legend(loc="lower center")
@@ -130,7 +120,7 @@ def fig_concentration(inp, outputs, cfg):
         ax.plot(y, c, "k-", lw=1, label="box 1.5 d")
         ax.plot(y, d["C_kernel"].values, "C0--", lw=0.8, label="kernel")
         ax.set_xlim(-b, b)
-        ax.set_title(_label(d))
+        ax.set_title(claims.label(d))
         ax.set_xlabel("y (d)")
     axes[0, 0].set_ylabel("concentration C")
     axes[0, 0].legend(loc="lower center")
@@ -157,7 +147,7 @@ def fig_stress_theory(inp, outputs, cfg):
         ax.set_ylabel("stress (ρ g d)")
         ax.set_xlim(-b, b)
         ax.set_ylim(bottom=0)
-        ax.set_title(f"{_label(d)}, φ = {phi:g}°")
+        ax.set_title(f"{claims.label(d)}, φ = {phi:g}°")
         ax.legend(fontsize=6)
     fig.suptitle("Shear and yield stress across the bin (cf. paper Figs. 8 and 14)")
     _save(fig, outputs, cfg["dpi"])
@@ -226,7 +216,7 @@ def fig_stress_profiles(inp, outputs, cfg):
                  fontsize=8)
     for a in (a1, a2):
         a.set_xlim(-b, b)
-    fig.suptitle(f"Mean stresses, {_label(d)} (cf. paper Fig. 10)")
+    fig.suptitle(f"Mean stresses, {claims.label(d)} (cf. paper Fig. 10)")
     _save(fig, outputs, cfg["dpi"])
 
 
@@ -305,7 +295,7 @@ def fig_fluctuations(inp, outputs, cfg):
     a2.set_ylabel("pdf")
     a2.legend(fontsize=6)
     a2.set_title("(b) distribution (snapshots)", fontsize=8)
-    fig.suptitle(f"Stress fluctuations, {_label(d)}")
+    fig.suptitle(f"Stress fluctuations, {claims.label(d)}")
     _save(fig, outputs, cfg["dpi"])
 
 
@@ -398,200 +388,6 @@ def fig_tradeoff(inp, outputs, cfg):
     _save(fig, outputs, cfg["dpi"])
 
 
-# --- claims table ------------------------------------------------------------------
-def width_slope(width, value, se):
-    """Weighted least-squares slope of value against width with its standard error
-    (weights 1/se^2; the error is scaled by sqrt(chi2/dof) when the points scatter more
-    than their errors, never below the errors alone)."""
-    width, value = np.asarray(width, float), np.asarray(value, float)
-    se = np.maximum(np.asarray(se, float), 1e-3)
-    A = np.vstack([width, np.ones_like(width)]).T / se[:, None]
-    coef, *_ = np.linalg.lstsq(A, value / se, rcond=None)
-    cov = np.linalg.inv(A.T @ A)
-    dof = len(width) - 2
-    chi2 = float(np.sum(((A @ coef) - value / se) ** 2))
-    inflate = max(1.0, chi2 / dof) if dof > 0 else 1.0
-    return float(coef[0]), float(math.sqrt(cov[0, 0] * inflate))
-
-
-def _verdict(ours, se, paper, tol_rel):
-    if not np.isfinite(ours):
-        return "not measured"
-    diff = ours - paper
-    if abs(diff) <= max(2 * (se if np.isfinite(se) else 0), tol_rel * abs(paper)):
-        return f"agrees ({diff:+.2g})"
-    return f"differs by {diff:+.2g} ({100 * diff / paper:+.0f}%)"
-
-
-def claims(inp, outputs, cfg):
-    beta = open_dataset(inp["beta"], stage="fit")
-    par = open_dataset(inp["params"], stage="model")
-    pred = open_dataset(inp["predictions"], stage="model")
-    profs = _profiles(inp["profiles"])
-    fitsd = [open_dataset(p, stage="fit") for p in inp["fits"]]
-    rows = []
-    w = beta["width"].values
-    bvals, bse = beta["beta"].values, beta["beta_se"].values
-    unmerged = (beta["merged"].values == 0) & (beta["steady"].values == 1)
-    bm = float(np.mean(bvals[unmerged])) if unmerged.any() else math.nan
-    bm_se = float(np.sqrt(np.nansum(bse[unmerged] ** 2)) / max(unmerged.sum(), 1))
-    rows.append(("shear-zone thickness beta (d), mean over unmerged widths", "≈ 5", bm, bm_se,
-                 "no verdict on a mean: see the slope rows" if len(w) >= 2
-                 else _verdict(bm, bm_se, 5.0, 0.2)))
-    for key, what in (("beta", "plug-parabola beta"), ("delta_10", "shape-free delta_10"),
-                      ("delta_e", "shape-free delta_e")):
-        if len(w) < 2 or key not in beta:
-            continue
-        slope, slope_se = width_slope(w, beta[key].values, beta[f"{key}_se"].values)
-        span, span_se = slope * (w.max() - w.min()), slope_se * (w.max() - w.min())
-        rows.append((f"change of {what} from 2b = {w.min():g} to {w.max():g} (d; weighted "
-                     "linear fit)", "≈ 0 (independent of 2b)", span, span_se,
-                     "agrees (width-independent)" if abs(span) <= 2 * span_se
-                     else f"differs: grows by {span:+.1f} ± {span_se:.1f} d ("
-                     + ", ".join(f"{x:g}: {v:.2f}" for x, v in zip(w, beta[key].values)) + ")"))
-    rows.append(("alpha (fit at calibration scene)", "0.43", float(par["alpha"]),
-                 float(par["alpha_se"]), _verdict(float(par["alpha"]), float(par["alpha_se"]),
-                                                  0.43, 0.2)))
-    rows.append(("dtau (rho g d, fit at calibration scene)", "0.9", float(par["dtau"]),
-                 float(par["dtau_se"]), _verdict(float(par["dtau"]), float(par["dtau_se"]),
-                                                 0.9, 0.2)))
-    by = {(float(d.attrs["width"]), float(d.attrs["tilt_deg"]), d.attrs["variant"]): d
-          for d in profs}
-    fby = {(float(f.attrs["width"]), float(f.attrs["tilt_deg"]), f.attrs["variant"]): f
-           for f in fitsd}
-    ref_w = min(by, key=lambda k: (k[1] != 0, k[2] != "free", abs(k[0] - 15)))
-    for variant, paper in (("free", 0.6), ("blocked", 0.8)):
-        f = fby.get((ref_w[0], 0.0, variant))
-        if f is None:
-            rows.append((f"wall slip velocity, {variant} rotation", f"≈ {paper}", math.nan,
-                         math.nan, "not simulated"))
-            continue
-        uw = 0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"]))
-        se = 0.5 * math.hypot(float(f["u_wall_lower_se"]), float(f["u_wall_upper_se"]))
-        rows.append((f"wall slip velocity at 2b = {ref_w[0]:g}, {variant} rotation",
-                     f"≈ {paper} (MD, 15 d bin)", uw, se,
-                     _verdict(uw, se, paper, 0.15) if int(f["profile_steady"])
-                     else "unsteady profile: not a valid measurement"))
-    fb = fby.get((ref_w[0], 0.0, "blocked"))
-    if fb is not None:
-        rows.append((f"beta with rotation blocked, 2b = {ref_w[0]:g} (d)", "≈ 5",
-                     float(fb["beta"]), float(fb["beta_se"]),
-                     _verdict(float(fb["beta"]), float(fb["beta_se"]), 5.0, 0.2)
-                     if int(fb["profile_steady"]) else "unsteady profile: not a valid measurement"))
-    widest = max((k for k in by if k[1] == 0 and k[2] == "free"), key=lambda k: k[0])
-    d = by[widest]
-    thick = concentration_layer(d)
-    rows.append((f"concentration boundary layer at 2b = {widest[0]:g} (d)", "≈ 10", thick,
-                 math.nan, _verdict(thick, math.nan, 10.0, 0.3)))
-    mu = [float(p["wall_friction_angle_deg"]) for p in profs
-          if float(p.attrs["tilt_deg"]) == 0 and p.attrs["variant"] == "free"]
-    rows.append(("effective wall friction angle (deg), vertical bins, free rotation", "18 (MD)",
-                 float(np.mean(mu)), float(np.std(mu) / math.sqrt(max(len(mu), 1))),
-                 _verdict(float(np.mean(mu)), float(np.std(mu)), 18.0, 0.1)))
-    tilts = sorted((k for k in fby if k[0] == ref_w[0] and k[2] == "free"), key=lambda k: k[1])
-    if len(tilts) >= 2:
-        asym = [float(fby[k]["beta_lower"]) - float(fby[k]["beta_upper"]) for k in tilts]
-        grows = all(b2 >= b1 - 0.5 for b1, b2 in zip(asym, asym[1:])) and asym[-1] > asym[0]
-        rows.append(("asymmetry beta_lower - beta_upper (d) at the largest tilt",
-                     "grows with tilt", asym[-1], math.nan,
-                     ("agrees: " if grows else "differs: ") +
-                     ", ".join(f"{k[1]:g}°: {a:+.1f}" for k, a in zip(tilts, asym))))
-    vert = [p for p in profs if float(p.attrs["tilt_deg"]) == 0]
-    mom = [(abs(float(p["momentum_balance"])), p) for p in vert]
-    worst = max(mom, key=lambda m: m[0])
-    rows.append(("momentum balance in the vertical bins: max |d tau/dy / cos theta - 1|",
-                 "0 (eq. 2)", worst[0], float(worst[1]["momentum_balance_se"]),
-                 ("within 5%: " if worst[0] <= 0.05 else
-                  f"exceeds 5% (worst {_label(worst[1])}): ") + ", ".join(
-                     f"2b={float(p.attrs['width']):g}: {float(p['momentum_balance']):+.3f}"
-                     f"±{float(p['momentum_balance_se']):.3f}"
-                     for p in sorted(vert, key=lambda q: (q.attrs['width'], q.attrs['variant'])))))
-    tilted = [p for p in profs if float(p.attrs["tilt_deg"]) > 0]
-    if tilted:
-        rows.append(("momentum balance in the tilted bins: max |d tau/dy / cos theta - 1|",
-                     "0 (eq. 7)", max(abs(float(p["momentum_balance"])) for p in tilted),
-                     math.nan, ", ".join(f"{float(p.attrs['tilt_deg']):g}°: "
-                                         f"{float(p['momentum_balance']):+.3f}" for p in tilted)))
-    excl = [f"{_label(p)} ({p.attrs['seeds_excluded']})" for p in profs
-            if p.attrs.get("seeds_excluded", "none") != "none"]
-    rows.append(("runs excluded from the profiles (jammed or never steady)", "none",
-                 float(len(excl)), math.nan, "; ".join(excl) if excl else "none"))
-    unsteady = [_label(p) for p in profs if not int(p["flux_check"])]
-    rows.append(("profiles failing the flux condition eq. 1", "none", float(len(unsteady)),
-                 math.nan, ", ".join(unsteady) if unsteady else "none"))
-    lim = float(par["validity_limit_deg"])
-    rows.append(("tilt above which the model predicts u < 0 at the lower wall (deg)",
-                 "above ≈ 59", lim, math.nan, f"{lim:.1f} with our alpha, dtau, phi"))
-    rows.append(("flow limit theta < 90 - delta (deg)", "69", math.nan, math.nan,
-                 "not measured: tilts at or beyond the limit are refused by the config check"))
-    cal = [p for p in profs if p.attrs["variant"] == "free" and float(p.attrs["tilt_deg"]) == 0]
-    fl = [float(np.nanmean(p["tau_fluct_std"].values[-1])) for p in cal]
-    rows.append((f"measured shear-stress fluctuation, cells {float(cal[0]['cell_size'][-1]):g} d "
-                 "(rho g d)", "dtau = 0.9 (fitted, unmeasured)", float(np.mean(fl)), math.nan,
-                 f"{float(np.mean(fl)) / float(par['dtau']):.1f} x our fitted dtau"))
-    ratios = []
-    for p in sorted(cal, key=lambda q: q.attrs["width"]):
-        j = int(np.argmin(np.abs(p["cell_size"].values - 3.0)))
-        core = np.abs(p["y"].values) <= float(p.attrs["half_width"]) - 1
-        ratios.append((float(p.attrs["width"]), float(np.mean(p["tau_fluct_std"].values[j][core]))
-                       / float(np.mean(p["sigma_y"].values[core]))))
-    if len(ratios) >= 2:
-        spread = max(r for _, r in ratios) / min(r for _, r in ratios)
-        rows.append(("dtau independent of the mean stress: std(cell tau)/sigma_y, cells ~3 d",
-                     "dtau independent of 2b", float(np.mean([r for _, r in ratios])), math.nan,
-                     ("differs: fluctuations scale with the mean stress ("
-                      if spread < 1.5 else "fluctuation/stress ratio varies (") +
-                     ", ".join(f"2b={w:g}: {r:.2f}" for w, r in ratios) + ")"))
-    err = pred["rms_error"].values
-    rows.append(("model rms prediction error, all scenes", "'good agreement'",
-                 float(np.nanmean(err)), float(np.nanstd(err)),
-                 f"max {float(np.nanmax(err)):.3f} at {str(pred['scene'].values[int(np.nanargmax(err))])}"))
-    if "ngf" in inp:
-        ng = open_dataset(inp["ngf"], stage="ngf")
-        t = ng["tilt_deg"].values
-        free = np.array([not str(n).endswith("blocked") and str(n) != ng.attrs["calibration"]
-                         for n in ng["scene"].values])  # predictions only: not the calibration
-        for label, sel in (("width independence (vertical bins)", (t == 0) & free),
-                           ("tilt asymmetry (tilted bins)", (t > 0) & free)):
-            if not sel.any():
-                continue
-            e, n_ = float(np.nanmean(ng["rms_error_eyring"].values[sel])), \
-                float(np.nanmean(ng["rms_error_ngf"].values[sel]))
-            better = "NGF" if n_ < e else "Eyring"
-            rows.append((f"which theory predicts the {label} better: mean rms error",
-                         "(not in the paper)", n_, math.nan,
-                         f"{better} by {abs(e - n_):.3f} (Eyring {e:.3f} with 2 parameters, "
-                         f"NGF {n_:.3f} with 3)"))
-    for out in outputs:
-        tmp = f"{out}.tmp{os.getpid()}"
-        with open(tmp, "w", newline="") as fh:
-            wr = csv.writer(fh)
-            wr.writerow(["claim", "paper", "ours", "uncertainty", "verdict"])
-            for r in rows:
-                wr.writerow([r[0], r[1], f"{r[2]:.4g}" if np.isfinite(r[2]) else "",
-                             f"{r[3]:.2g}" if np.isfinite(r[3]) else "", r[4]])
-        os.replace(tmp, out)
-
-
-def concentration_layer(d) -> float:
-    """Distance from the wall over which C stays below 95% of the way from its wall
-    minimum to the central plateau (mean over |y| < b/4), averaged over both walls."""
-    y, c = d["y"].values, d["C"].values
-    b = float(d.attrs["half_width"])
-    plateau = float(np.mean(c[np.abs(y) <= b / 4]))
-    out = []
-    for side in (-1, 1):
-        sel = (side * y) >= 0
-        ys, cs = np.abs(y[sel]), c[sel]
-        order = np.argsort(-ys)   # from the wall inwards
-        ys, cs = ys[order], cs[order]
-        cmin = float(cs[ys >= b - 1.5].min())
-        target = cmin + 0.95 * (plateau - cmin)
-        above = np.nonzero((cs >= target) & (ys < b - 0.5))[0]
-        out.append(b - float(ys[above[0]]) if len(above) else math.nan)
-    return float(np.nanmean(out))
-
-
 FIGURES = {
     "fig05_velocity": fig_velocity, "fig06_beta": fig_beta,
     "fig07_concentration": fig_concentration, "fig08_14_stress_theory": fig_stress_theory,
@@ -599,7 +395,7 @@ FIGURES = {
     "fig11_model_widths": fig_model_widths, "fig13_model_tilts": fig_model_tilts,
     "fig_fluctuations": fig_fluctuations, "fig_ngf_compare": fig_ngf_compare,
     "fig_tradeoff": fig_tradeoff,
-    "claims": claims,
+    "claims": claims.make,
 }
 
 

@@ -5,12 +5,12 @@ and coordinate) and carries its provenance as JSON strings in global attributes.
 """
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import json
 import os
 import platform
 import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
@@ -92,26 +92,33 @@ def check_self_describing(ds: xr.Dataset) -> list[str]:
     return missing
 
 
-def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> None:
-    """Write atomically: to a temporary name in the same folder, then rename.
-
-    A crash mid-write therefore never leaves a complete-looking file, and a
-    previous good file at `path` is only replaced once the new one is whole.
-    """
-    missing = check_self_describing(ds)
-    if missing:
-        raise ValueError(f"refusing to write {path}: no units/long_name on {missing}")
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike):
+    """A hidden temporary name beside `path` (same suffix, so writers that choose the
+    format from it work), renamed to `path` when the block ends without error and removed
+    otherwise.  A crash mid-write therefore never leaves a complete-looking file, and a
+    previous good file at `path` is only replaced once the new one is whole; temporaries
+    left by a writer that was killed are removed first."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     for stale in path.parent.glob(f".{path.name}.tmp*"):
-        stale.unlink(missing_ok=True)  # left by a writer that was killed mid-write
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+        stale.unlink(missing_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}{path.suffix}")
     try:
-        ds.to_netcdf(tmp, engine=ENGINE)
+        yield tmp
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> None:
+    """Write a self-describing dataset atomically (see atomic_path)."""
+    missing = check_self_describing(ds)
+    if missing:
+        raise ValueError(f"refusing to write {path}: no units/long_name on {missing}")
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine=ENGINE)
 
 
 def open_dataset(path: str | os.PathLike, stage: str | None = None,
@@ -143,23 +150,6 @@ def open_dataset(path: str | os.PathLike, stage: str | None = None,
 
 def params_of(ds: xr.Dataset) -> dict:
     return json.loads(ds.attrs.get("params_json", "{}"))
-
-
-def attr_json(ds: xr.Dataset, key: str):
-    return json.loads(ds.attrs[key])
-
-
-class Timer:
-    def __enter__(self):
-        self.t0 = time.perf_counter()
-        return self
-
-    def __exit__(self, *exc):
-        self.seconds = time.perf_counter() - self.t0
-
-    @property
-    def elapsed(self) -> float:
-        return time.perf_counter() - self.t0
 
 
 def scalar(value, units: str, long_name: str):

@@ -1,0 +1,336 @@
+"""Claims table: the paper's statements against our results (results/summary.csv).
+
+Inputs (netCDF only): beta_vs_width (fits), params and predictions (model), every
+profile and fit, and the NGF predictions.  Output: one CSV row per claim with the
+paper's value, ours, our uncertainty and a verdict.  Each claim is a small function
+returning a `Claim` (or None where the scenes it needs were not simulated); the paper's
+values and our tolerances are declared once, in PAPER.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .io import atomic_path, open_dataset
+
+# The paper's values (section / figure) and the tolerance within which we call ours
+# "agrees" (relative, unless noted); a verdict also agrees within 2 standard errors.
+PAPER = {
+    "beta": (5.0, 0.2),                  # shear-zone thickness, d (experiment, Fig. 6)
+    "alpha": (0.43, 0.2),                # eq. 4, fitted at 2b = 16
+    "dtau": (0.9, 0.2),                  # eq. 4, rho g d
+    "slip_free": (0.6, 0.15),            # wall slip velocity, MD in a 15 d bin
+    "slip_blocked": (0.8, 0.15),         # the same with rotation blocked
+    "concentration_layer": (10.0, 0.3),  # d
+    "wall_friction_deg": (18.0, 0.1),    # effective wall friction, MD
+    "validity_deg": (59.0, None),        # model predicts u < 0 at the lower wall above it
+    "flow_limit_deg": (69.0, None),      # 90 deg - delta, delta = 21 deg
+}
+MOMENTUM_TOL = 0.05       # |d tau/dy / cos theta - 1| we accept as free of end effects
+ASYMMETRY_SLACK = 0.5     # d: a smaller dip between consecutive tilts still counts as growth
+SE_FLOOR = 1e-3           # smallest standard error used as a weight
+
+
+@dataclass(frozen=True)
+class Claim:
+    claim: str
+    paper: str
+    ours: float
+    uncertainty: float
+    verdict: str
+
+
+def verdict(ours: float, se: float, key: str) -> str:
+    """'agrees (+diff)' within 2 se or the claim's tolerance of PAPER[key], else 'differs'."""
+    paper, tol_rel = PAPER[key]
+    if not np.isfinite(ours):
+        return "not measured"
+    diff = ours - paper
+    if abs(diff) <= max(2 * (se if np.isfinite(se) else 0), tol_rel * abs(paper)):
+        return f"agrees ({diff:+.2g})"
+    return f"differs by {diff:+.2g} ({100 * diff / paper:+.0f}%)"
+
+
+def width_slope(width, value, se):
+    """Weighted least-squares slope of value against width with its standard error
+    (weights 1/se^2; the error is scaled by sqrt(chi2/dof) when the points scatter more
+    than their errors, never below the errors alone)."""
+    width, value = np.asarray(width, float), np.asarray(value, float)
+    se = np.maximum(np.asarray(se, float), SE_FLOOR)
+    A = np.vstack([width, np.ones_like(width)]).T / se[:, None]
+    coef, *_ = np.linalg.lstsq(A, value / se, rcond=None)
+    cov = np.linalg.inv(A.T @ A)
+    dof = len(width) - 2
+    chi2 = float(np.sum(((A @ coef) - value / se) ** 2))
+    inflate = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    return float(coef[0]), float(math.sqrt(cov[0, 0] * inflate))
+
+
+def label(ds) -> str:
+    t = float(ds.attrs["tilt_deg"])
+    return (f"2b = {ds.attrs['width']:g}" if t == 0 else f"θ = {t:g}°") + (
+        " (rot. blocked)" if ds.attrs.get("variant") == "blocked" else "")
+
+
+def _key(ds) -> tuple:
+    return (float(ds.attrs["width"]), float(ds.attrs["tilt_deg"]), ds.attrs["variant"])
+
+
+def _valid(f) -> bool:
+    return bool(int(f["profile_steady"]))
+
+
+# --- beta against the width ---------------------------------------------------------
+def beta_mean(beta) -> Claim:
+    w, b, se = beta["width"].values, beta["beta"].values, beta["beta_se"].values
+    unmerged = (beta["merged"].values == 0) & (beta["steady"].values == 1)
+    bm = float(np.mean(b[unmerged])) if unmerged.any() else math.nan
+    bm_se = float(np.sqrt(np.nansum(se[unmerged] ** 2)) / max(unmerged.sum(), 1))
+    return Claim("shear-zone thickness beta (d), mean over unmerged widths", "≈ 5", bm, bm_se,
+                 "no verdict on a mean: see the slope rows" if len(w) >= 2
+                 else verdict(bm, bm_se, "beta"))
+
+
+def width_trend(beta, key: str, what: str) -> Claim | None:
+    """Change of `key` across the widths from a weighted linear fit, with its error."""
+    w = beta["width"].values
+    if len(w) < 2 or key not in beta:
+        return None
+    slope, slope_se = width_slope(w, beta[key].values, beta[f"{key}_se"].values)
+    span, span_se = slope * (w.max() - w.min()), slope_se * (w.max() - w.min())
+    return Claim(f"change of {what} from 2b = {w.min():g} to {w.max():g} (d; weighted "
+                 "linear fit)", "≈ 0 (independent of 2b)", span, span_se,
+                 "agrees (width-independent)" if abs(span) <= 2 * span_se
+                 else f"differs: grows by {span:+.1f} ± {span_se:.1f} d ("
+                 + ", ".join(f"{x:g}: {v:.2f}" for x, v in zip(w, beta[key].values)) + ")")
+
+
+# --- the model's parameters and predictions -------------------------------------------
+def model_parameter(par, name: str, what: str) -> Claim:
+    value, se = float(par[name]), float(par[f"{name}_se"])
+    return Claim(what, f"{PAPER[name][0]:g}", value, se, verdict(value, se, name))
+
+
+def validity_limit(par) -> Claim:
+    lim = float(par["validity_limit_deg"])
+    return Claim("tilt above which the model predicts u < 0 at the lower wall (deg)",
+                 f"above ≈ {PAPER['validity_deg'][0]:g}", lim, math.nan,
+                 f"{lim:.1f} with our alpha, dtau, phi")
+
+
+def flow_limit() -> Claim:
+    return Claim("flow limit theta < 90 - delta (deg)", f"{PAPER['flow_limit_deg'][0]:g}",
+                 math.nan, math.nan,
+                 "not measured: tilts at or beyond the limit are refused by the config check")
+
+
+def model_rms(pred) -> Claim:
+    err = pred["rms_error"].values
+    worst = str(pred["scene"].values[int(np.nanargmax(err))])
+    return Claim("model rms prediction error, all scenes", "'good agreement'",
+                 float(np.nanmean(err)), float(np.nanstd(err)),
+                 f"max {float(np.nanmax(err)):.3f} at {worst}")
+
+
+def ngf_comparison(ng) -> list[Claim]:
+    t = ng["tilt_deg"].values
+    free = np.array([not str(n).endswith("blocked") and str(n) != ng.attrs["calibration"]
+                     for n in ng["scene"].values])  # predictions only: not the calibration
+    out = []
+    for what, sel in (("width independence (vertical bins)", (t == 0) & free),
+                      ("tilt asymmetry (tilted bins)", (t > 0) & free)):
+        if not sel.any():
+            continue
+        e = float(np.nanmean(ng["rms_error_eyring"].values[sel]))
+        n_ = float(np.nanmean(ng["rms_error_ngf"].values[sel]))
+        better = "NGF" if n_ < e else "Eyring"
+        out.append(Claim(f"which theory predicts the {what} better: mean rms error",
+                         "(not in the paper)", n_, math.nan,
+                         f"{better} by {abs(e - n_):.3f} (Eyring {e:.3f} with 2 parameters, "
+                         f"NGF {n_:.3f} with 3)"))
+    return out
+
+
+# --- wall slip, rotation, walls, concentration ------------------------------------------
+def reference_width(profs) -> float:
+    """The vertical free bin closest to the paper's 15 d MD bin."""
+    return min((_key(d) for d in profs),
+               key=lambda k: (k[1] != 0, k[2] != "free", abs(k[0] - 15)))[0]
+
+
+def wall_slip(fby: dict, width: float, variant: str) -> Claim:
+    key = "slip_free" if variant == "free" else "slip_blocked"
+    paper = PAPER[key][0]
+    f = fby.get((width, 0.0, variant))
+    if f is None:
+        return Claim(f"wall slip velocity, {variant} rotation", f"≈ {paper}", math.nan,
+                     math.nan, "not simulated")
+    uw = 0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"]))
+    se = 0.5 * math.hypot(float(f["u_wall_lower_se"]), float(f["u_wall_upper_se"]))
+    return Claim(f"wall slip velocity at 2b = {width:g}, {variant} rotation",
+                 f"≈ {paper} (MD, 15 d bin)", uw, se,
+                 verdict(uw, se, key) if _valid(f) else "unsteady profile: not a valid measurement")
+
+
+def beta_blocked(fby: dict, width: float) -> Claim | None:
+    fb = fby.get((width, 0.0, "blocked"))
+    if fb is None:
+        return None
+    b, se = float(fb["beta"]), float(fb["beta_se"])
+    return Claim(f"beta with rotation blocked, 2b = {width:g} (d)", "≈ 5", b, se,
+                 verdict(b, se, "beta") if _valid(fb) else "unsteady profile: not a valid measurement")
+
+
+def concentration_layer(d) -> float:
+    """Distance from the wall over which C stays below 95% of the way from its wall
+    minimum to the central plateau (mean over |y| < b/4), averaged over both walls."""
+    y, c = d["y"].values, d["C"].values
+    b = float(d.attrs["half_width"])
+    plateau = float(np.mean(c[np.abs(y) <= b / 4]))
+    out = []
+    for side in (-1, 1):
+        sel = (side * y) >= 0
+        ys, cs = np.abs(y[sel]), c[sel]
+        order = np.argsort(-ys)   # from the wall inwards
+        ys, cs = ys[order], cs[order]
+        cmin = float(cs[ys >= b - 1.5].min())
+        target = cmin + 0.95 * (plateau - cmin)
+        above = np.nonzero((cs >= target) & (ys < b - 0.5))[0]
+        out.append(b - float(ys[above[0]]) if len(above) else math.nan)
+    return float(np.nanmean(out))
+
+
+def concentration(by: dict) -> Claim:
+    widest = max((k for k in by if k[1] == 0 and k[2] == "free"), key=lambda k: k[0])
+    thick = concentration_layer(by[widest])
+    return Claim(f"concentration boundary layer at 2b = {widest[0]:g} (d)", "≈ 10", thick,
+                 math.nan, verdict(thick, math.nan, "concentration_layer"))
+
+
+def wall_friction(profs) -> Claim:
+    mu = [float(p["wall_friction_angle_deg"]) for p in profs
+          if float(p.attrs["tilt_deg"]) == 0 and p.attrs["variant"] == "free"]
+    return Claim("effective wall friction angle (deg), vertical bins, free rotation", "18 (MD)",
+                 float(np.mean(mu)), float(np.std(mu) / math.sqrt(max(len(mu), 1))),
+                 verdict(float(np.mean(mu)), float(np.std(mu)), "wall_friction_deg"))
+
+
+def asymmetry(fby: dict, width: float) -> Claim | None:
+    tilts = sorted((k for k in fby if k[0] == width and k[2] == "free"), key=lambda k: k[1])
+    if len(tilts) < 2:
+        return None
+    asym = [float(fby[k]["beta_lower"]) - float(fby[k]["beta_upper"]) for k in tilts]
+    grows = (all(b2 >= b1 - ASYMMETRY_SLACK for b1, b2 in zip(asym, asym[1:]))
+             and asym[-1] > asym[0])
+    return Claim("asymmetry beta_lower - beta_upper (d) at the largest tilt", "grows with tilt",
+                 asym[-1], math.nan, ("agrees: " if grows else "differs: ")
+                 + ", ".join(f"{k[1]:g}°: {a:+.1f}" for k, a in zip(tilts, asym)))
+
+
+# --- checks of our own runs -------------------------------------------------------------
+def momentum_vertical(profs) -> Claim:
+    vert = sorted((p for p in profs if float(p.attrs["tilt_deg"]) == 0),
+                  key=lambda q: (q.attrs["width"], q.attrs["variant"]))
+    worst = max(vert, key=lambda p: abs(float(p["momentum_balance"])))
+    err = abs(float(worst["momentum_balance"]))
+    return Claim("momentum balance in the vertical bins: max |d tau/dy / cos theta - 1|",
+                 "0 (eq. 2)", err, float(worst["momentum_balance_se"]),
+                 (f"within {MOMENTUM_TOL:.0%}: " if err <= MOMENTUM_TOL
+                  else f"exceeds {MOMENTUM_TOL:.0%} (worst {label(worst)}): ") + ", ".join(
+                     f"2b={float(p.attrs['width']):g}: {float(p['momentum_balance']):+.3f}"
+                     f"±{float(p['momentum_balance_se']):.3f}" for p in vert))
+
+
+def momentum_tilted(profs) -> Claim | None:
+    tilted = [p for p in profs if float(p.attrs["tilt_deg"]) > 0]
+    if not tilted:
+        return None
+    return Claim("momentum balance in the tilted bins: max |d tau/dy / cos theta - 1|",
+                 "0 (eq. 7)", max(abs(float(p["momentum_balance"])) for p in tilted), math.nan,
+                 ", ".join(f"{float(p.attrs['tilt_deg']):g}°: {float(p['momentum_balance']):+.3f}"
+                           for p in tilted))
+
+
+def excluded_runs(profs) -> Claim:
+    excl = [f"{label(p)} ({p.attrs['seeds_excluded']})" for p in profs
+            if p.attrs.get("seeds_excluded", "none") != "none"]
+    return Claim("runs excluded from the profiles (jammed or never steady)", "none",
+                 float(len(excl)), math.nan, "; ".join(excl) if excl else "none")
+
+
+def unsteady_profiles(profs) -> Claim:
+    bad = [label(p) for p in profs if not int(p["flux_check"])]
+    return Claim("profiles failing the flux condition eq. 1", "none", float(len(bad)),
+                 math.nan, ", ".join(bad) if bad else "none")
+
+
+# --- measured stress fluctuations --------------------------------------------------------
+def fluctuation_size(cal: list, par) -> Claim:
+    fl = [float(np.nanmean(p["tau_fluct_std"].values[-1])) for p in cal]
+    return Claim(f"measured shear-stress fluctuation, cells {float(cal[0]['cell_size'][-1]):g} d "
+                 "(rho g d)", "dtau = 0.9 (fitted, unmeasured)", float(np.mean(fl)), math.nan,
+                 f"{float(np.mean(fl)) / float(par['dtau']):.1f} x our fitted dtau")
+
+
+def fluctuation_scaling(cal: list) -> Claim | None:
+    ratios = []
+    for p in sorted(cal, key=lambda q: q.attrs["width"]):
+        j = int(np.argmin(np.abs(p["cell_size"].values - 3.0)))
+        core = np.abs(p["y"].values) <= float(p.attrs["half_width"]) - 1
+        ratios.append((float(p.attrs["width"]), float(np.mean(p["tau_fluct_std"].values[j][core]))
+                       / float(np.mean(p["sigma_y"].values[core]))))
+    if len(ratios) < 2:
+        return None
+    spread = max(r for _, r in ratios) / min(r for _, r in ratios)
+    return Claim("dtau independent of the mean stress: std(cell tau)/sigma_y, cells ~3 d",
+                 "dtau independent of 2b", float(np.mean([r for _, r in ratios])), math.nan,
+                 ("differs: fluctuations scale with the mean stress ("
+                  if spread < 1.5 else "fluctuation/stress ratio varies (")
+                 + ", ".join(f"2b={w:g}: {r:.2f}" for w, r in ratios) + ")")
+
+
+# --- the table ------------------------------------------------------------------------------
+def table(beta, par, pred, profs: list, fitsd: list, ng=None) -> list[Claim]:
+    by = {_key(d): d for d in profs}
+    fby = {_key(f): f for f in fitsd}
+    ref_w = reference_width(profs)
+    cal = [p for p in profs if p.attrs["variant"] == "free" and float(p.attrs["tilt_deg"]) == 0]
+    rows = [beta_mean(beta),
+            width_trend(beta, "beta", "plug-parabola beta"),
+            width_trend(beta, "delta_10", "shape-free delta_10"),
+            width_trend(beta, "delta_e", "shape-free delta_e"),
+            model_parameter(par, "alpha", "alpha (fit at calibration scene)"),
+            model_parameter(par, "dtau", "dtau (rho g d, fit at calibration scene)"),
+            wall_slip(fby, ref_w, "free"), wall_slip(fby, ref_w, "blocked"),
+            beta_blocked(fby, ref_w), concentration(by), wall_friction(profs),
+            asymmetry(fby, ref_w), momentum_vertical(profs), momentum_tilted(profs),
+            excluded_runs(profs), unsteady_profiles(profs), validity_limit(par), flow_limit(),
+            fluctuation_size(cal, par), fluctuation_scaling(cal), model_rms(pred)]
+    if ng is not None:
+        rows += ngf_comparison(ng)
+    return [r for r in rows if r is not None]
+
+
+def write_csv(rows: list[Claim], path: str) -> None:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(["claim", "paper", "ours", "uncertainty", "verdict"])
+        for r in rows:
+            wr.writerow([r.claim, r.paper, f"{r.ours:.4g}" if np.isfinite(r.ours) else "",
+                         f"{r.uncertainty:.2g}" if np.isfinite(r.uncertainty) else "",
+                         r.verdict])
+
+
+def make(inp: dict, outputs: list, cfg: dict) -> None:
+    """I/O edge: read the stage outputs, write the claims table."""
+    ng = open_dataset(inp["ngf"], stage="ngf") if "ngf" in inp else None
+    rows = table(open_dataset(inp["beta"], stage="fit"),
+                 open_dataset(inp["params"], stage="model"),
+                 open_dataset(inp["predictions"], stage="model"),
+                 [open_dataset(p, stage="profile") for p in inp["profiles"]],
+                 [open_dataset(p, stage="fit") for p in inp["fits"]], ng)
+    for out in outputs:
+        write_csv(rows, out)
