@@ -12,7 +12,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import optimize
+
+from . import lsq
 
 
 class FitError(RuntimeError):
@@ -57,13 +58,12 @@ def fit_shear_zone(y, u, half_width, u_se=None, symmetric=True, n_starts=8):
     umax = float(np.nanmax(u))
     lo = [0.0, 0.0, 0.05] + ([0.0, 0.05] if not symmetric else [])
     hi = [3.0 * max(umax, 1.0), 10.0, 2 * b] + ([10.0, 2 * b] if not symmetric else [])
-    best = None
+    starts = []
     for beta0 in np.linspace(0.15, 1.6, n_starts) * b:
         us0 = max(umax - float(np.nanmin(u)), 0.05) / beta0 ** 2
-        th0 = [umax, min(us0, 9.9), beta0] + ([min(us0, 9.9), beta0] if not symmetric else [])
-        r = optimize.least_squares(resid, th0, bounds=(lo, hi), method="trf")
-        if r.success and (best is None or r.cost < best.cost):
-            best = r
+        starts.append([umax, min(us0, 9.9), beta0]
+                      + ([min(us0, 9.9), beta0] if not symmetric else []))
+    best = lsq.multistart(resid, starts, lo, hi)
     if best is None:
         raise FitError("fit_shear_zone: no start converged")
     th = best.x
@@ -80,7 +80,7 @@ def fit_shear_zone(y, u, half_width, u_se=None, symmetric=True, n_starts=8):
     res["u_wall_lower"] = res["u_inf"] - res["us_lower"] * res["beta_lower"] ** 2
     res["u_wall_upper"] = res["u_inf"] - res["us_upper"] * res["beta_upper"] ** 2
     res["merged"] = bool(res["beta_lower"] + res["beta_upper"] > 1.8 * b)
-    res["at_bound"] = bool(np.any(np.isclose(th, lo, atol=1e-6) | np.isclose(th, hi, rtol=1e-6)))
+    res["at_bound"] = lsq.at_bound(th, lo, hi)
     res["rms"] = float(np.sqrt(np.mean((model(th) - u) ** 2)))
     return res
 

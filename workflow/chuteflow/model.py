@@ -25,6 +25,8 @@ from pathlib import Path
 import numpy as np
 from scipy import integrate, optimize
 
+from . import lsq
+
 
 class ModelError(ValueError):
     """Parameters outside the model's domain (e.g. tilt beyond the flow limit)."""
@@ -182,15 +184,8 @@ def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), 
 
     lo = np.log([bounds[0][0], bounds[1][0]])
     hi = np.log([bounds[0][1], bounds[1][1]])
-    best = None
     starts = [x0, (0.1, 0.3), (2.0, 3.0), (0.3, 5.0), (5.0, 0.2)]
-    for s in starts:
-        try:
-            r = optimize.least_squares(resid, np.log(s), bounds=(lo, hi), method="trf")
-        except ModelError:
-            continue
-        if r.success and (best is None or r.cost < best.cost):
-            best = r
+    best = lsq.multistart(resid, [np.log(s) for s in starts], lo, hi, skip=ModelError)
     if best is None:
         raise ModelError("fit_alpha_dtau: no start converged")
     a, dt = np.exp(best.x)
@@ -201,18 +196,24 @@ def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), 
         se = np.sqrt(np.diag(cov_log)) * np.array([a, dt])
     except np.linalg.LinAlgError:
         se = np.array([np.nan, np.nan])
-    at_bound = bool(np.any(np.isclose(best.x, lo, atol=1e-6) | np.isclose(best.x, hi, atol=1e-6)))
+    at_bound = lsq.at_bound(best.x, lo, hi)
     return {"alpha": float(a), "dtau": float(dt), "alpha_se": float(se[0]),
             "dtau_se": float(se[1]), "chi2_per_dof": float(2 * best.cost / dof),
             "at_bound": at_bound, "n_points": int(len(best.fun))}
 
 
 # --- I/O edges ------------------------------------------------------------------
-def _profile_dict(ds):
+def profile_dict(ds, with_stresses: bool = False) -> dict:
+    """The fields of a profile dataset that the model and NGF fits use (one adapter for
+    both): binned u and its error, geometry, and optionally tau and P = (sigma_x+sigma_y)/2."""
     yb = ds["y_bin"].values
-    return {"y": yb, "u": ds["u"].values, "u_se": ds["u_se"].values,
-            "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
-            "bin_width": float(yb[1] - yb[0]) if len(yb) > 1 else 1.0}
+    out = {"y": yb, "u": ds["u"].values, "u_se": ds["u_se"].values,
+           "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
+           "bin_width": float(yb[1] - yb[0]) if len(yb) > 1 else 1.0}
+    if with_stresses:
+        out.update(y_stress=ds["y"].values, tau=ds["tau"].values,
+                   P=0.5 * (ds["sigma_x"].values + ds["sigma_y"].values))
+    return out
 
 
 def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
@@ -234,7 +235,7 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
            else float(p["phi_deg"]))
     sources = ([open_dataset(f, stage="profile", require=("u", "u_se")) for f in profile_paths]
                if p["global_fit"] else [cal])
-    profs = [_profile_dict(d) for d in sources
+    profs = [profile_dict(d) for d in sources
              if d.attrs["variant"] == "free" and int(d["flux_check"])]
     res = fit_alpha_dtau(profs, phi_deg=phi)
     b = float(cal.attrs["half_width"])
@@ -284,7 +285,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
     rms, rms_num, limit, flagged, uwall, steady = [], [], [], [], [], []
     labels = []
     for i, d in enumerate(profs):
-        pr = _profile_dict(d)
+        pr = profile_dict(d)
         n = len(pr["y"])
         b, tilt = pr["half_width"], pr["tilt_deg"]
         Y[i, :n], U[i, :n], USE[i, :n] = pr["y"], pr["u"], pr["u_se"]

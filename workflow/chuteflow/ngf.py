@@ -30,9 +30,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import integrate, linalg, optimize
+from scipy import integrate, linalg
 
-from .model import ModelError, stresses
+from . import lsq
+from .model import ModelError, profile_dict, stresses
 
 
 def closed_form_mu_p(y, half_width, tilt_deg, phi_deg):
@@ -125,37 +126,21 @@ def fit(profiles, phi_deg=18.0, n=801, stresses_from="closed_form"):
         c = np.sum(w * w * s * o) / denom if denom > 0 else 0.0
         return w * (c * s - o)
 
-    best = None
     lo, hi = [math.log(1e-3), math.log(1e-7)], [math.log(1e3), math.log(2.0)]
-    for A0 in (0.3, 1.0, 3.0):
-        for d0 in (1e-4, 1e-2, 0.1):
-            x0 = [math.log(A0), math.log(d0)]
-            try:
-                r = optimize.least_squares(resid, x0, bounds=(lo, hi))
-            except (ModelError, ValueError, linalg.LinAlgError):
-                continue
-            if r.success and (best is None or r.cost < best.cost):
-                best = r
+    starts = [[math.log(A0), math.log(d0)] for A0 in (0.3, 1.0, 3.0) for d0 in (1e-4, 1e-2, 0.1)]
+    best = lsq.multistart(resid, starts, lo, hi, skip=(ModelError, ValueError, linalg.LinAlgError))
     if best is None:
         raise ModelError("ngf.fit: no start converged")
     s, o, w = design(best.x)
     c = float(np.sum(w * w * s * o) / np.sum((w * s) ** 2))
     dof = max(1, len(o) - 3)
-    at_bound = bool(np.any(np.isclose(best.x, lo, atol=1e-6) | np.isclose(best.x, hi, atol=1e-6)))
+    at_bound = lsq.at_bound(best.x, lo, hi)
     return {"A": float(math.exp(best.x[0])), "mu_s": float(mu_max + math.exp(best.x[1])),
             "c": c, "chi2_per_dof": float(2 * best.cost / dof), "mu_max": mu_max,
             "at_bound": at_bound, "n_params": 3}
 
 
 # --- I/O edges ------------------------------------------------------------------
-def _prof(ds):
-    yb = ds["y_bin"].values
-    return {"y": yb, "u": ds["u"].values, "u_se": ds["u_se"].values,
-            "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
-            "bin_width": float(yb[1] - yb[0]), "y_stress": ds["y"].values,
-            "tau": ds["tau"].values, "P": 0.5 * (ds["sigma_x"].values + ds["sigma_y"].values)}
-
-
 def run_fit(calibration_path, cfg, out_path, log=None):
     import sys
     import time
@@ -168,7 +153,7 @@ def run_fit(calibration_path, cfg, out_path, log=None):
     t0 = time.perf_counter()
     p = cfg["ngf"]
     cal = open_dataset(calibration_path, stage="profile", require=("u", "u_se", "tau"))
-    res = fit([_prof(cal)], p["phi_deg"], p["grid_points"], p["stresses"])
+    res = fit([profile_dict(cal, with_stresses=True)], p["phi_deg"], p["grid_points"], p["stresses"])
     print(f"[ngf] A = {res['A']:.3f}, mu_s = {res['mu_s']:.4f} (mu at the wall "
           f"{res['mu_max']:.4f}), c = {res['c']:.3f}, chi2/dof = {res['chi2_per_dof']:.2f}",
           file=log, flush=True)
@@ -209,7 +194,7 @@ def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None
     rms, rms_e, labels = [], [], []
     eyr_names = [str(s) for s in eyr["scene"].values]
     for i, d in enumerate(profs):
-        pr = _prof(d)
+        pr = profile_dict(d, with_stresses=True)
         b, n = pr["half_width"], len(pr["y"])
         grid = np.linspace(-b, b, p["grid_points"])
         if p["stresses"] == "measured":
