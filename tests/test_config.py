@@ -3,6 +3,7 @@ import copy
 
 import pytest
 import yaml
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from chuteflow.config import ConfigError, check
@@ -63,7 +64,7 @@ BAD = [  # (dotted key, bad value, text the message must contain)
 @pytest.mark.parametrize("key,value,needle", BAD, ids=[f"{k}={v}" for k, v, _ in BAD])
 def test_bad_config_is_refused_naming_the_key(cfg, key, value, needle):
     bad = _set(copy.deepcopy(cfg), key, value)
-    with pytest.raises(Exception) as exc:
+    with pytest.raises((WorkflowError, ConfigError)) as exc:
         validate(bad, SCHEMA)
         check(bad)
     assert needle in str(exc.value)

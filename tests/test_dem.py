@@ -34,7 +34,7 @@ def test_force_on_resting_grain_is_minus_its_weight():
                   physics(), NUM, wall_x_range=(-5, 2), plate_x=0.0)
     c.step(300)
     ct = c.contacts()
-    assert list(ct["b"]) == [dem.PLATE]
+    assert list(ct["partner"]) == [dem.PLATE]
     assert ct["fx"][0] == pytest.approx(-c.mass[0], rel=1e-6)
     assert abs(ct["fy"][0]) < 1e-9
 
@@ -45,7 +45,7 @@ def test_pair_force_sign_and_branch_convention():
                   (1.0, 0.0), physics(), NUM, wall_x_range=(-5, 2), plate_x=0.0)
     c.step(500)
     ct = c.contacts()
-    pair = np.nonzero(ct["b"] >= 0)[0]
+    pair = np.nonzero(ct["partner"] >= 0)[0]
     assert len(pair) == 1
     i = pair[0]
     upper = 1 if ct["a"][i] == 1 else 0
@@ -101,7 +101,7 @@ def test_contact_friction_equals_configured_value_for_every_pair_type():
 def test_settled_column_force_balance(small_packing):
     c = settled(small_packing)
     ct = c.contacts()
-    boundary = ct["b"] < 0
+    boundary = ct["partner"] < 0
     weight = c.mass.sum()
     assert -ct["fx"][boundary].sum() == pytest.approx(weight, rel=0.01)
     # Lateral forces of the two walls cancel.
@@ -112,14 +112,14 @@ def test_tilted_bin_lower_wall_carries_the_load(small_packing):
     th = math.radians(45)
     c = settled(small_packing, gravity=(math.cos(th), -math.sin(th)))
     st, ct = c.state(), c.contacts()
-    wall = ct["b"] == dem.WALL
+    wall = ct["partner"] == dem.WALL
     lower = wall & (st["y"][ct["a"]] < 0)
     upper = wall & (st["y"][ct["a"]] > 0)
     f_lower, f_upper = ct["fy"][lower].sum(), ct["fy"][upper].sum()
     assert f_lower > 0  # the lower wall pushes the grains up (+y)
     assert f_lower > 3 * abs(f_upper)
     # walls and plate (by friction) together carry the across-channel weight m g sin(theta)
-    boundary = ct["b"] < 0
+    boundary = ct["partner"] < 0
     assert ct["fy"][boundary].sum() == pytest.approx(c.mass.sum() * math.sin(th), rel=0.01)
     assert -ct["fx"][boundary].sum() == pytest.approx(c.mass.sum() * math.cos(th), rel=0.01)
 
@@ -141,7 +141,7 @@ def test_lid_presses_with_the_configured_force(small_packing, cfg):
     for _ in range(20):
         c.step(20)
         ct = c.contacts()
-        forces.append(ct["fx"][ct["b"] == dem.LID].sum())
+        forces.append(ct["fx"][ct["partner"] == dem.LID].sum())
     assert np.mean(forces) == pytest.approx(f_lid, rel=0.05)
 
 

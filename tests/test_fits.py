@@ -31,7 +31,9 @@ def test_merged_layers_are_bounded_and_flagged():
     y = np.arange(-4.5, 5.0, 1.0)
     u = 1.3 - 0.03 * y ** 2  # a parabola across the whole section: no plug
     r = fits.fit_shear_zone(y, u, b)
-    assert r["beta"] <= 2 * b
+    # the two layers meet at the centre: beta = b exactly, the plug is the vertex
+    assert r["beta"] == pytest.approx(b, rel=1e-6)
+    assert r["u_inf"] == pytest.approx(1.3, rel=1e-6)
     assert r["merged"]
 
 

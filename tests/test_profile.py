@@ -38,7 +38,7 @@ def synthetic_run(y, dx, b=5.0, contacts=None, n_samples=4, L=10.0, vx=None, rad
         "vy": var(np.zeros(n * n_samples), ("record",), "1", "vy"),
         "contact_sample": var(cs, ("contact",), "1", "s"),
         "contact_a": var(np.tile(np.asarray(c.get("a", []), int), n_samples), ("contact",), "1", "a"),
-        "contact_b": var(np.tile(np.asarray(c.get("b", []), int), n_samples), ("contact",), "1", "b"),
+        "contact_b": var(np.tile(np.asarray(c.get("partner", []), int), n_samples), ("contact",), "1", "b"),
         "fx": var(rep("fx"), ("contact",), "1", "f"), "fy": var(rep("fy"), ("contact",), "1", "f"),
         "ax": var(rep("ax"), ("contact",), "d", "a"), "ay": var(rep("ay"), ("contact",), "d", "a"),
         "lx": var(rep("lx"), ("contact",), "d", "l"), "ly": var(rep("ly"), ("contact",), "d", "l"),
@@ -79,7 +79,7 @@ def test_single_contact_stress_integrates_to_f_times_l():
     y = np.array([0.0, 1.0])
     f = np.array([0.3, 2.0])
     l = np.array([0.2, -1.0])   # centre a minus centre b
-    c = {"a": [0], "b": [1], "fx": [f[0]], "fy": [f[1]], "ax": [-5.0], "ay": [0.0],
+    c = {"a": [0], "partner": [1], "fx": [f[0]], "fy": [f[1]], "ax": [-5.0], "ay": [0.0],
          "lx": [l[0]], "ly": [l[1]]}
     L = 10.0
     d = profile.coarse_grain_run(synthetic_run(y, np.zeros(2), contacts=c, L=L), P)
@@ -194,11 +194,11 @@ def test_hydrostatic_column_across_the_channel():
     c.step(6000)
     st, ct = c.state(), c.contacts()
     assert dm.check_state(st, ct, c, "hydrostatic", 0.1, 1.0)["ke_mean"] < 1e-6
-    a, bb = ct["a"], ct["b"]
+    a, bb = ct["a"], ct["partner"]
     lx = np.where(bb >= 0, st["x"][a] - st["x"][np.maximum(bb, 0)], st["x"][a] - ct["cx"])
     ly = np.where(bb >= 0, st["y"][a] - st["y"][np.maximum(bb, 0)], st["y"][a] - ct["cy"])
     xmin = float(st["x"].min())
-    band = {"a": a, "b": bb, "fx": ct["fx"], "fy": ct["fy"], "ax": st["x"][a], "ay": st["y"][a],
+    band = {"a": a, "partner": bb, "fx": ct["fx"], "fy": ct["fy"], "ax": st["x"][a], "ay": st["y"][a],
             "lx": lx, "ly": ly}
     run = synthetic_run(np.zeros(0), np.zeros(0), b=b, contacts=band, n_samples=1,
                         L=-xmin)

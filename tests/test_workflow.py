@@ -17,10 +17,10 @@ SMOKE = ("--configfile", "config/smoke.yaml")
 def smoke_run(tmp_path_factory):
     wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
     # Import the package from the copy so code-change tests edit what the rules run.
-    os.environ["PYTHONPATH"] = str(wd / "workflow") + os.pathsep + os.environ.get("PYTHONPATH", "")
-    run_snakemake(wd, *SMOKE)
-    yield wd
-    os.environ["PYTHONPATH"] = os.environ["PYTHONPATH"].split(os.pathsep, 1)[1]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("PYTHONPATH", str(wd / "workflow") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+        run_snakemake(wd, *SMOKE)
+        yield wd
 
 
 def test_every_output_exists_and_is_self_describing(smoke_run):
@@ -117,8 +117,13 @@ def test_tradeoff_study_records_errors_costs_and_failures(smoke_run):
     d = io.open_dataset(smoke_run / "results/tradeoff/summary.nc", stage="tradeoff")
     names = [str(n) for n in d["point"].values]
     ref = names.index("reference")
-    assert float(d["u_rms_error"][ref]) == 0.0 and float(d["beta_error"][ref]) == 0.0
     ok = d["failed"].values == 0
+    # every point's beta error is its distance from the reference of its scene
+    same_scene = ok & (d["reference_point"].values == "reference")
+    for i in np.nonzero(same_scene)[0]:
+        assert float(d["beta_error"][i]) == pytest.approx(
+            abs(float(d["beta"][i]) - float(d["beta"][ref])), abs=1e-12)
+    assert np.any(d["u_rms_error"].values[same_scene] > 0)
     assert np.all(d["dem_seconds"].values[ok] > 0)
     assert np.all(np.isfinite(d["u_rms_error"].values[ok]))
     bad = names.index("extreme_dt_0.1")

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import lsq
 from .io import atomic_path, open_dataset
 
 # The paper's values (section / figure) and the tolerance within which we call ours
@@ -31,7 +32,6 @@ PAPER = {
 }
 MOMENTUM_TOL = 0.05       # |d tau/dy / cos theta - 1| we accept as free of end effects
 ASYMMETRY_SLACK = 0.5     # d: a smaller dip between consecutive tilts still counts as growth
-SE_FLOOR = 1e-3           # smallest standard error used as a weight
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,7 @@ def width_slope(width, value, se):
     (weights 1/se^2; the error is scaled by sqrt(chi2/dof) when the points scatter more
     than their errors, never below the errors alone)."""
     width, value = np.asarray(width, float), np.asarray(value, float)
-    se = np.maximum(np.asarray(se, float), SE_FLOOR)
+    se = np.maximum(np.asarray(se, float), lsq.SE_FLOOR)
     A = np.vstack([width, np.ones_like(width)]).T / se[:, None]
     coef, *_ = np.linalg.lstsq(A, value / se, rcond=None)
     cov = np.linalg.inv(A.T @ A)

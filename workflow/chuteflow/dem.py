@@ -209,8 +209,8 @@ class Chute:
                 "omega": fl[:, lay[pb.BodyFields.ANGULAR_VELOCITY][0]].copy()}
 
     def contacts(self) -> dict:
-        """Every touching pair: indices a, b (b may be WALL/PLATE/LID), the force on a
-        from b (impulse of the last step / dt), contact point, and overlap."""
+        """Every touching pair: grain index a and its partner (a grain index, or WALL/PLATE/LID),
+        the force on a from the partner (impulse of the last step / dt), contact point, and overlap."""
         buf = self._abuf
         buf.clear()
         pb.get_space_arbiters(self.space, self._afields, buf)
@@ -246,7 +246,7 @@ class Chute:
         # Chipmunk's arbiter set is keyed by pointers, so its order differs between
         # identical runs: sort canonically for deterministic output.
         keep = keep[np.lexsort((cy[keep], cx[keep], b2[keep], a2[keep]))]
-        return {"a": a2[keep].astype(np.int32), "b": b2[keep].astype(np.int32),
+        return {"a": a2[keep].astype(np.int32), "partner": b2[keep].astype(np.int32),
                 "fx": fx[keep], "fy": fy[keep], "cx": cx[keep], "cy": cy[keep],
                 "overlap": overlap[keep]}
 

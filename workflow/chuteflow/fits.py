@@ -41,7 +41,7 @@ def fit_shear_zone(y, u, half_width, u_se=None, symmetric=True, n_starts=8):
     y = np.asarray(y, float)
     u = np.asarray(u, float)
     b = float(half_width)
-    se = np.ones_like(u) if u_se is None else np.maximum(np.asarray(u_se, float), 1e-3)
+    se = np.ones_like(u) if u_se is None else np.maximum(np.asarray(u_se, float), lsq.SE_FLOOR)
     ok = np.isfinite(u) & np.isfinite(se)
     if ok.sum() < (4 if symmetric else 6):
         raise FitError(f"fit_shear_zone: only {int(ok.sum())} finite points across 2b = {2*b:g}")

@@ -10,6 +10,10 @@ import numpy as np
 from scipy import optimize
 
 AT_BOUND_RTOL, AT_BOUND_ATOL = 1e-5, 1e-6
+# Smallest standard error used as a fit weight: a bin whose windows agree exactly (or a
+# single-window profile) must not get an infinite weight; 1e-3 of the plate speed is
+# well below any measured u(y) error (>= 0.005).
+SE_FLOOR = 1e-3
 
 
 def multistart(resid, starts, lo, hi, skip=()):

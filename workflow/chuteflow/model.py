@@ -173,13 +173,13 @@ def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), 
     ys = [(np.asarray(p["y"]), np.asarray(p["u"]), np.asarray(p["u_se"]), p) for p in profiles]
 
     def resid(theta):
-        a, dt = np.exp(theta)
+        a, dtau = np.exp(theta)
         out = []
         for y, u, se, p in ys:
             ok = np.isfinite(u) & np.isfinite(se)
             um = binned_profile(y[ok], p.get("bin_width", 1.0), p["half_width"], p["tilt_deg"],
-                                a, dt, phi_deg)
-            out.append((um - u[ok]) / np.maximum(se[ok], 1e-3))
+                                a, dtau, phi_deg)
+            out.append((um - u[ok]) / np.maximum(se[ok], lsq.SE_FLOOR))
         return np.concatenate(out)
 
     lo = np.log([bounds[0][0], bounds[1][0]])
@@ -188,16 +188,16 @@ def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), 
     best = lsq.multistart(resid, [np.log(s) for s in starts], lo, hi, skip=ModelError)
     if best is None:
         raise ModelError("fit_alpha_dtau: no start converged")
-    a, dt = np.exp(best.x)
+    a, dtau = np.exp(best.x)
     J = best.jac
     dof = max(1, len(best.fun) - 2)
     try:
         cov_log = np.linalg.inv(J.T @ J) * (2 * best.cost / dof)
-        se = np.sqrt(np.diag(cov_log)) * np.array([a, dt])
+        se = np.sqrt(np.diag(cov_log)) * np.array([a, dtau])
     except np.linalg.LinAlgError:
         se = np.array([np.nan, np.nan])
     at_bound = lsq.at_bound(best.x, lo, hi)
-    return {"alpha": float(a), "dtau": float(dt), "alpha_se": float(se[0]),
+    return {"alpha": float(a), "dtau": float(dtau), "alpha_se": float(se[0]),
             "dtau_se": float(se[1]), "chi2_per_dof": float(2 * best.cost / dof),
             "at_bound": at_bound, "n_points": int(len(best.fun))}
 
@@ -273,7 +273,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
     log = log or sys.stderr
     t0 = time.perf_counter()
     par = open_dataset(params_path, stage="model", require=("alpha", "dtau", "phi_deg"))
-    a, dt, phi = float(par["alpha"]), float(par["dtau"]), float(par["phi_deg"])
+    a, dtau, phi = float(par["alpha"]), float(par["dtau"]), float(par["phi_deg"])
     profs = [open_dataset(f, stage="profile", require=("u", "tau", "sigma_y")) for f in profile_paths]
     nmax = max(d.sizes["y_bin"] for d in profs)
     ns = len(profs)
@@ -290,7 +290,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         b, tilt = pr["half_width"], pr["tilt_deg"]
         Y[i, :n], U[i, :n], USE[i, :n] = pr["y"], pr["u"], pr["u_se"]
         try:
-            P[i, :n] = binned_profile(pr["y"], pr["bin_width"], b, tilt, a, dt, phi)
+            P[i, :n] = binned_profile(pr["y"], pr["bin_width"], b, tilt, a, dtau, phi)
         except ModelError as exc:
             print(f"[model] {profile_paths[i]}: {exc}", file=log)
         # Eq. 4 integrated with the DEM's own measured stresses: tau(y) and
@@ -298,11 +298,11 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         yg = d["y"].values
         tau_m = d["tau"].values
         taus_m = math.tan(math.radians(phi)) * d["sigma_y"].values
-        PN[i, :n] = np.interp(pr["y"], yg, solve_profile(yg, tau_m, taus_m, a, dt))
+        PN[i, :n] = np.interp(pr["y"], yg, solve_profile(yg, tau_m, taus_m, a, dtau))
         ok = np.isfinite(U[i, :n])
         rms.append(float(np.sqrt(np.nanmean((P[i, :n] - U[i, :n])[ok] ** 2))))
         rms_num.append(float(np.sqrt(np.nanmean((PN[i, :n] - U[i, :n])[ok] ** 2))))
-        lim = validity_limit_deg(b, a, dt, phi)
+        lim = validity_limit_deg(b, a, dtau, phi)
         limit.append(lim)
         flagged.append(int(np.isfinite(lim) and tilt >= lim))
         uwall.append(float(P[i, 0]))
@@ -331,7 +331,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         "profile_steady": v(steady, ("scene",), "1", "1: the DEM profile passed the flux check"),
     }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
                "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
-       attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dt,
+       attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dtau,
               "phi_deg": phi})
     ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
     write_dataset(ds, out_path)

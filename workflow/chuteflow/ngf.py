@@ -117,7 +117,7 @@ def fit(profiles, phi_deg=18.0, n=801, stresses_from="closed_form"):
             S = shape_profile(grid, t, P, A, mu_s)
             cols.append(_binned(p["y"][ok], p.get("bin_width", 1.0), p["half_width"], S, grid))
             obs.append(p["u"][ok] - 1.0)
-            w.append(1.0 / np.maximum(p["u_se"][ok], 1e-3))
+            w.append(1.0 / np.maximum(p["u_se"][ok], lsq.SE_FLOOR))
         return np.concatenate(cols), np.concatenate(obs), np.concatenate(w)
 
     def resid(theta):

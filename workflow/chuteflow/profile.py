@@ -26,6 +26,11 @@ from . import dem
 from .io import open_dataset, provenance, var, write_dataset
 
 
+# Combined profiles number windows WINDOW_STRIDE x (run index) + (window of that run):
+# unique as long as no run measures more windows (max_travel / window_travel < 1000).
+WINDOW_STRIDE = 1000
+
+
 class ProfileError(RuntimeError):
     pass
 
@@ -122,7 +127,7 @@ def kernel_fields(g: dict, band: dict, ns: int) -> dict:
 
 def box_concentration(g: dict, band: dict, ns: int) -> np.ndarray:
     """The experiment's concentration: area fraction in a sliding box box_width wide."""
-    b, half, L = band["b"], band["box_half"], band["L"]
+    b, half, L = band["half_width"], band["box_half"], band["L"]
     return np.array([disk_strip_area(g["y"], g["r"], max(-b, yy - half), min(b, yy + half)).sum()
                      / ((min(b, yy + half) - max(-b, yy - half)) * L * ns)
                      for yy in band["yg"]])
@@ -147,7 +152,7 @@ def contact_stress(c: dict, band: dict, ns: int, wgt: np.ndarray) -> dict:
 
 def wall_friction(c: dict, wgt: np.ndarray) -> tuple[float, float]:
     """Effective wall friction |sum f_x| / |sum f_y| on each wall (paper: 18 deg)."""
-    wall = c["b"] == dem.WALL
+    wall = c["partner"] == dem.WALL
     low, up = wall & (c["ay"] < 0), wall & (c["ay"] > 0)
     fx, fy = c["fx"], c["fy"]
     mu_lo = abs(np.sum((wgt * fx)[low])) / max(abs(np.sum((wgt * fy)[low])), 1e-12)
@@ -161,7 +166,7 @@ def stress_fluctuations(c: dict, band: dict, s_in: np.ndarray, scales: list[floa
     per cell size l: std and mean over snapshots and cells along x, on the grid y, and the
     pdf of the normalised deviations.  In force/length units here; divided by the same
     bulk density as the mean stresses later, so std/mean ratios compare like with like."""
-    b, L, yg = band["b"], band["L"], band["yg"]
+    b, L, yg = band["half_width"], band["L"], band["yg"]
     ns = len(s_in)
     hist_edges = np.linspace(-HIST_RANGE, HIST_RANGE, HIST_BINS + 1)
     fxc, fyc, lxc, lyc = c["fx"], c["fy"], c["lx"], c["ly"]
@@ -197,7 +202,7 @@ def _band_geometry(run: xr.Dataset, p: dict) -> dict:
     b = float(run.attrs["half_width"])
     nb = int(round(2 * b / p["bin_width"]))
     edges = np.linspace(-b, b, nb + 1)
-    return {"b": b, "tilt": float(run.attrs["tilt_deg"]),
+    return {"half_width": b, "tilt": float(run.attrs["tilt_deg"]),
             "L": float(run.attrs["band_h_hi"] - run.attrs["band_h_lo"]),
             "h_lo": float(run.attrs["band_h_lo"]), "h_hi": float(run.attrs["band_h_hi"]),
             "ds_travel": float(run.attrs["sample_interval_travel"]),
@@ -214,7 +219,7 @@ def _run_records(run: xr.Dataset) -> tuple[dict, dict]:
         g[key] = run[key].values.astype(float)
     grain = run["record_grain"].values
     g["m"], g["r"] = run["mass"].values[grain], run["radius"].values[grain]
-    c = {"sample": run["contact_sample"].values, "b": run["contact_b"].values}
+    c = {"sample": run["contact_sample"].values, "partner": run["contact_b"].values}
     for key in ("fx", "fy", "ax", "ay", "lx", "ly"):
         c[key] = run[key].values.astype(float)
     c["px"] = run["plate_x"].values[c["sample"]]
@@ -271,7 +276,7 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
 
 def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float) -> xr.Dataset:
     """Wall (Shepard) correction, units of rho_bulk g d, and the per-window dataset."""
-    b, yg, yc = band["b"], band["yg"], band["yc"]
+    b, yg, yc = band["half_width"], band["yg"], band["yc"]
     kind, kw = band["kind"], band["kw"]
     # Kernel mass falling outside [-b, b] is lost next to the walls; renormalise the
     # kernel fields by the kernel's integral over the section (Shepard correction).
@@ -355,11 +360,11 @@ def _mean_se(da: xr.DataArray, seeds: np.ndarray):
 
 def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], p: dict):
     """Concatenate the windows of every seed of a scene and add means, errors, checks."""
-    ds = xr.concat([d.assign_coords(window=np.arange(d.sizes["window"]) + 1000 * i)
+    ds = xr.concat([d.assign_coords(window=np.arange(d.sizes["window"]) + WINDOW_STRIDE * i)
                     for i, d in enumerate(per_run)], dim="window", combine_attrs="override")
     seed_w = np.concatenate([[s] * d.sizes["window"] for s, d in zip(seeds, per_run)])
     ds["seed"] = var(seed_w, ("window",), "1", "seed of the run the window comes from")
-    ds["window"].attrs.update(units="1", long_name="window (1000 x run + index)")
+    ds["window"].attrs.update(units="1", long_name=f"window ({WINDOW_STRIDE} x run + index)")
     b = float(per_run[0].attrs["half_width"])
     tilt = float(per_run[0].attrs["tilt_deg"])
     names = {"u": "u_window", "C": "C_window", "C_kernel": "C_kernel_window",

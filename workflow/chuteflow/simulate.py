@@ -243,7 +243,7 @@ class Recorder:
     """Grain records and contact records of the measured band, sample by sample."""
 
     GRAIN = ("sample", "grain", "x", "y", "dx", "dy", "vx", "vy", "omega")
-    CONTACT = ("sample", "a", "b", "fx", "fy", "ax", "ay", "lx", "ly", "overlap")
+    CONTACT = ("sample", "a", "partner", "fx", "fy", "ax", "ay", "lx", "ly", "overlap")
 
     def __init__(self):
         self.rec = {k: [] for k in self.GRAIN}
@@ -260,7 +260,7 @@ class Recorder:
         sel = np.nonzero(geo["in_band"])[0]
         con["sample"].append(np.full(len(sel), s_id, np.int32))
         con["a"].append(ct["a"][sel])
-        con["b"].append(ct["b"][sel])
+        con["partner"].append(ct["partner"][sel])
         for key, arr in (("fx", ct["fx"]), ("fy", ct["fy"]), ("ax", geo["ax"]),
                          ("ay", geo["ay"]), ("lx", geo["lx"]), ("ly", geo["ly"]),
                          ("overlap", ct["overlap"])):
@@ -275,14 +275,14 @@ class Recorder:
 def contact_geometry(st: dict, ct: dict, band: np.ndarray) -> dict:
     """Branch vectors (centre a minus centre b, or minus the contact point for walls,
     plate and lid) and which contacts touch the band."""
-    a, bb = ct["a"], ct["b"]
-    partner = np.maximum(bb, 0)
+    a, partner_id = ct["a"], ct["partner"]
+    partner = np.maximum(partner_id, 0)
     ax, ay = st["x"][a], st["y"][a]
-    lx = np.where(bb >= 0, ax - st["x"][partner], ax - ct["cx"])
-    ly = np.where(bb >= 0, ay - st["y"][partner], ay - ct["cy"])
+    lx = np.where(partner_id >= 0, ax - st["x"][partner], ax - ct["cx"])
+    ly = np.where(partner_id >= 0, ay - st["y"][partner], ay - ct["cy"])
     return {"ax": ax, "ay": ay, "lx": lx, "ly": ly,
-            "in_band": band[a] | ((bb >= 0) & band[partner]),
-            "both_in_band": band[a] & ((bb < 0) | band[partner])}
+            "in_band": band[a] | ((partner_id >= 0) & band[partner]),
+            "both_in_band": band[a] & ((partner_id < 0) | band[partner])}
 
 
 def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
@@ -332,7 +332,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         acc.add(y_mid, dxs[idx], mass[idx],
                 float(np.sum((ct["fx"] * geo["lx"] + ct["fy"] * geo["ly"])
                              [geo["both_in_band"]]) / (2 * band_area)),
-                -float(np.sum(ct["fx"][ct["b"] == dem.PLATE])))
+                -float(np.sum(ct["fx"][ct["partner"] == dem.PLATE])))
         if travel >= sched.record_from - 1e-9:
             recorder.add(len(diag["travel"]) - 1, idx, st, st_prev, dxs, ct, geo)
         st_prev = st
@@ -365,12 +365,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
                 # pushes back exactly the lid's load; move the lid toward that fixed point
                 # only while not measuring (measured windows see a constant load).
                 chute.set_lid_force(servo.update(w["plate_load"]))
-            if travel >= p["min_travel"] and flux < p["no_flow_flux"]:
-                raise dem.DEMError(
-                    f"{tag}: no flow — the measured section moves at {flux:.2f} of the plate "
-                    f"speed (guard no_flow_flux = {p['no_flow_flux']}); the tilt "
-                    f"{scene.tilt_deg:g} deg may be beyond the flow limit 90 deg - wall "
-                    "friction angle, or the material has arched")
+            _no_flow_guard(travel, flux, p, scene, tag)
             if verdict.done:
                 break
             if verdict.jammed:
@@ -469,6 +464,15 @@ def _setup(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict) -> dict:
             "schedule": Schedule.from_params(p, V, numerics.dt)}
 
 
+def _no_flow_guard(travel: float, flux: float, p: dict, scene: Scene, tag: str) -> None:
+    if travel >= p["min_travel"] and flux < p["no_flow_flux"]:
+        raise dem.DEMError(
+            f"{tag}: no flow — the measured section moves at {flux:.2f} of the plate "
+            f"speed (guard no_flow_flux = {p['no_flow_flux']}); the tilt "
+            f"{scene.tilt_deg:g} deg may be beyond the flow limit 90 deg - wall "
+            "friction angle, or the material has arched")
+
+
 def _progress(where, travel, flux_inst, monitor, sched, p, V, chute, k, t_step, log):
     """One progress line: travel against the goal, flux, steady state, rate, time left."""
     rate = k * sched.steps_per_sample / max(t_step, 1e-9)
@@ -519,7 +523,7 @@ RUN_VARIABLES = (
     ("omega", "rec", "omega", "record", "sqrt(g/d)", "grain angular velocity"),
     ("contact_sample", "con", "sample", "contact", "1", "sample index of the contact", np.int32),
     ("contact_a", "con", "a", "contact", "1", "grain index of body a", np.int32),
-    ("contact_b", "con", "b", "contact", "1",
+    ("contact_b", "con", "partner", "contact", "1",
      "grain index of body b, or -1 wall, -2 plate, -3 lid", np.int32),
     ("fx", "con", "fx", "contact", "rho_s g d^2", "contact force on a from b, x"),
     ("fy", "con", "fy", "contact", "rho_s g d^2", "contact force on a from b, y"),

@@ -32,7 +32,6 @@ from .tradeoff_run import (DEM_SECTIONS, SECTIONS, apply_overrides, dem_override
                            point_named, point_seeds, run_source, split_run_id)
 from .io import open_dataset, provenance, var, write_dataset
 
-WINDOW_STRIDE = 1000  # profile.combine numbers windows 1000 x run + index
 METRIC_UNITS = {"beta_window_trend": "d", "beta_window_trend_se": "d", "wall_drift": "d",
                 "dem_seconds": "s", "grain_steps_per_second": "1/s", "beta": "d", "beta_se": "d",
                 "beta_seed_sd": "d", "delta_10": "d", "delta_10_se": "d", "delta_e": "d",
@@ -99,11 +98,35 @@ def _lag1(x: np.ndarray, seeds: np.ndarray) -> float:
     return float(np.mean((a[:, 0] - mu) * (a[:, 1] - mu)) / np.nanvar(x))
 
 
+def _per_seed(runs, c, keep, b, symmetric):
+    """Each seed's profile (its first `keep` measured windows), prorated DEM cost and
+    beta; the plate travel used in all."""
+    per, attrs, seeds, per_seed_beta, cost = [], [], [], [], []
+    travel_used = 0.0
+    for r in runs:
+        pr = profile.coarse_grain_run(r, c)
+        n_used = pr.sizes["window"] if keep is None else min(int(keep), pr.sizes["window"])
+        pr = pr.isel(window=slice(0, n_used))
+        cost.append(float(r.attrs["dem_seconds"]) * _window_cost_fraction(r, n_used))
+        travel_used += n_used * float(r.attrs["window_travel"])
+        per.append(pr)
+        attrs.append(dict(r.attrs))
+        seeds.append(int(r.attrs["seed"]))
+        # weighted like the production fit (window standard errors): the weighting
+        # alone moves beta by a few tenths of d, so every beta here uses the same one
+        uw = pr["u_window"].values
+        one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(uw, 0), b,
+                                  fits.window_se(uw), symmetric)
+        per_seed_beta.append(one["beta"])
+    return per, attrs, seeds, per_seed_beta, cost, travel_used
+
+
 def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 200,
                   log=sys.stderr) -> xr.Dataset:
     """Coarse-grain and fit a point's runs (one per seed) into its study record."""
     name = point["name"]
     c = apply_overrides(cfg, point.get("overrides", {}), ("profile",))["profile"]
+    boot_seed = int(cfg.get("fit", {}).get("bootstrap_seed", 0))  # as the production fits
     b = 0.5 * float(point["width"])
     keep = point.get("windows")
     symmetric = point.get("tilt_deg", 0.0) == 0
@@ -122,29 +145,13 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
     try:
         if failed:
             raise dem.DEMError(failed[0].split(": ", 1)[-1])
-        per, attrs, seeds, per_seed_beta = [], [], [], []
-        travel_used = 0.0
-        for r in runs:
-            pr = profile.coarse_grain_run(r, c)
-            n_used = pr.sizes["window"] if keep is None else min(int(keep), pr.sizes["window"])
-            pr = pr.isel(window=slice(0, n_used))
-            frac = _window_cost_fraction(r, n_used)
-            cost.append(float(r.attrs["dem_seconds"]) * frac)
-            travel_used += n_used * float(r.attrs["window_travel"])
-            per.append(pr)
-            attrs.append(dict(r.attrs))
-            seeds.append(int(r.attrs["seed"]))
-            # weighted like the production fit (window standard errors): the weighting
-            # alone moves beta by a few tenths of d, so every beta here uses the same one
-            uw = pr["u_window"].values
-            one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(uw, 0), b,
-                                      fits.window_se(uw), symmetric)
-            per_seed_beta.append(one["beta"])
+        per, attrs, seeds, per_seed_beta, cost, travel_used = _per_seed(runs, c, keep, b,
+                                                                        symmetric)
         prof = profile.combine(per, seeds, attrs, c)
         beta_window = _window_betas(prof, b, symmetric)
         u = prof["u"].values
         rr = fits.bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
-                                prof["seed"].values, symmetric, n_boot, 0)
+                                prof["seed"].values, symmetric, n_boot, boot_seed)
         metrics.update(
             dem_seconds=float(sum(cost)), travel_used=travel_used,
             grain_steps_per_second=float(np.mean([a["grain_steps_per_second"] for a in attrs])),
@@ -174,7 +181,7 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
             else math.nan,
             beta_window_lag1=_lag1(beta_window, prof["seed"].values))
         metrics["beta_window_trend"], metrics["beta_window_trend_se"] = window_trend(
-            beta_window, prof["window"].values % WINDOW_STRIDE, prof["seed"].values)
+            beta_window, prof["window"].values % profile.WINDOW_STRIDE, prof["seed"].values)
     except (dem.DEMError, profile.ProfileError, fits.FitError) as exc:
         metrics["failed"] = 1
         message = f"{type(exc).__name__}: {exc}"
