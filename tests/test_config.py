@@ -58,6 +58,7 @@ BAD = [  # (dotted key, bad value, text the message must contain)
     ("simulate.max_travel", 5.0, "max_travel"),                       # contradictory
     ("pack.packed_fraction", 0.4, "loose_fraction"),
     ("pack.margin_max", 2.0, "margin_max"),                            # below margin_min
+    ("simulate.max_travel", 1.0e6, "windows per run"),                 # window ids overflow
 ]
 
 

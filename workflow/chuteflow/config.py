@@ -84,6 +84,10 @@ def check(config: dict) -> None:
     if sim["steady_loss_tol"] < sim["steady_flux_tol"]:
         raise ConfigError("simulate.steady_loss_tol must be >= simulate.steady_flux_tol "
                           "(a window within the onset tolerance cannot count as lost)")
+    from .profile import WINDOW_STRIDE  # window numbering of combined profiles
+    if sim["max_travel"] / sim["window_travel"] >= WINDOW_STRIDE:
+        raise ConfigError(f"simulate.max_travel / simulate.window_travel must be below "
+                          f"{WINDOW_STRIDE} windows per run")
     if sim["window_travel"] < 2 * sim["sample_travel"]:
         raise ConfigError("simulate.window_travel must hold at least two samples "
                           "(>= 2 x simulate.sample_travel)")
