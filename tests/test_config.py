@@ -78,6 +78,16 @@ def test_good_configs_pass(cfg):
         check(c)
 
 
+def test_paper_overlay_is_a_valid_config_with_enough_statistics():
+    from snakemake.utils import update_config
+    c = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    update_config(c, yaml.safe_load((ROOT / "config" / "paper.yaml").read_text()))
+    validate(c, SCHEMA)
+    check(c)
+    assert len(c["scenes"]["seeds"]) >= 4 and c["simulate"]["measure_windows"] >= 6
+    assert c["scenes"]["widths"] == [10, 16, 28, 44]  # only statistics change
+
+
 def test_schema_fills_defaults(cfg):
     del cfg["simulate"]["progress_seconds"]
     validate(cfg, SCHEMA)
