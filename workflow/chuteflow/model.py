@@ -268,7 +268,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, write_dataset
+    from .io import open_dataset, provenance, var, write_dataset
 
     log = log or sys.stderr
     t0 = time.perf_counter()
@@ -311,26 +311,25 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         print(f"[model] {labels[-1]}: rms error closed form {rms[-1]:.3f}, with measured "
               f"stresses {rms_num[-1]:.3f}{'  (beyond validity limit: u<0 at lower wall)' if flagged[-1] else ''}",
               file=log, flush=True)
-    v = lambda arr, dims, u, n: (dims, np.asarray(arr), {"units": u, "long_name": n})  # noqa: E731
     ds = xr.Dataset({
-        "y_bin": v(Y, ("scene", "k"), "d", "bin centre across the channel"),
-        "u_dem": v(U, ("scene", "k"), "1", "DEM velocity profile (relative displacement)"),
-        "u_dem_se": v(USE, ("scene", "k"), "1", "standard error of the DEM profile"),
-        "u_model": v(P, ("scene", "k"), "1", "model prediction, closed forms eq. 6/9"),
-        "u_model_measured_stress": v(PN, ("scene", "k"), "1",
+        "y_bin": var(Y, ("scene", "k"), "d", "bin centre across the channel"),
+        "u_dem": var(U, ("scene", "k"), "1", "DEM velocity profile (relative displacement)"),
+        "u_dem_se": var(USE, ("scene", "k"), "1", "standard error of the DEM profile"),
+        "u_model": var(P, ("scene", "k"), "1", "model prediction, closed forms eq. 6/9"),
+        "u_model_measured_stress": var(PN, ("scene", "k"), "1",
                                      "model prediction, eq. 4 with the DEM's measured stresses"),
-        "rms_error": v(rms, ("scene",), "1", "rms error of the closed-form prediction"),
-        "rms_error_measured_stress": v(rms_num, ("scene",), "1",
+        "rms_error": var(rms, ("scene",), "1", "rms error of the closed-form prediction"),
+        "rms_error_measured_stress": var(rms_num, ("scene",), "1",
                                        "rms error with the DEM's measured stresses"),
-        "validity_limit_deg": v(limit, ("scene",), "degree",
+        "validity_limit_deg": var(limit, ("scene",), "degree",
                                 "smallest tilt with predicted u < 0 at the lower wall"),
-        "beyond_validity": v(flagged, ("scene",), "1", "1: the tilt is beyond the validity limit"),
-        "width": v([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
-        "tilt_deg": v([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
-        "u_model_lower_wall": v(uwall, ("scene",), "1", "predicted u in the bin at y = -b"),
-        "profile_steady": v(steady, ("scene",), "1", "1: the DEM profile passed the flux check"),
-    }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
-               "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
+        "beyond_validity": var(flagged, ("scene",), "1", "1: the tilt is beyond the validity limit"),
+        "width": var([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
+        "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
+        "u_model_lower_wall": var(uwall, ("scene",), "1", "predicted u in the bin at y = -b"),
+        "profile_steady": var(steady, ("scene",), "1", "1: the DEM profile passed the flux check"),
+    }, coords={"scene": var(labels, ("scene",), "1", "scene group"),
+               "k": var(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
        attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dtau,
               "phi_deg": phi})
     ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))

@@ -180,7 +180,7 @@ def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, write_dataset
+    from .io import open_dataset, provenance, var, write_dataset
 
     log = log or sys.stderr
     t0 = time.perf_counter()
@@ -212,15 +212,14 @@ def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None
                      if name in eyr_names else math.nan)
         print(f"[ngf] {name}: rms error NGF {rms[-1]:.3f} vs Eyring {rms_e[-1]:.3f}",
               file=log, flush=True)
-    v = lambda a, dims, u, nm: (dims, np.asarray(a), {"units": u, "long_name": nm})  # noqa: E731
     ds = xr.Dataset({
-        "u_ngf": v(U, ("scene", "k"), "1", "NGF prediction (bin-averaged)"),
-        "rms_error_ngf": v(rms, ("scene",), "1", "rms error of the NGF prediction"),
-        "rms_error_eyring": v(rms_e, ("scene",), "1", "rms error of the Eyring (eq. 4) prediction"),
-        "width": v([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
-        "tilt_deg": v([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
-    }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
-               "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
+        "u_ngf": var(U, ("scene", "k"), "1", "NGF prediction (bin-averaged)"),
+        "rms_error_ngf": var(rms, ("scene",), "1", "rms error of the NGF prediction"),
+        "rms_error_eyring": var(rms_e, ("scene",), "1", "rms error of the Eyring (eq. 4) prediction"),
+        "width": var([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
+        "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
+    }, coords={"scene": var(labels, ("scene",), "1", "scene group"),
+               "k": var(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
        attrs={"title": "NGF predictions beside the stress-fluctuation model", "A": A,
               "mu_s": mu_s, "c": c, "n_params_ngf": 3, "n_params_eyring": 2,
               "calibration": str(par.attrs["calibration"]).rsplit("/", 1)[-1][:-3]})

@@ -13,11 +13,24 @@ from dataclasses import dataclass, asdict
 VARIANTS = ("free", "blocked")  # "blocked": grain rotation blocked (paper section IV)
 COLUMNS = ("lid", "full")       # short column under a lid, or the experiment's 480 d
 
-_SCENE_RE = re.compile(
-    r"^w(?P<width>\d+(?:\.\d+)?)_t(?P<tilt>\d+(?:\.\d+)?)_(?P<column>lid|full)"
-    r"_(?P<variant>free|blocked)_s(?P<seed>\d+)$"
-)
-SCENE_PATTERN = r"w\d+(\.\d+)?_t\d+(\.\d+)?_(lid|full)_(free|blocked)_s\d+"
+# The one definition of scene, group and packing ids: w{2b}_t{tilt}_{column}_{variant}_s{seed},
+# a group without its seed, a packing w{2b}_{column}_s{seed}.  Scene.parse uses the named
+# fields; the Snakemake wildcard constraints use the same patterns without names.
+_NUM = r"\d+(?:\.\d+)?"
+_COLUMN = rf"(?P<column>{'|'.join(COLUMNS)})"
+_GROUP_FIELDS = (rf"w(?P<width>{_NUM})_t(?P<tilt>{_NUM})_{_COLUMN}"
+                 rf"_(?P<variant>{'|'.join(VARIANTS)})")
+_SEED = r"_s(?P<seed>\d+)"
+_SCENE_RE = re.compile(rf"^{_GROUP_FIELDS}{_SEED}$")
+
+
+def _unnamed(pattern: str) -> str:
+    return re.sub(r"\(\?P<\w+>", "(?:", pattern)
+
+
+GROUP_PATTERN = _unnamed(_GROUP_FIELDS)
+SCENE_PATTERN = _unnamed(_GROUP_FIELDS + _SEED)
+PACKING_PATTERN = _unnamed(rf"w(?P<width>{_NUM})_{_COLUMN}{_SEED}")
 
 
 class SceneError(ValueError):

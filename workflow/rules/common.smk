@@ -1,6 +1,6 @@
 # Shared helpers: the scene lists implied by the config, checked before any job runs.
 from chuteflow.config import check, groups, calibration_group, code_version, scene_group
-from chuteflow.scene import Scene, SCENE_PATTERN
+from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
 from chuteflow.simulate import scene_params
 
 check(config)
@@ -22,5 +22,5 @@ def params_of(*sections):
 
 wildcard_constraints:
     scene=SCENE_PATTERN,
-    group=r"w\d+(\.\d+)?_t\d+(\.\d+)?_(lid|full)_(free|blocked)",
-    packing=r"w\d+(\.\d+)?_(lid|full)_s\d+",
+    group=GROUP_PATTERN,
+    packing=PACKING_PATTERN,
