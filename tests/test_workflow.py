@@ -150,3 +150,15 @@ def test_tradeoff_profile_setting_never_reruns_a_dem_run(smoke_run):
     jobs = dry_run_jobs(smoke_run, "results/figures/fig_tradeoff.png",
                         *_variant(smoke_run, "plate_speed: 0.1", "plate_speed: 0.12"))
     assert jobs.get("tradeoff_run") == 3
+
+
+def test_beta_checks_table_and_tracked_copies(smoke_run, tmp_path):
+    from chuteflow import beta_checks
+    out = tmp_path / "study"
+    text = beta_checks.run(smoke_run / "results", str(out))
+    rows = [line for line in text.splitlines() if line.startswith("| 8 ") or line.startswith("| 10 ")]
+    assert len(rows) == 2  # the smoke widths, each with beta, shape-free widths, balance
+    assert (out / "checks.md").read_text() == text
+    assert (out / "fits" / "beta_vs_width.nc").exists()
+    assert any((out / "profiles").glob("w8_t0_lid_free.nc"))
+    assert not list(out.rglob("runs"))  # never the raw runs

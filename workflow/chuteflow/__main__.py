@@ -1,5 +1,6 @@
 """Command line: `python -m chuteflow provenance FILE...` prints where a result came from;
-`python -m chuteflow tradeoff-table results/tradeoff/summary.nc` prints the study as a table."""
+`python -m chuteflow tradeoff-table results/tradeoff/summary.nc` prints the study as a table;
+`python -m chuteflow beta-checks results [--out studies/beta_width]` the beta(2b) checks."""
 import argparse
 import json
 import sys
@@ -44,9 +45,18 @@ def main(argv=None):
     pv.add_argument("files", nargs="+")
     tt = sub.add_parser("tradeoff-table", help="print a trade-study summary as a markdown table")
     tt.add_argument("summary")
+    bc = sub.add_parser("beta-checks", help="the beta(2b) checks of issue 13 as tables "
+                        "(and, with --out, the small files behind them)")
+    bc.add_argument("results", help="a results folder (fits/, profiles/, tradeoff/points/)")
+    bc.add_argument("--out", help="folder to write checks.md, checks.csv and copies to")
     args = ap.parse_args(argv)
     if args.cmd == "tradeoff-table":
         return tradeoff_table(args.summary)
+    if args.cmd == "beta-checks":
+        from .beta_checks import run
+
+        print(run(args.results, args.out), end="")
+        return 0
     return provenance(args.files)
 
 

@@ -58,8 +58,26 @@ class Numerics:
                    collision_bias=float(p["collision_bias"]))
 
 
+class LidDrive:
+    """Velocity update of the lid: a constant push `accel` along x, no motion across.
+    A module-level callable (not a closure) so that a space holding it can be pickled
+    for checkpoints."""
+
+    def __init__(self, accel: float):
+        self.accel = float(accel)
+
+    def __call__(self, body, _gravity, damping, dt):
+        pymunk.Body.update_velocity(body, (self.accel, 0.0), damping, dt)
+        body.velocity = (body.velocity.x, 0.0)
+
+
 class Chute:
     """Grains between two rows of touching wall rods, a bottom plate, optionally a lid."""
+
+    # What a checkpoint keeps besides the pymunk space (which pickles bodies, shapes and
+    # the cached contact impulses of its arbiters)
+    _STATE = ("b", "radius", "n", "mass", "physics", "numerics", "wall_x_range", "bodies",
+              "plate", "lid", "time")
 
     def __init__(self, half_width: float, radius: np.ndarray, x: np.ndarray, y: np.ndarray,
                  gravity: tuple[float, float], physics: Physics, numerics: Numerics,
@@ -119,13 +137,7 @@ class Chute:
         lid_mass = 2.0 * self.b * 0.8  # about one layer of grains
         lid = pymunk.Body(lid_mass, math.inf)
         lid.position = (float(lid_x), 0.0)
-        self._lid_accel = lid_force / lid_mass
-
-        def lid_velocity(body, _gravity, damping, dt):
-            pymunk.Body.update_velocity(body, (self._lid_accel, 0.0), damping, dt)
-            body.velocity = (body.velocity.x, 0.0)
-
-        lid.velocity_func = lid_velocity
+        lid.velocity_func = LidDrive(lid_force / lid_mass)
         lseg = pymunk.Segment(lid, (0.0, -self.b - 0.5), (0.0, self.b + 0.5), 0.0)
         lseg.friction, lseg.elasticity = 0.0, 0.0
         lseg.filter = pymunk.ShapeFilter(categories=_CAT_LID,
@@ -168,6 +180,15 @@ class Chute:
                          | pb.ArbiterFields.DISTANCE_1)
         self._alayout = pb.get_arbiter_layout(self._afields)
         self._blayout = pb.get_body_layout(self._bfields)
+
+    # --- checkpoints -------------------------------------------------------------
+    def __getstate__(self) -> dict:
+        return {"space": self.space, **{k: getattr(self, k) for k in self._STATE}}
+
+    def __setstate__(self, state: dict) -> None:
+        for k, v in state.items():
+            setattr(self, k, v)
+        self._index_bodies()
 
     # --- stepping -------------------------------------------------------------
     def step(self, nsteps: int) -> None:
@@ -252,7 +273,7 @@ class Chute:
 
     def set_lid_force(self, force: float) -> None:
         """Change the constant force pressing the lid down the channel (lid servo)."""
-        self._lid_accel = float(force) / float(self.lid.mass)
+        self.lid.velocity_func.accel = float(force) / float(self.lid.mass)
 
     def set_plate_velocity(self, v: float) -> None:
         self.plate.velocity = (float(v), 0.0)

@@ -16,16 +16,20 @@ been measured from steady onset, or at `max_travel` (then flagged unsteady).
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import math
+import pickle
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from . import dem
-from .io import open_dataset, provenance, var, write_dataset
+from .io import atomic_path, open_dataset, provenance, var, write_dataset
 from .scene import Scene
 
 GRAIN_DENSITY_G_CM3 = 2.7   # aluminium rods (paper section II), for re-dimensionalising
@@ -285,109 +289,206 @@ def contact_geometry(st: dict, ct: dict, band: np.ndarray) -> dict:
             "both_in_band": band[a] & ((partner_id < 0) | band[partner])}
 
 
+class Checkpoint:
+    """The full state of a run at its last window end (grains, velocities, spins, plate,
+    lid and servo, the cached contact impulses, records, diagnostics and the steady-state
+    monitor), pickled atomically to a hidden file beside the run's output.  A rerun of a
+    killed job resumes from it and loses at most one window of work.  A checkpoint written
+    with other settings (fingerprint) or unreadable is discarded, never used.  The resumed
+    run continues from the same state, but Chipmunk rebuilds its contact graph on loading,
+    so the solver visits contacts in another order: the continuation is statistically
+    equivalent, not bit-identical (tests/test_resume.py)."""
+
+    def __init__(self, path: str | Path, fingerprint: str):
+        self.path, self.fingerprint = Path(path), fingerprint
+
+    @classmethod
+    def for_output(cls, out_path: str | Path, *identity) -> "Checkpoint":
+        out = Path(out_path)
+        blob = json.dumps(identity, sort_keys=True, default=str).encode()
+        return cls(out.with_name(f".{out.name}.checkpoint"), hashlib.sha256(blob).hexdigest())
+
+    def save(self, state: "RunState") -> None:
+        with atomic_path(self.path) as tmp, open(tmp, "wb") as fh:
+            pickle.dump({"fingerprint": self.fingerprint, "state": state}, fh,
+                        protocol=pickle.HIGHEST_PROTOCOL)
+
+    def load(self, log=sys.stderr) -> "RunState | None":
+        if not self.path.exists():
+            return None
+        try:
+            with open(self.path, "rb") as fh:
+                saved = pickle.load(fh)
+        except Exception as exc:  # a damaged checkpoint is discarded, never trusted
+            print(f"[simulate] checkpoint {self.path} unreadable ({type(exc).__name__}); "
+                  "starting afresh", file=log, flush=True)
+            self.remove()
+            return None
+        if saved.get("fingerprint") != self.fingerprint:
+            print(f"[simulate] checkpoint {self.path} was written with other settings; "
+                  "starting afresh", file=log, flush=True)
+            self.remove()
+            return None
+        return saved["state"]
+
+    def remove(self) -> None:
+        self.path.unlink(missing_ok=True)
+
+
+@dataclass
+class RunState:
+    """Everything a run changes as it goes: what a checkpoint saves."""
+    chute: dem.Chute
+    servo: LidServo | None
+    monitor: SteadyMonitor
+    recorder: Recorder
+    acc: WindowAccumulator
+    diag: dict
+    win: dict
+    st_prev: dict
+    top_prev: float
+    t_step: float = 0.0   # seconds spent in space.step
+    k: int = 0            # samples done
+    wall: float = 0.0     # wall seconds of earlier (killed) attempts
+
+
+def _new_state(setup: dict, p: dict, b: float) -> RunState:
+    chute = setup["chute"]
+    monitor = SteadyMonitor(p, closed=chute.lid is not None)
+    win = {k: [] for k in WINDOW_KEYS}
+    win["steady"] = monitor.flags
+    st = chute.state()
+    top = chute.lid_x if chute.lid is not None else float(np.min(st["x"] - setup["radius"]))
+    return RunState(chute, setup["servo"], monitor, Recorder(),
+                    WindowAccumulator(b, setup["schedule"], p["steady_bin_width"]),
+                    {k: [] for k in DIAG_KEYS}, win, st, top)
+
+
 def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
-              log=sys.stderr) -> xr.Dataset:
+              log=sys.stderr, checkpoint: Checkpoint | None = None) -> xr.Dataset:
     """Drive one scene until `measure_windows` steady windows (or max_travel / a jam);
-    returns the run dataset (records, per-sample and per-window diagnostics, attrs)."""
+    returns the run dataset (records, per-sample and per-window diagnostics, attrs).
+    With a `checkpoint`, the state is saved at every window end and a saved state is
+    resumed from."""
     t_wall0 = time.perf_counter()
     if abs(float(packing.attrs["width"]) - scene.width) > 1e-9:
         raise ValueError(f"packing width {packing.attrs['width']} does not match scene {scene.id}")
     setup = _setup(scene, packing, physics_p, p)
-    chute, servo, sched = setup["chute"], setup["servo"], setup["schedule"]
-    b, radius, mass = scene.half_width, setup["radius"], chute.mass
-    h_lo, h_hi, V = setup["h_lo"], setup["h_hi"], setup["V"]
-    monitor = SteadyMonitor(p, closed=chute.lid is not None)
-    recorder = Recorder()
-    diag = {k: [] for k in DIAG_KEYS}
-    win = {k: [] for k in WINDOW_KEYS}
-    win["steady"] = monitor.flags
-    acc = WindowAccumulator(b, sched, p["steady_bin_width"])
-    st_prev = chute.state()
-    top_prev = chute.lid_x if chute.lid is not None else float(np.min(st_prev["x"] - radius))
-    last_log, t_step, where = time.perf_counter(), 0.0, scene.id
-    band_area = 2 * b * (h_hi - h_lo)
-    for k in range(1, sched.total_samples + 1):
-        t0 = time.perf_counter()
-        chute.step(sched.steps_per_sample)
-        t_step += time.perf_counter() - t0
-        travel = k * sched.sample_travel
-        st, ct = chute.state(), chute.contacts()
-        tag = f"simulate {where} (t={chute.time:.1f}, plate travel {travel:.2f} d)"
-        d = dem.check_state(st, ct, chute, tag, overlap_max=p["overlap_max"],
-                            ke_max=p["ke_max"], x_top=chute.lid_x)
-        dxs = st["x"] - st_prev["x"]
-        flux_inst = float(np.sum(mass * dxs) / (np.sum(mass) * sched.sample_travel))
-        band = (chute.plate_x - st["x"] >= h_lo) & (chute.plate_x - st["x"] <= h_hi)
-        for key, val in zip(DIAG_KEYS, (
-                travel, chute.time, chute.plate_x,
-                chute.lid_x if chute.lid is not None else math.nan, d["ke_mean"],
-                d["overlap_max"], d["overlap_mean"], d["n_contacts"], flux_inst)):
-            diag[key].append(val)
-        # Band statistics for the steady-state test (mass-weighted flux, eq. 1).
-        idx = np.nonzero(band)[0]
-        y_mid = st["y"][idx] - 0.5 * (st["y"][idx] - st_prev["y"][idx])
-        geo = contact_geometry(st, ct, band)
-        # Virial pressure (trace/2 of the contact stress) over contacts within the band;
-        # the plate's push on the column (the lid servo's measure).
-        acc.add(y_mid, dxs[idx], mass[idx],
-                float(np.sum((ct["fx"] * geo["lx"] + ct["fy"] * geo["ly"])
-                             [geo["both_in_band"]]) / (2 * band_area)),
-                -float(np.sum(ct["fx"][ct["partner"] == dem.PLATE])))
-        if travel >= sched.record_from - 1e-9:
-            recorder.add(len(diag["travel"]) - 1, idx, st, st_prev, dxs, ct, geo)
-        st_prev = st
-
+    sched, where = setup["schedule"], scene.id
+    rs = checkpoint.load(log) if checkpoint is not None else None
+    if rs is not None:
+        setup.update(chute=rs.chute, servo=rs.servo)
+        print(f"[simulate {where}] resuming from its checkpoint at plate travel "
+              f"{rs.k * sched.sample_travel:.2f} d ({len(rs.win['start'])} windows done)",
+              file=log, flush=True)
+    else:
+        rs = _new_state(setup, p, scene.half_width)
+    k0, last_log = rs.k, time.perf_counter()
+    for k in range(k0 + 1, sched.total_samples + 1):
+        rs.k = k
+        travel, st, flux_inst, tag = _sample(rs, setup, p, where)
         if k % sched.samples_per_window == 0:
-            w = acc.close()
-            flux = w["flux"]
-            # An arched (jammed) column stands still while the plate recedes, and grains
-            # resting on the plate then look like a steady plug: watch the column top (lid
-            # or free surface).  Under a lid, steady state also needs the whole column to
-            # follow the plate (incompressible); a free-surface column may still be dilating.
-            flux_all = float(np.mean(diag["flux"][-sched.samples_per_window:]))
-            top_now = chute.lid_x if chute.lid is not None else float(np.min(st["x"] - radius))
-            top_speed = (top_now - top_prev) / sched.window_travel
-            top_prev = top_now
-            f_lid = servo.force if servo is not None else setup["f_lid"]
-            verdict = monitor.window(WindowStats(
-                travel - sched.window_travel, travel, flux, w["change"], flux_all, top_speed,
-                servo is None or servo.balanced(w["plate_load"])))
-            if verdict.lost:
-                print(f"[simulate {where}] steady state lost at travel {travel:.1f} d "
-                      f"(window flux {flux:.3f}); measuring again", file=log, flush=True)
-            for key, val in (("start", travel - sched.window_travel), ("end", travel),
-                             ("flux", flux), ("change", w["change"]),
-                             ("pressure", w["pressure"]), ("flux_all", flux_all),
-                             ("plate_load", w["plate_load"]), ("lid_force", f_lid)):
-                win[key].append(val)
-            if servo is not None and not verdict.measuring and servo.active:
-                # Saturated Janssen column: the walls carry all the weight, so the plate
-                # pushes back exactly the lid's load; move the lid toward that fixed point
-                # only while not measuring (measured windows see a constant load).
-                chute.set_lid_force(servo.update(w["plate_load"]))
-            _no_flow_guard(travel, flux, p, scene, tag)
-            if verdict.done:
-                break
-            if verdict.jammed:
-                print(f"[simulate {where}] JAMMED: for {monitor.jam_windows} windows the column "
-                      f"top has stood still while the plate receded (top speed {top_speed:.3f}, "
-                      f"whole-column flux {flux_all:.3f}: arching between the walls); stopping, "
-                      "the run is flagged unsteady", file=log, flush=True)
+            verdict = _end_window(rs, setup, p, scene, travel, st, tag, log)
+            if checkpoint is not None and not (verdict.done or verdict.jammed):
+                wall, rs.wall = rs.wall, rs.wall + time.perf_counter() - t_wall0
+                checkpoint.save(rs)
+                rs.wall = wall
+            if verdict.done or verdict.jammed:
                 break
         now = time.perf_counter()
-        if now - last_log >= p["progress_seconds"] or k == 1:
-            _progress(where, travel, flux_inst, monitor, sched, p, V, chute, k, t_step, log)
+        if now - last_log >= p["progress_seconds"] or k == k0 + 1:
+            _progress(where, travel, flux_inst, rs.monitor, sched, p, setup["V"], rs.chute, k,
+                      rs.t_step, log)
             last_log = now
-    wall = time.perf_counter() - t_wall0
+    wall = rs.wall + time.perf_counter() - t_wall0
+    monitor, t_step = rs.monitor, rs.t_step
     steady = monitor.steady and not monitor.jammed
     steps = k * sched.steps_per_sample
     print(f"[simulate {where}] done: travel {travel:.2f} d, steady "
           f"{'from %.1f d' % monitor.onset if steady else 'NOT reached'}, {steps} steps in "
           f"{wall:.1f} s ({steps / t_step:,.0f} steps/s stepping)", file=log, flush=True)
-    cat, ccat = recorder.arrays()
-    attrs = _run_attrs(scene, setup, sched, monitor, win, acc.profiles, p, chute,
+    cat, ccat = rs.recorder.arrays()
+    attrs = _run_attrs(scene, setup, sched, monitor, rs.win, rs.acc.profiles, p, rs.chute,
                        dict(travel=travel, steps=steps, t_step=t_step, wall=wall))
-    return build_dataset(radius, mass, diag, cat, ccat, win, attrs)
+    return build_dataset(setup["radius"], rs.chute.mass, rs.diag, cat, ccat, rs.win, attrs)
+
+
+def _sample(rs: RunState, setup: dict, p: dict, where: str):
+    """Step to the next sample; guards, per-sample diagnostics, band statistics, records."""
+    chute, sched, mass = rs.chute, setup["schedule"], rs.chute.mass
+    h_lo, h_hi = setup["h_lo"], setup["h_hi"]
+    t0 = time.perf_counter()
+    chute.step(sched.steps_per_sample)
+    rs.t_step += time.perf_counter() - t0
+    travel = rs.k * sched.sample_travel
+    st, ct = chute.state(), chute.contacts()
+    tag = f"simulate {where} (t={chute.time:.1f}, plate travel {travel:.2f} d)"
+    d = dem.check_state(st, ct, chute, tag, overlap_max=p["overlap_max"],
+                        ke_max=p["ke_max"], x_top=chute.lid_x)
+    dxs = st["x"] - rs.st_prev["x"]
+    flux_inst = float(np.sum(mass * dxs) / (np.sum(mass) * sched.sample_travel))
+    band = (chute.plate_x - st["x"] >= h_lo) & (chute.plate_x - st["x"] <= h_hi)
+    for key, val in zip(DIAG_KEYS, (
+            travel, chute.time, chute.plate_x,
+            chute.lid_x if chute.lid is not None else math.nan, d["ke_mean"],
+            d["overlap_max"], d["overlap_mean"], d["n_contacts"], flux_inst)):
+        rs.diag[key].append(val)
+    # Band statistics for the steady-state test (mass-weighted flux, eq. 1).
+    idx = np.nonzero(band)[0]
+    y_mid = st["y"][idx] - 0.5 * (st["y"][idx] - rs.st_prev["y"][idx])
+    geo = contact_geometry(st, ct, band)
+    # Virial pressure (trace/2 of the contact stress) over contacts within the band;
+    # the plate's push on the column (the lid servo's measure).
+    band_area = 2 * setup["half_width"] * (h_hi - h_lo)
+    rs.acc.add(y_mid, dxs[idx], mass[idx],
+               float(np.sum((ct["fx"] * geo["lx"] + ct["fy"] * geo["ly"])
+                            [geo["both_in_band"]]) / (2 * band_area)),
+               -float(np.sum(ct["fx"][ct["partner"] == dem.PLATE])))
+    if travel >= sched.record_from - 1e-9:
+        rs.recorder.add(len(rs.diag["travel"]) - 1, idx, st, rs.st_prev, dxs, ct, geo)
+    rs.st_prev = st
+    return travel, st, flux_inst, tag
+
+
+def _end_window(rs: RunState, setup: dict, p: dict, scene: Scene, travel: float, st: dict,
+                tag: str, log) -> Verdict:
+    """Close a window: steady-state verdict, window records, lid servo, no-flow guard."""
+    chute, servo, sched, where = rs.chute, rs.servo, setup["schedule"], scene.id
+    w = rs.acc.close()
+    flux = w["flux"]
+    # An arched (jammed) column stands still while the plate recedes, and grains
+    # resting on the plate then look like a steady plug: watch the column top (lid
+    # or free surface).  Under a lid, steady state also needs the whole column to
+    # follow the plate (incompressible); a free-surface column may still be dilating.
+    flux_all = float(np.mean(rs.diag["flux"][-sched.samples_per_window:]))
+    top_now = (chute.lid_x if chute.lid is not None
+               else float(np.min(st["x"] - setup["radius"])))
+    top_speed = (top_now - rs.top_prev) / sched.window_travel
+    rs.top_prev = top_now
+    f_lid = servo.force if servo is not None else setup["f_lid"]
+    verdict = rs.monitor.window(WindowStats(
+        travel - sched.window_travel, travel, flux, w["change"], flux_all, top_speed,
+        servo is None or servo.balanced(w["plate_load"])))
+    if verdict.lost:
+        print(f"[simulate {where}] steady state lost at travel {travel:.1f} d "
+              f"(window flux {flux:.3f}); measuring again", file=log, flush=True)
+    for key, val in (("start", travel - sched.window_travel), ("end", travel),
+                     ("flux", flux), ("change", w["change"]),
+                     ("pressure", w["pressure"]), ("flux_all", flux_all),
+                     ("plate_load", w["plate_load"]), ("lid_force", f_lid)):
+        rs.win[key].append(val)
+    if servo is not None and not verdict.measuring and servo.active:
+        # Saturated Janssen column: the walls carry all the weight, so the plate
+        # pushes back exactly the lid's load; move the lid toward that fixed point
+        # only while not measuring (measured windows see a constant load).
+        chute.set_lid_force(servo.update(w["plate_load"]))
+    _no_flow_guard(travel, flux, p, scene, tag)
+    if verdict.jammed:
+        print(f"[simulate {where}] JAMMED: for {rs.monitor.jam_windows} windows the column "
+              f"top has stood still while the plate receded (top speed {top_speed:.3f}, "
+              f"whole-column flux {flux_all:.3f}: arching between the walls); stopping, "
+              "the run is flagged unsteady", file=log, flush=True)
+    return verdict
 
 
 def _run_attrs(scene, setup, sched, monitor, win, win_profiles, p, chute, t) -> dict:
@@ -458,7 +559,8 @@ def _setup(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict) -> dict:
                       rotation_blocked=(scene.variant == "blocked"),
                       lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
     chute.set_plate_velocity(V)
-    return {"chute": chute, "servo": servo, "radius": radius, "h_lo": h_lo, "h_hi": h_hi,
+    return {"chute": chute, "servo": servo, "radius": radius, "half_width": b,
+            "h_lo": h_lo, "h_hi": h_hi,
             "V": V, "f_lid": f_lid, "g_scale": g_scale, "column_h": column_h,
             "area_fraction": area_fraction,
             "schedule": Schedule.from_params(p, V, numerics.dt)}
@@ -579,7 +681,10 @@ def run(scene_id: str, packing_path: str, cfg: dict, out_path: str, log=sys.stde
     t0 = time.perf_counter()
     scene = Scene.parse(scene_id)
     packing = open_dataset(packing_path, stage="pack", require=("radius", "x", "y"))
-    ds = run_scene(scene, packing, cfg["physics"], cfg["simulate"], log)
+    ckpt = Checkpoint.for_output(out_path, scene.id, cfg["physics"], cfg["simulate"],
+                                 packing.attrs.get("title"), int(packing.sizes["grain"]))
+    ds = run_scene(scene, packing, cfg["physics"], cfg["simulate"], log, checkpoint=ckpt)
     ds.attrs.update(provenance("simulate", cfg, time.perf_counter() - t0,
                                scene=scene.as_dict(), packing=str(packing_path)))
     write_dataset(ds, out_path)
+    ckpt.remove()  # the run is complete: its checkpoint must not outlive it

@@ -91,15 +91,17 @@ def split_run_id(run_id: str) -> tuple[str, int]:
     return name, int(seed)
 
 
-def run_dem(point: dict, seed: int, cfg: dict, log=sys.stderr) -> xr.Dataset:
-    """Pack and simulate one seed of a point; a guard's stop becomes a failed record."""
+def run_dem(point: dict, seed: int, cfg: dict, log=sys.stderr,
+            checkpoint: simulate.Checkpoint | None = None) -> xr.Dataset:
+    """Pack and simulate one seed of a point; a guard's stop becomes a failed record.
+    With a checkpoint, a killed run resumes (the packing is made again: deterministic)."""
     c = dem_config(point, cfg)
     sc = point_scene(point, seed)
     t0 = time.perf_counter()
     try:
         pk = pack.make_packing(sc, c["pack"], c["physics"], log)
         t1 = time.perf_counter()
-        run = simulate.run_scene(sc, pk, c["physics"], c["simulate"], log)
+        run = simulate.run_scene(sc, pk, c["physics"], c["simulate"], log, checkpoint)
         run.attrs.update(failed=0, failure="", dem_seconds=time.perf_counter() - t1,
                          pack_seconds=t1 - t0)
     except dem.DEMError as exc:
@@ -117,6 +119,8 @@ def run_dem_io(run_id: str, cfg: dict, out_path: str, log=sys.stderr):
     t0 = time.perf_counter()
     name, seed = split_run_id(run_id)
     point = point_named(cfg["tradeoff"]["points"], name)
-    ds = run_dem(point, seed, cfg, log)
+    ckpt = simulate.Checkpoint.for_output(out_path, run_id, point, dem_config(point, cfg))
+    ds = run_dem(point, seed, cfg, log, ckpt)
     ds.attrs.update(provenance("tradeoff", cfg, time.perf_counter() - t0, point=point))
     write_dataset(ds, out_path)
+    ckpt.remove()
