@@ -78,7 +78,8 @@ fit:
 model:
   calibration_width: 16
   calibration_tilt: 0
-  phi_source: config            # config: phi_deg; measured: the DEM's wall friction angle
+  phi_source: measured          # measured: the DEM's own wall friction angle (16-17 deg); config: phi_deg
+                                # (18 = the paper's value, the variant); issue 18
   phi_deg: 18.0
   global_fit: false
 

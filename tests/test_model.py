@@ -125,3 +125,26 @@ def test_global_fit_over_several_scenes():
     assert r["alpha"] == pytest.approx(0.5, rel=1e-3)
     assert r["dtau"] == pytest.approx(1.2, rel=1e-3)
     assert r["n_points"] == sum(len(p["y"]) for p in profs)
+
+
+def test_paper_parameters_give_a_3d_layer_fitted_our_way():
+    """The baseline every model verdict states: alpha = 0.43, dtau = 0.9, phi = 18 deg give
+    beta ~ 3 d at 2b = 16 when fitted like our DEM profiles (not the experiment's 5 d),
+    nearly independent of the width, and u < 0 at the lower wall from 55 deg at 2b = 16."""
+    from chuteflow import fits
+    p = model.PAPER_PARAMETERS
+    betas = []
+    for w in (10, 16, 28, 44):
+        b = w / 2
+        y = np.arange(-b + 0.5, b, 1.0)
+        u = model.binned_profile(y, 1.0, b, 0.0, p["alpha"], p["dtau"], p["phi_deg"])
+        betas.append(fits.fit_shear_zone(y, u, b)["beta"])
+    assert betas[1] == pytest.approx(3.0, abs=0.1)
+    assert max(betas) - min(betas) < 0.3
+    assert model.validity_limit_deg(8.0, p["alpha"], p["dtau"], p["phi_deg"]) == pytest.approx(
+        55.0, abs=0.1)
+
+
+def test_negative_barriers_are_counted_not_hidden():
+    assert model.negative_barrier_fraction([0.0, 1.0, 2.0, -3.0], [1.0] * 4) == 0.5
+    assert model.negative_barrier_fraction([0.0, 0.5], [1.0, 1.0]) == 0.0

@@ -114,11 +114,18 @@ def model_parameter(par, name: str, what: str) -> Claim:
     return Claim(what, f"{PAPER[name][0]:g}", value, se, verdict(value, se, name))
 
 
-def validity_limit(par) -> Claim:
+def validity_limit(par, pred=None) -> Claim:
     lim = float(par["validity_limit_deg"])
+    paper = ""
+    if pred is not None and "validity_limit_paper_deg" in pred:
+        b = float(par.attrs.get("calibration_half_width", math.nan))
+        at = np.nonzero(np.isclose(pred["width"].values, 2 * b))[0]
+        if len(at):
+            paper = (f"; {float(pred['validity_limit_paper_deg'].values[at[0]]):.1f} with the "
+                     "paper's alpha = 0.43, dtau = 0.9, phi = 18 (the baseline)")
     return Claim("tilt above which the model predicts u < 0 at the lower wall (deg)",
                  f"above ≈ {PAPER['validity_deg'][0]:g}", lim, math.nan,
-                 f"{lim:.1f} with our alpha, dtau, phi")
+                 f"{lim:.1f} with our alpha, dtau, phi = {float(par['phi_deg']):.1f}{paper}")
 
 
 def flow_limit() -> Claim:
@@ -130,9 +137,30 @@ def flow_limit() -> Claim:
 def model_rms(pred) -> Claim:
     err = pred["rms_error"].values
     worst = str(pred["scene"].values[int(np.nanargmax(err))])
+    base = (f"; with the paper's parameters {float(np.nanmean(pred['rms_error_paper'])):.3f}"
+            if "rms_error_paper" in pred else "")
     return Claim("model rms prediction error, all scenes", "'good agreement'",
                  float(np.nanmean(err)), float(np.nanstd(err)),
-                 f"max {float(np.nanmax(err)):.3f} at {worst}")
+                 f"max {float(np.nanmax(err)):.3f} at {worst}{base}")
+
+
+def model_beta(pred) -> Claim | None:
+    """beta of the model's own profiles fitted our way, ours and the paper's parameters,
+    against the DEM's: the model's width dependence, not a mean over widths."""
+    if "beta_model_paper" not in pred:
+        return None
+    vert = np.nonzero((pred["tilt_deg"].values == 0)
+                      & np.array([not str(n).endswith("blocked") for n in pred["scene"].values]))[0]
+    if not len(vert):
+        return None
+    vert = vert[np.argsort(pred["width"].values[vert])]
+    w = pred["width"].values[vert]
+    ours, paper = pred["beta_model"].values[vert], pred["beta_model_paper"].values[vert]
+    return Claim("beta of eq. 6 itself, fitted our way (d), by width", "≈ 5 (experiment)",
+                 float(ours[-1] - ours[0]), math.nan,
+                 "our alpha, dtau: " + ", ".join(f"{x:g}: {v:.2f}" for x, v in zip(w, ours))
+                 + "; paper's: " + ", ".join(f"{x:g}: {v:.2f}" for x, v in zip(w, paper))
+                 + " (ours = change across the widths)")
 
 
 def ngf_comparison(ng) -> list[Claim]:
@@ -307,8 +335,9 @@ def table(beta, par, pred, profs: list, fitsd: list, ng=None) -> list[Claim]:
             wall_slip(fby, ref_w, "free"), wall_slip(fby, ref_w, "blocked"),
             beta_blocked(fby, ref_w), concentration(by), wall_friction(profs),
             asymmetry(fby, ref_w), momentum_vertical(profs), momentum_tilted(profs),
-            excluded_runs(profs), unsteady_profiles(profs), validity_limit(par), flow_limit(),
-            fluctuation_size(cal, par), fluctuation_scaling(cal), model_rms(pred)]
+            excluded_runs(profs), unsteady_profiles(profs), validity_limit(par, pred),
+            flow_limit(), fluctuation_size(cal, par), fluctuation_scaling(cal), model_rms(pred),
+            model_beta(pred)]
     if ng is not None:
         rows += ngf_comparison(ng)
     return [r for r in rows if r is not None]

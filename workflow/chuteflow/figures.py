@@ -249,6 +249,9 @@ def _fig_model(inp, outputs, cfg, title, key):
             pass
         ax.plot(y[ok], pred["u_model_measured_stress"].values[i][ok], "C0--", lw=1,
                 label="eq. 4, DEM stresses")
+        if "u_model_paper" in pred:  # the paper's alpha, dtau, phi: the baseline
+            ax.plot(y[ok], pred["u_model_paper"].values[i][ok], ":", color="0.4", lw=1.2,
+                    label="paper's α, Δτ, φ")
         flag = " *" if int(pred["beyond_validity"][i]) else ""
         ax.set_title((f"2b = {w:g}" if key == "width" else f"θ = {t:g}°") + flag
                      + f"\nrms {float(pred['rms_error'][i]):.3f}", fontsize=8)

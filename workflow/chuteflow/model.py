@@ -262,6 +262,54 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
     write_dataset(ds, out_path)
 
 
+# The paper's own parameters (section V, fitted at 2b = 16; phi from the tilted bins): every
+# verdict on the model states this baseline beside ours.
+PAPER_PARAMETERS = {"alpha": 0.43, "dtau": 0.9, "phi_deg": 18.0}
+
+
+def negative_barrier_fraction(tau, tau_s) -> float:
+    """Fraction of the section where |tau| exceeds tau_s: eq. 4's barrier is negative
+    there and is clipped to zero (the layer flows at its fastest), so it is reported."""
+    tau, tau_s = np.asarray(tau, float), np.asarray(tau_s, float)
+    ok = np.isfinite(tau) & np.isfinite(tau_s)
+    return float(np.mean(tau_s[ok] - np.abs(tau[ok]) < 0)) if ok.any() else math.nan
+
+
+def predict_scene(d, alpha: float, dtau: float, phi: float, log) -> dict:
+    """Eq. 4 against one measured profile: closed forms with our parameters and with the
+    paper's, eq. 4 with the DEM's own stresses, their rms errors, beta of each fitted our
+    way (plug-parabola), the validity limit and the clipped (negative) barrier."""
+    from . import fits
+
+    pr = profile_dict(d)
+    b, tilt, y = pr["half_width"], pr["tilt_deg"], pr["y"]
+    ok = np.isfinite(pr["u"])
+    out = {"y": y, "u": pr["u"], "u_se": pr["u_se"]}
+    for tag, (a_, dt_, ph_) in (("", (alpha, dtau, phi)),
+                                ("_paper", tuple(PAPER_PARAMETERS.values()))):
+        try:
+            u = binned_profile(y, pr["bin_width"], b, tilt, a_, dt_, ph_)
+        except ModelError as exc:
+            print(f"[model] {d.attrs.get('title', '')}: {exc}", file=log)
+            u = np.full(len(y), np.nan)
+        out["u_model" + tag] = u
+        out["rms" + tag] = float(np.sqrt(np.nanmean((u - pr["u"])[ok] ** 2)))
+        out["limit" + tag] = validity_limit_deg(b, a_, dt_, ph_)
+        try:
+            out["beta" + tag] = fits.fit_shear_zone(y, u, b, None, tilt == 0)["beta"]
+        except fits.FitError:
+            out["beta" + tag] = math.nan
+    # Eq. 4 integrated with the DEM's own measured stresses: tau(y) and
+    # tau_s(y) = tan(phi) sigma_y(y) (Coulomb on vertical planes, section IV).
+    yg, tau_m = d["y"].values, d["tau"].values
+    taus_m = math.tan(math.radians(phi)) * d["sigma_y"].values
+    out["u_measured"] = np.interp(y, yg, solve_profile(yg, tau_m, taus_m, alpha, dtau))
+    out["rms_measured"] = float(np.sqrt(np.nanmean((out["u_measured"] - pr["u"])[ok] ** 2)))
+    out["negative_barrier"] = negative_barrier_fraction(tau_m, taus_m)
+    out["beyond"] = int(np.isfinite(out["limit"]) and tilt >= out["limit"])
+    return out
+
+
 def run_predict(params_path, profile_paths, cfg, out_path, log=None):
     import sys
     import time
@@ -275,62 +323,61 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
     par = open_dataset(params_path, stage="model", require=("alpha", "dtau", "phi_deg"))
     a, dtau, phi = float(par["alpha"]), float(par["dtau"]), float(par["phi_deg"])
     profs = [open_dataset(f, stage="profile", require=("u", "tau", "sigma_y")) for f in profile_paths]
-    nmax = max(d.sizes["y_bin"] for d in profs)
-    ns = len(profs)
-    Y = np.full((ns, nmax), np.nan)
-    U = np.full((ns, nmax), np.nan)
-    USE = np.full((ns, nmax), np.nan)
-    P = np.full((ns, nmax), np.nan)
-    PN = np.full((ns, nmax), np.nan)
-    rms, rms_num, limit, flagged, uwall, steady = [], [], [], [], [], []
-    labels = []
-    for i, d in enumerate(profs):
-        pr = profile_dict(d)
-        n = len(pr["y"])
-        b, tilt = pr["half_width"], pr["tilt_deg"]
-        Y[i, :n], U[i, :n], USE[i, :n] = pr["y"], pr["u"], pr["u_se"]
-        try:
-            P[i, :n] = binned_profile(pr["y"], pr["bin_width"], b, tilt, a, dtau, phi)
-        except ModelError as exc:
-            print(f"[model] {profile_paths[i]}: {exc}", file=log)
-        # Eq. 4 integrated with the DEM's own measured stresses: tau(y) and
-        # tau_s(y) = tan(phi) sigma_y(y) (Coulomb on vertical planes, section IV).
-        yg = d["y"].values
-        tau_m = d["tau"].values
-        taus_m = math.tan(math.radians(phi)) * d["sigma_y"].values
-        PN[i, :n] = np.interp(pr["y"], yg, solve_profile(yg, tau_m, taus_m, a, dtau))
-        ok = np.isfinite(U[i, :n])
-        rms.append(float(np.sqrt(np.nanmean((P[i, :n] - U[i, :n])[ok] ** 2))))
-        rms_num.append(float(np.sqrt(np.nanmean((PN[i, :n] - U[i, :n])[ok] ** 2))))
-        lim = validity_limit_deg(b, a, dtau, phi)
-        limit.append(lim)
-        flagged.append(int(np.isfinite(lim) and tilt >= lim))
-        uwall.append(float(P[i, 0]))
-        steady.append(int(d["flux_check"]))
-        labels.append(str(Path(profile_paths[i]).stem))
-        print(f"[model] {labels[-1]}: rms error closed form {rms[-1]:.3f}, with measured "
-              f"stresses {rms_num[-1]:.3f}{'  (beyond validity limit: u<0 at lower wall)' if flagged[-1] else ''}",
+    res = [predict_scene(d, a, dtau, phi, log) for d in profs]
+    labels = [str(Path(p).stem) for p in profile_paths]
+    for name, r in zip(labels, res):
+        print(f"[model] {name}: rms error closed form {r['rms']:.3f} (paper's parameters "
+              f"{r['rms_paper']:.3f}), with measured stresses {r['rms_measured']:.3f}"
+              f"{'  (beyond validity limit: u<0 at lower wall)' if r['beyond'] else ''}",
               file=log, flush=True)
+    nmax = max(len(r["y"]) for r in res)
+
+    def table(key):  # per-scene profiles padded to the widest bin with NaN
+        out = np.full((len(res), nmax), np.nan)
+        for i, r in enumerate(res):
+            out[i, :len(r[key])] = r[key]
+        return out
+
+    def col(key):
+        return np.array([r[key] for r in res], float)
+
+    sk = ("scene", "k")
     ds = xr.Dataset({
-        "y_bin": var(Y, ("scene", "k"), "d", "bin centre across the channel"),
-        "u_dem": var(U, ("scene", "k"), "1", "DEM velocity profile (relative displacement)"),
-        "u_dem_se": var(USE, ("scene", "k"), "1", "standard error of the DEM profile"),
-        "u_model": var(P, ("scene", "k"), "1", "model prediction, closed forms eq. 6/9"),
-        "u_model_measured_stress": var(PN, ("scene", "k"), "1",
-                                     "model prediction, eq. 4 with the DEM's measured stresses"),
-        "rms_error": var(rms, ("scene",), "1", "rms error of the closed-form prediction"),
-        "rms_error_measured_stress": var(rms_num, ("scene",), "1",
-                                       "rms error with the DEM's measured stresses"),
-        "validity_limit_deg": var(limit, ("scene",), "degree",
-                                "smallest tilt with predicted u < 0 at the lower wall"),
-        "beyond_validity": var(flagged, ("scene",), "1", "1: the tilt is beyond the validity limit"),
+        "y_bin": var(table("y"), sk, "d", "bin centre across the channel"),
+        "u_dem": var(table("u"), sk, "1", "DEM velocity profile (relative displacement)"),
+        "u_dem_se": var(table("u_se"), sk, "1", "standard error of the DEM profile"),
+        "u_model": var(table("u_model"), sk, "1", "model prediction, closed forms eq. 6/9"),
+        "u_model_paper": var(table("u_model_paper"), sk, "1",
+                             "closed forms eq. 6/9 with the paper's alpha, dtau, phi"),
+        "u_model_measured_stress": var(table("u_measured"), sk, "1",
+                                       "model prediction, eq. 4 with the DEM's measured stresses"),
+        "rms_error": var(col("rms"), ("scene",), "1", "rms error of the closed-form prediction"),
+        "rms_error_paper": var(col("rms_paper"), ("scene",), "1",
+                               "rms error of the closed forms with the paper's parameters"),
+        "rms_error_measured_stress": var(col("rms_measured"), ("scene",), "1",
+                                         "rms error with the DEM's measured stresses"),
+        "beta_model": var(col("beta"), ("scene",), "d",
+                          "beta of the closed-form prediction, plug-parabola fit"),
+        "beta_model_paper": var(col("beta_paper"), ("scene",), "d",
+                                "beta of the paper-parameter prediction, plug-parabola fit"),
+        "validity_limit_deg": var(col("limit"), ("scene",), "degree",
+                                  "smallest tilt with predicted u < 0 at the lower wall"),
+        "validity_limit_paper_deg": var(col("limit_paper"), ("scene",), "degree",
+                                        "the same with the paper's alpha, dtau, phi"),
+        "beyond_validity": var(col("beyond").astype(int), ("scene",), "1",
+                               "1: the tilt is beyond the validity limit"),
+        "negative_barrier_fraction": var(col("negative_barrier"), ("scene",), "1",
+                                         "fraction of the section with |tau| > tan(phi) "
+                                         "sigma_y (barrier clipped to 0)"),
         "width": var([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
         "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
-        "u_model_lower_wall": var(uwall, ("scene",), "1", "predicted u in the bin at y = -b"),
-        "profile_steady": var(steady, ("scene",), "1", "1: the DEM profile passed the flux check"),
+        "u_model_lower_wall": var(table("u_model")[:, 0], ("scene",), "1",
+                                  "predicted u in the bin at y = -b"),
+        "profile_steady": var([int(d["flux_check"]) for d in profs], ("scene",), "1",
+                              "1: the DEM profile passed the flux check"),
     }, coords={"scene": var(labels, ("scene",), "1", "scene group"),
                "k": var(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
        attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dtau,
-              "phi_deg": phi})
+              "phi_deg": phi, **{f"paper_{k}": v for k, v in PAPER_PARAMETERS.items()}})
     ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
     write_dataset(ds, out_path)
