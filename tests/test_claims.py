@@ -120,3 +120,20 @@ def test_stage_code_versions_follow_the_imports():
     assert {"figures.py", "claims.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
     assert "io.py" not in STAGE_MODULES["figures"]
     assert set(STAGE_MODULES["simulate"]) == {"dem.py", "scene.py", "simulate.py"}
+
+
+def test_theories_are_judged_on_the_asymmetry_itself():
+    from chuteflow.fits import plug_parabola
+    b = 8.0
+    y = np.arange(-7.5, 8.0, 1.0)
+    dem = plug_parabola(y, b, 1.1, 0.02, 6.0, 0.05, 3.0)      # beta_lower - beta_upper = 3
+    eyring = plug_parabola(y, b, 1.1, 0.02, 5.5, 0.05, 3.0)   # close to it
+    ngf = plug_parabola(y, b, 1.1, 0.03, 4.0, 0.03, 4.0)      # symmetric: misses it
+    pred = xr.Dataset({"y_bin": (("scene", "k"), [y]), "u_dem": (("scene", "k"), [dem]),
+                       "u_model": (("scene", "k"), [eyring]), "width": ("scene", [16.0]),
+                       "tilt_deg": ("scene", [45.0])}, coords={"scene": ["w16_t45_lid_free"]})
+    ng = xr.Dataset({"u_ngf": (("scene", "k"), [ngf])}, coords={"scene": ["w16_t45_lid_free"]})
+    row = claims.theory_asymmetry(pred, ng)
+    assert row.verdict.startswith("eq. 4")
+    assert row.ours == pytest.approx(0.5, abs=0.05)
+    assert "DEM +3.0 d" in row.verdict and "NGF +0.0" in row.verdict

@@ -182,6 +182,46 @@ def ngf_comparison(ng) -> list[Claim]:
     return out
 
 
+def profile_asymmetry(y, u, half_width) -> tuple[float, float]:
+    """beta_lower - beta_upper (per-wall plug-parabola fit) and u(-b)/u(+b) (outer bins)."""
+    from .fits import FitError, fit_shear_zone
+
+    ok = np.isfinite(y) & np.isfinite(u)
+    y, u = np.asarray(y)[ok], np.asarray(u)[ok]
+    try:
+        r = fit_shear_zone(y, u, half_width, symmetric=False)
+    except FitError:
+        return math.nan, math.nan
+    return r["beta_lower"] - r["beta_upper"], float(u[0] / u[-1]) if u[-1] != 0 else math.nan
+
+
+def theory_asymmetry(pred, ng) -> Claim | None:
+    """Judge eq. 4 and NGF on the tilt asymmetry itself (not on rms): per tilt, the layer
+    asymmetry and the wall-velocity ratio of the DEM against each theory."""
+    names = [str(n) for n in ng["scene"].values]
+    rows, err = [], {"Eyring": [], "NGF": []}
+    for i, name in enumerate(str(n) for n in pred["scene"].values):
+        t = float(pred["tilt_deg"].values[i])
+        if t <= 0 or name not in names:
+            continue
+        y = pred["y_bin"].values[i]
+        b = float(pred["width"].values[i]) / 2
+        dem_a, dem_r = profile_asymmetry(y, pred["u_dem"].values[i], b)
+        eyr_a, eyr_r = profile_asymmetry(y, pred["u_model"].values[i], b)
+        ngf_a, ngf_r = profile_asymmetry(y, ng["u_ngf"].values[names.index(name)], b)
+        err["Eyring"].append(abs(eyr_a - dem_a))
+        err["NGF"].append(abs(ngf_a - dem_a))
+        rows.append(f"{t:g}°: DEM {dem_a:+.1f} d, u-/u+ {dem_r:.2f}; eq. 4 {eyr_a:+.1f}, "
+                    f"{eyr_r:.2f}; NGF {ngf_a:+.1f}, {ngf_r:.2f}")
+    if not rows:
+        return None
+    e, n_ = float(np.nanmean(err["Eyring"])), float(np.nanmean(err["NGF"]))
+    better = "NGF" if n_ < e else "eq. 4"
+    return Claim("which theory follows the tilt asymmetry beta_lower - beta_upper: mean "
+                 "|theory - DEM| (d)", "(not in the paper)", min(e, n_), math.nan,
+                 f"{better} (eq. 4 {e:.2f} d, NGF {n_:.2f} d): " + "; ".join(rows))
+
+
 # --- wall slip, rotation, walls, concentration ------------------------------------------
 def reference_width(profs) -> float:
     """The vertical free bin closest to the paper's 15 d MD bin."""
@@ -339,7 +379,7 @@ def table(beta, par, pred, profs: list, fitsd: list, ng=None) -> list[Claim]:
             flow_limit(), fluctuation_size(cal, par), fluctuation_scaling(cal), model_rms(pred),
             model_beta(pred)]
     if ng is not None:
-        rows += ngf_comparison(ng)
+        rows += ngf_comparison(ng) + [theory_asymmetry(pred, ng)]
     return [r for r in rows if r is not None]
 
 
