@@ -136,4 +136,4 @@ def test_theories_are_judged_on_the_asymmetry_itself():
     row = claims.theory_asymmetry(pred, ng)
     assert row.verdict.startswith("eq. 4")
     assert row.ours == pytest.approx(0.5, abs=0.05)
-    assert "DEM +3.0 d" in row.verdict and "NGF +0.0" in row.verdict
+    assert "DEM +3.0 d" in row.verdict and "NGF 3.00 d" in row.verdict
