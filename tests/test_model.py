@@ -148,3 +148,21 @@ def test_paper_parameters_give_a_3d_layer_fitted_our_way():
 def test_negative_barriers_are_counted_not_hidden():
     assert model.negative_barrier_fraction([0.0, 1.0, 2.0, -3.0], [1.0] * 4) == 0.5
     assert model.negative_barrier_fraction([0.0, 0.5], [1.0, 1.0]) == 0.0
+
+
+def test_dtau_laws_tell_a_constant_from_a_proportional_dtau():
+    """Synthetic profiles made with dtau = 0.1 sigma_mean: the per-width fits recover the
+    growing dtau, and the proportional law fits far better than a constant one."""
+    profs = []
+    for w in (10, 16, 28, 44):
+        b = w / 2
+        y = np.arange(-b + 0.5, b, 1.0)
+        sigma = 2.0 * b                       # stress level grows with the width
+        u = model.binned_profile(y, 1.0, b, 0.0, 0.5, 0.1 * sigma, 18.0)
+        profs.append({"y": y, "u": u, "u_se": np.full(len(y), 0.01), "half_width": b,
+                      "tilt_deg": 0.0, "bin_width": 1.0, "sigma_mean": sigma})
+    r = model.dtau_laws(profs, 18.0)
+    assert r["dtau"] == pytest.approx([0.1 * p["sigma_mean"] for p in profs], rel=1e-3)
+    assert r["prop"]["dtau"] == pytest.approx(0.1, rel=1e-3)
+    assert r["prop"]["chi2_per_dof"] < 1e-6 < r["const"]["chi2_per_dof"]
+    assert r["beta_prop"][-1] > r["beta_prop"][0]

@@ -166,9 +166,11 @@ def binned_profile(y_centres, bin_width, half_width, tilt_deg, alpha, dtau, phi_
 def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), (1e-3, 50.0))):
     """Least-squares fit of (alpha, dtau) to one or more measured profiles.
 
-    `profiles`: list of dicts with y, u, u_se, half_width, tilt_deg.  Residuals are
-    weighted by the standard errors; the fit runs from several starting points and
-    raises if none converges (never a silent default).
+    `profiles`: list of dicts with y, u, u_se, half_width, tilt_deg (and optionally
+    dtau_scale: the profile's dtau is the fitted dtau times it, e.g. its mean stress for a
+    dtau proportional to the stress).  Residuals are weighted by the standard errors; the
+    fit runs from several starting points and raises if none converges (never a silent
+    default).
     """
     ys = [(np.asarray(p["y"]), np.asarray(p["u"]), np.asarray(p["u_se"]), p) for p in profiles]
 
@@ -178,7 +180,7 @@ def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), 
         for y, u, se, p in ys:
             ok = np.isfinite(u) & np.isfinite(se)
             um = binned_profile(y[ok], p.get("bin_width", 1.0), p["half_width"], p["tilt_deg"],
-                                a, dtau, phi_deg)
+                                a, dtau * p.get("dtau_scale", 1.0), phi_deg)
             out.append((um - u[ok]) / np.maximum(se[ok], lsq.SE_FLOOR))
         return np.concatenate(out)
 
@@ -260,6 +262,45 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
               "calibration_half_width": b})
     ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
     write_dataset(ds, out_path)
+
+
+def mean_stress(ds, wall_exclusion: float = 1.0) -> float:
+    """Mean sigma_y away from the walls (rho g d): the stress level of a scene."""
+    core = np.abs(ds["y"].values) <= float(ds.attrs["half_width"]) - wall_exclusion
+    return float(np.mean(ds["sigma_y"].values[core]))
+
+
+def dtau_laws(profiles: list[dict], phi_deg: float) -> dict:
+    """Test the paper's assumption that dtau does not depend on the mean stress.
+
+    `profiles`: profile dicts with `sigma_mean` (mean_stress).  Returns alpha and dtau
+    fitted to every profile alone (with errors), and two global fits with the same two
+    parameters: dtau constant (the paper) and dtau = kappa sigma_mean (fluctuations scale
+    with the stress), each with its chi-square and the beta it predicts per profile
+    (closed forms fitted our way)."""
+    from . import fits
+
+    per = [fit_alpha_dtau([p], phi_deg) for p in profiles]
+    const = fit_alpha_dtau(profiles, phi_deg)
+    prop = fit_alpha_dtau([{**p, "dtau_scale": p["sigma_mean"]} for p in profiles], phi_deg)
+
+    def beta_of(alpha, dtau, p):
+        try:
+            u = binned_profile(p["y"], p.get("bin_width", 1.0), p["half_width"], p["tilt_deg"],
+                               alpha, dtau, phi_deg)
+            return fits.fit_shear_zone(p["y"], u, p["half_width"], None,
+                                       p["tilt_deg"] == 0)["beta"]
+        except (ModelError, fits.FitError):
+            return math.nan
+
+    return {
+        "alpha": [r["alpha"] for r in per], "alpha_se": [r["alpha_se"] for r in per],
+        "dtau": [r["dtau"] for r in per], "dtau_se": [r["dtau_se"] for r in per],
+        "const": const, "prop": prop,
+        "beta_const": [beta_of(const["alpha"], const["dtau"], p) for p in profiles],
+        "beta_prop": [beta_of(prop["alpha"], prop["dtau"] * p["sigma_mean"], p)
+                      for p in profiles],
+    }
 
 
 # The paper's own parameters (section V, fitted at 2b = 16; phi from the tilted bins): every
@@ -379,5 +420,58 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
                "k": var(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
        attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dtau,
               "phi_deg": phi, **{f"paper_{k}": v for k, v in PAPER_PARAMETERS.items()}})
+    ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
+    write_dataset(ds, out_path)
+
+
+def run_dtau_laws(profile_paths, cfg, out_path, log=None):
+    """I/O edge: dtau per scene and the two global laws (results/model/dtau_laws.nc)."""
+    import sys
+    import time
+
+    import xarray as xr
+
+    from .io import open_dataset, provenance, scalar, var, write_dataset
+
+    log = log or sys.stderr
+    t0 = time.perf_counter()
+    p = cfg["model"]
+    pairs = [(Path(f).stem, open_dataset(f, stage="profile", require=("u", "u_se", "sigma_y")))
+             for f in profile_paths]
+    pairs = [(n, d) for n, d in pairs if d.attrs["variant"] == "free" and int(d["flux_check"])]
+    names, profs = [n for n, _ in pairs], [d for _, d in pairs]
+    phis = [float(d["wall_friction_angle_deg"]) if p["phi_source"] == "measured"
+            else float(p["phi_deg"]) for d in profs]
+    phi = float(np.mean(phis))  # one phi for every scene, as in the calibration
+    dicts = [{**profile_dict(d), "sigma_mean": mean_stress(d)} for d in profs]
+    r = dtau_laws(dicts, phi)
+    for d, dt, se in zip(profs, r["dtau"], r["dtau_se"]):
+        print(f"[dtau] {d.attrs['title']}: dtau = {dt:.3f} +- {se:.3f}, sigma_mean = "
+              f"{mean_stress(d):.2f}", file=log, flush=True)
+    print(f"[dtau] constant: chi2/dof {r['const']['chi2_per_dof']:.2f}; proportional: "
+          f"{r['prop']['chi2_per_dof']:.2f}", file=log, flush=True)
+    sc = ("scene",)
+    ds = xr.Dataset({
+        "width": var([float(d.attrs["width"]) for d in profs], sc, "d", "bin width 2b"),
+        "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], sc, "degree", "tilt"),
+        "sigma_mean": var([x["sigma_mean"] for x in dicts], sc, "rho g d",
+                          "mean sigma_y away from the walls"),
+        "alpha": var(r["alpha"], sc, "1", "alpha fitted to this scene alone"),
+        "alpha_se": var(r["alpha_se"], sc, "1", "standard error of alpha"),
+        "dtau": var(r["dtau"], sc, "rho g d", "dtau fitted to this scene alone"),
+        "dtau_se": var(r["dtau_se"], sc, "rho g d", "standard error of dtau"),
+        "beta_const": var(r["beta_const"], sc, "d", "beta predicted with one alpha, one dtau"),
+        "beta_prop": var(r["beta_prop"], sc, "d",
+                         "beta predicted with one alpha and dtau = kappa sigma_mean"),
+        "const_alpha": scalar(r["const"]["alpha"], "1", "alpha, dtau constant"),
+        "const_dtau": scalar(r["const"]["dtau"], "rho g d", "dtau, constant law"),
+        "const_chi2_per_dof": scalar(r["const"]["chi2_per_dof"], "1", "chi2/dof, constant law"),
+        "prop_alpha": scalar(r["prop"]["alpha"], "1", "alpha, proportional law"),
+        "prop_kappa": scalar(r["prop"]["dtau"], "1", "kappa of dtau = kappa sigma_mean"),
+        "prop_chi2_per_dof": scalar(r["prop"]["chi2_per_dof"], "1",
+                                    "chi2/dof, proportional law"),
+    }, coords={"scene": var(names, sc, "1", "scene group")},
+       attrs={"title": "dtau against the mean stress (is dtau independent of 2b?)",
+              "phi_deg": phi})
     ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
     write_dataset(ds, out_path)
