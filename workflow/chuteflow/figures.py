@@ -273,6 +273,39 @@ def fig_model_tilts(inp, outputs, cfg):
     _fig_model(inp, outputs, cfg, "Model vs DEM, tilted bins (cf. Fig. 13)", "tilt_deg")
 
 
+def fig_dtau(inp, outputs, cfg):
+    """dtau fitted to each scene alone, against 2b and against the mean stress, with the
+    paper's constant and the proportional law (issue 18: is dtau independent of 2b?)."""
+    d = open_dataset(inp["dtau"], stage="model")
+    w, t = d["width"].values, d["tilt_deg"].values
+    dt, se, sig = d["dtau"].values, d["dtau_se"].values, d["sigma_mean"].values
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(7.0, 2.9))
+    for ax, x, xl in ((a1, w, "bin width 2b (d)"), (a2, sig, "mean stress σ_y (ρgd)")):
+        vert = t == 0
+        ax.errorbar(x[vert], dt[vert], yerr=2 * se[vert], fmt="o", color="k", mfc="none",
+                    capsize=3, label="vertical bins (±2 se)")
+        if (~vert).any():
+            ax.errorbar(x[~vert], dt[~vert], yerr=2 * se[~vert], fmt="^", color="C3",
+                        mfc="none", capsize=3, label="tilted bins")
+        ax.axhline(0.9, color="0.5", ls=":", lw=1, label="paper: Δτ = 0.9")
+        ax.axhline(float(d["const_dtau"]), color="C0", ls="--", lw=1,
+                   label=f"one Δτ: χ²/dof {float(d['const_chi2_per_dof']):.1f}")
+        ax.set_xlabel(xl)
+    xs = np.linspace(0, max(sig.max(), 1.0) * 1.05, 50)
+    a2.plot(xs, float(d["prop_kappa"]) * xs, "C1-", lw=1,
+            label=f"Δτ = {float(d['prop_kappa']):.3f} σ: χ²/dof {float(d['prop_chi2_per_dof']):.1f}")
+    a1.set_ylabel("Δτ (ρgd), fitted per scene")
+    top = np.nanmax(dt + 2 * se) if np.isfinite(dt + 2 * se).any() else 2.0
+    for ax in (a1, a2):
+        ax.set_ylim(0, min(top * 1.15, 5 * np.nanmax(dt)) if np.isfinite(top) else None)
+        ax.set_xlim(left=0)
+    a2.legend(fontsize=6)
+    a1.legend(fontsize=6)
+    fig.suptitle("Is the stress fluctuation Δτ of eq. 4 independent of the mean stress?",
+                 fontsize=9)
+    _save(fig, outputs, cfg["dpi"])
+
+
 def fig_fluctuations(inp, outputs, cfg):
     """Measured shear-stress fluctuations against the fitted dtau."""
     d = open_dataset(inp["profile"], stage="profile")
@@ -397,7 +430,7 @@ FIGURES = {
     "fig09_force_network": fig_force_network, "fig10_stress_profiles": fig_stress_profiles,
     "fig11_model_widths": fig_model_widths, "fig13_model_tilts": fig_model_tilts,
     "fig_fluctuations": fig_fluctuations, "fig_ngf_compare": fig_ngf_compare,
-    "fig_tradeoff": fig_tradeoff,
+    "fig_tradeoff": fig_tradeoff, "fig_dtau": fig_dtau,
     "claims": claims.make,
 }
 
