@@ -166,3 +166,14 @@ def test_dtau_laws_tell_a_constant_from_a_proportional_dtau():
     assert r["prop"]["dtau"] == pytest.approx(0.1, rel=1e-3)
     assert r["prop"]["chi2_per_dof"] < 1e-6 < r["const"]["chi2_per_dof"]
     assert r["beta_prop"][-1] > r["beta_prop"][0]
+
+
+def test_fit_weights_come_from_at_least_four_windows():
+    import xarray as xr
+    rng = np.random.default_rng(0)
+    uw = 1.0 + rng.normal(0, 0.05, (6, 10))
+    ds = xr.Dataset({"u_window": (("window", "y_bin"), uw), "u_se": ("y_bin", np.full(10, 9.9))})
+    se = model.fit_weights_se(ds)
+    assert se == pytest.approx(uw.std(axis=0, ddof=1) / np.sqrt(6))
+    few = ds.isel(window=slice(0, 3))
+    assert np.all(model.fit_weights_se(few) == 9.9)  # too few windows: the profile's own
