@@ -145,3 +145,64 @@ def test_tradeoff_profile_setting_never_reruns_a_dem_run(smoke_run):
     jobs = dry_run_jobs(smoke_run, "results/figures/fig_tradeoff.png",
                         *_variant(smoke_run, "plate_speed: 0.1", "plate_speed: 0.12"))
     assert jobs.get("tradeoff_run") == 3
+
+
+# One file of every stage, CF-checked (issue 16); tradeoff files need the study target.
+CF_FILES = ("packings/w8_lid_s1.nc", "runs/w8_t0_lid_free_s1.nc", "profiles/w8_t0_lid_free.nc",
+            "fits/w8_t0_lid_free.nc", "fits/beta_vs_width.nc", "model/params.nc",
+            "model/predictions.nc", "model/ngf_params.nc", "model/ngf_predictions.nc",
+            "tradeoff/runs/default_s1.nc", "tradeoff/points/default.nc", "tradeoff/summary.nc")
+
+
+@pytest.fixture(scope="module")
+def smoke_with_tradeoff(smoke_run):
+    run_snakemake(smoke_run, "results/figures/fig_tradeoff.png", *SMOKE)  # no-op once built
+    return smoke_run
+
+
+def test_every_unit_parses_and_names_its_scale(smoke_with_tradeoff):
+    import cf_units
+
+    ncs = sorted((smoke_with_tradeoff / "results").rglob("*.nc"))
+    stages = {p.relative_to(smoke_with_tradeoff / "results").parts[0] for p in ncs}
+    assert {"packings", "runs", "profiles", "fits", "model", "tradeoff"} <= stages
+    scaled = 0
+    for p in ncs:
+        ds = xr.open_dataset(p, engine=io.ENGINE)
+        for name, v in ds.variables.items():
+            if "units" not in v.attrs:
+                continue  # cell bounds (checked by check_self_describing)
+            u = v.attrs["units"]
+            assert u in io.REAL_UNITS, (p, name, u)   # never "d" (days), "rho g d", ...
+            cf_units.Unit(u)
+            if "unit_scale" in v.attrs:
+                scaled += 1
+                assert u == "1" and v.attrs["unit_scale"] in io.SCALES, (p, name)
+                if "unit_scale_si" in v.attrs:
+                    cf_units.Unit(v.attrs["unit_scale_si"].split(" ", 1)[1])
+            if "flag_values" in v.attrs:
+                assert v.dtype == np.int8 and v.attrs["flag_meanings"], (p, name)
+        for name in ds.data_vars:
+            for suffix in io.UNCERTAINTY_SUFFIXES:
+                stem = str(name)[:-len(suffix)]
+                if str(name).endswith(suffix) and stem in ds.data_vars:
+                    assert name in ds[stem].attrs["ancillary_variables"].split(), (p, name)
+        ds.close()
+    assert scaled > 100  # lengths, times, stresses really are labelled
+
+
+@pytest.mark.parametrize("rel", CF_FILES)
+def test_cf_checker_passes_one_file_of_every_stage(smoke_with_tradeoff, rel, tmp_path):
+    import json
+
+    from compliance_checker.runner import CheckSuite, ComplianceChecker
+
+    CheckSuite.load_all_available_checkers()
+    out = tmp_path / "cf.json"
+    ComplianceChecker.run_checker(str(smoke_with_tradeoff / "results" / rel), ["cf:1.11"], 0,
+                                  "normal", output_filename=str(out), output_format="json")
+    res = json.loads(out.read_text())["cf:1.11"]
+    assert res["possible_points"] > 50, res   # the checker really ran its CF checks
+    failed = [(r["name"], r["msgs"]) for key in ("high_priorities", "medium_priorities")
+              for r in res[key] if r["value"][0] < r["value"][1]]
+    assert failed == [], f"{rel}: {failed}"

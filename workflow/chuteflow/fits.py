@@ -171,14 +171,14 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
         unit = next((u for key, u in units.items() if base.startswith(key)), "1")
         data[k] = ((), float(v), {"units": unit, "long_name": names[base] + extra})
     for flag in ("merged", "at_bound"):
-        data[flag] = ((), int(res[flag]), {"units": "1", "long_name": {
+        data[flag] = ((), int(res[flag]), {"units": "flag", "long_name": {
             "merged": "1: the two layers merge (beta_lower + beta_upper > 1.8 b), no plug",
             "at_bound": "1: a fitted parameter sits on its bound"}[flag]})
     steady = int(prof["flux_check"])
     if not steady:
         print(f"[fit] WARNING {profile_path} is flagged unsteady (flux {float(prof['flux']):.3f});"
               " the fit is recorded but flagged", file=log, flush=True)
-    data["profile_steady"] = ((), steady, {"units": "1", "long_name":
+    data["profile_steady"] = ((), steady, {"units": "flag", "long_name":
                               "1: the profile passed the flux condition eq. 1 (else unsteady)"})
     ds = xr.Dataset(data, attrs={"title": f"shear-zone fit {prof.attrs['title']}",
                                  "half_width": b, "width": 2 * b, "tilt_deg": tilt,
@@ -208,8 +208,8 @@ def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
             "u_inf": var(get("u_inf"), ("width",), "1", "plug velocity over plate speed"),
             "u_wall": var(0.5 * (get("u_wall_lower") + get("u_wall_upper")), ("width",), "1",
                           "wall slip velocity over plate speed"),
-            "merged": var(get("merged").astype(int), ("width",), "1", "1: layers merge"),
-            "steady": var(get("profile_steady").astype(int), ("width",), "1",
+            "merged": var(get("merged").astype(int), ("width",), "flag", "1: layers merge"),
+            "steady": var(get("profile_steady").astype(int), ("width",), "flag",
                           "1: the profile passed the flux condition (else unsteady)"),
         },
         coords={"width": var(widths, ("width",), "d", "bin width 2b")},

@@ -2,6 +2,16 @@
 
 Every dataset we write is self-describing (units and long_name on every variable
 and coordinate) and carries its provenance as JSON strings in global attributes.
+
+Units (CF-1.11, UDUNITS-2): the DEM and the paper measure everything in grain
+units (lengths in d, times in sqrt(d/g), stresses in rho g d).  Such numbers are
+dimensionless, so their `units` is "1" and three attributes name the scale:
+`unit_scale` (the symbol, a key of SCALES), `unit_scale_meaning` and, where a
+fixed SI value exists (the experiment's d = 2.5 mm, g = 9.81 m/s^2, grain density
+2700 kg/m^3), `unit_scale_si` (value in SI = number x unit_scale_si).  Call sites
+pass the scale symbol (or a real unit of REAL_UNITS, or "flag") as `units`;
+write_dataset is the one place that turns it into CF attributes, and it refuses
+any other unit string (a bare "d" would be read as days by every CF tool).
 """
 from __future__ import annotations
 
@@ -17,6 +27,31 @@ import numpy as np
 import xarray as xr
 
 ENGINE = "netcdf4"
+CONVENTIONS = "CF-1.11"
+REFERENCES = ("O. Pouliquen and R. Gutfraind, Stress fluctuations and shear zones in "
+              "quasistatic granular chute flows, Phys. Rev. E 53, 552 (1996)")
+
+# Grain-unit scales: symbol -> (meaning, SI value or None).  The SI values are the
+# experiment's: d = 2.5 mm, g = 9.81 m s-2, grain density rho_s = 2700 kg m-3; 2D
+# masses, forces and energies are per unit length of rod.
+SCALES = {
+    "d": ("mean grain diameter d (2.5 mm in the experiment)", "0.0025 m"),
+    "1/d^2": ("inverse square of the mean grain diameter, d-2", "160000 m-2"),
+    "sqrt(d/g)": ("time scale sqrt(d/g)", "0.015964 s"),
+    "sqrt(g d)": ("velocity scale sqrt(g d)", "0.15660 m s-1"),
+    "sqrt(g/d)": ("rate scale sqrt(g/d)", "62.642 s-1"),
+    "rho g d": ("stress scale rho g d, rho the measured bulk density of the band (the "
+                "file's rho_bulk_sim attribute, in units of the grain density)", None),
+    "rho_s g d": ("stress scale rho_s g d, rho_s the grain density (DEM units)", "66.218 Pa"),
+    "rho_s g d^2": ("force scale rho_s g d^2 per unit rod length (DEM units)", "0.16554 N m-1"),
+    "rho_s d^2": ("mass scale rho_s d^2 per unit rod length (DEM units)", "0.016875 kg m-1"),
+    "rho_s g d^3": ("energy scale rho_s g d^3 per unit rod length (DEM units)",
+                    "0.00041386 J m-1"),
+}
+# Units that mean what they say (UDUNITS-2); "1" is a pure number (ratio, count, index).
+REAL_UNITS = ("1", "degree", "s", "s-1")
+FLAG = "flag"  # a 0/1 flag: stored as int8 with flag_values and flag_meanings
+UNCERTAINTY_SUFFIXES = ("_se", "_lo", "_hi")  # linked to their variable (ancillary_variables)
 
 
 class ResultFileError(RuntimeError):
@@ -63,7 +98,8 @@ def provenance(stage: str, params: dict, wall_seconds: float, **extra) -> dict:
         "git_dirty": int(git["dirty"]),
         "host": platform.node(),
         "wall_seconds": float(wall_seconds),
-        "Conventions": "CF-1.8",
+        "Conventions": CONVENTIONS,
+        "references": REFERENCES,
     }
     for k, val in extra.items():
         if isinstance(val, (str, int, float)):
@@ -84,12 +120,88 @@ def _json_default(o):
 
 
 def check_self_describing(ds: xr.Dataset) -> list[str]:
-    """Names of variables/coordinates lacking `units` or `long_name`."""
+    """Names of variables/coordinates lacking `units` or `long_name` (CF cell-bounds
+    variables are part of their coordinate's metadata and carry neither)."""
+    bounds = {v.attrs["bounds"] for v in ds.variables.values() if "bounds" in v.attrs}
     missing = []
     for name, var in {**ds.coords, **ds.data_vars}.items():
+        if name in bounds:
+            continue
         if "units" not in var.attrs or "long_name" not in var.attrs:
             missing.append(str(name))
     return missing
+
+
+def unit_of(da: xr.DataArray) -> str:
+    """What a call site passed as `units` for this variable (a scale symbol, a real unit
+    or "flag"), also for a variable read back from a file: to copy a unit to a new file."""
+    if "flag_values" in da.attrs:
+        return FLAG
+    return da.attrs.get("unit_scale", da.attrs["units"])
+
+
+def _cf_units(name: str, v: xr.Variable) -> np.ndarray | None:
+    """CF units in place: a scale symbol becomes "1" plus the scale attributes, a flag
+    gets flag_values/flag_meanings (returns its int8 data); anything else is refused."""
+    u = v.attrs.get("units")
+    if u in SCALES:
+        meaning, si = SCALES[u]
+        v.attrs.update(units="1", unit_scale=u, unit_scale_meaning=meaning)
+        if si is not None:
+            v.attrs["unit_scale_si"] = si
+    elif u == FLAG or "flag_values" in v.attrs:
+        values = np.asarray(v.values)
+        if not np.all(np.isin(values, (0, 1))):
+            raise ValueError(f"{name}: a flag must be 0 or 1, got {np.unique(values)}")
+        v.attrs.update(units="1", flag_values=np.array([0, 1], np.int8),
+                       flag_meanings=v.attrs.get("flag_meanings", "false true"))
+        v.encoding.pop("dtype", None)
+        return values.astype(np.int8)
+    elif u == "1" and "unit_scale" in v.attrs:
+        pass  # read back from one of our files: already CF
+    elif u not in REAL_UNITS:
+        raise ValueError(f"{name}: units {u!r} is neither a CF unit we use {REAL_UNITS} nor "
+                         f"a grain-unit scale of chuteflow.io.SCALES {sorted(SCALES)}")
+    return None
+
+
+def _cell_bounds(centres: np.ndarray) -> np.ndarray:
+    """Bounds (n, 2) of contiguous cells from their centres (midpoints between centres,
+    the end cells as wide as their neighbours)."""
+    c = np.asarray(centres, float)
+    if c.ndim != 1 or len(c) < 2:
+        raise ValueError("cell bounds need at least two cell centres")
+    mid = 0.5 * (c[1:] + c[:-1])
+    edges = np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+    return np.stack([edges[:-1], edges[1:]], axis=1)
+
+
+def to_cf(ds: xr.Dataset) -> xr.Dataset:
+    """A CF-1.11 copy of a dataset as the stages build it (DESIGN section 3): CF units
+    with their scale, int8 flags, `ancillary_variables` from each x_se/x_lo/x_hi to x,
+    cell bounds for coordinates that name a missing `bounds` variable, no _FillValue
+    on coordinates."""
+    ds = ds.copy(deep=False)  # new attrs/encoding dicts: the caller's dataset is untouched
+    for name in list(ds.variables):
+        flag = _cf_units(str(name), ds.variables[name])
+        if flag is not None:
+            ds[name] = ds[name].variable.copy(data=flag)
+    for name in list(ds.data_vars):
+        for suffix in UNCERTAINTY_SUFFIXES:
+            stem = str(name)[:-len(suffix)]
+            if str(name).endswith(suffix) and stem in ds.data_vars:
+                attrs = ds.variables[stem].attrs
+                have = attrs.get("ancillary_variables", "").split()
+                if str(name) not in have:
+                    attrs["ancillary_variables"] = " ".join([*have, str(name)])
+    for name in list(ds.coords):
+        bounds = ds.variables[name].attrs.get("bounds")
+        if bounds and bounds not in ds.variables:
+            ds[bounds] = ((ds[name].dims[0], "nv"), _cell_bounds(ds[name].values))
+        ds.variables[name].encoding["_FillValue"] = None
+        if bounds:
+            ds.variables[bounds].encoding["_FillValue"] = None
+    return ds
 
 
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> None:
@@ -101,6 +213,10 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> None:
     missing = check_self_describing(ds)
     if missing:
         raise ValueError(f"refusing to write {path}: no units/long_name on {missing}")
+    try:
+        ds = to_cf(ds)
+    except ValueError as exc:
+        raise ValueError(f"refusing to write {path}: {exc}") from None
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     for stale in path.parent.glob(f".{path.name}.tmp*"):
@@ -163,10 +279,15 @@ class Timer:
 
 
 def scalar(value, units: str, long_name: str):
-    """A self-describing 0-d variable spec."""
+    """A self-describing 0-d variable spec; `units` as for var()."""
     return ((), value, {"units": units, "long_name": long_name})
 
 
 def var(data, dims, units: str, long_name: str, **attrs):
-    """A self-describing DataArray spec for xr.Dataset(...)."""
+    """A self-describing DataArray spec for xr.Dataset(...).
+
+    `units` is a grain-unit scale symbol of SCALES ("d", "sqrt(d/g)", "rho g d", ...), a
+    real unit of REAL_UNITS ("1", "degree", "s", "s-1") or FLAG; write_dataset turns it
+    into CF attributes.  Extra CF attributes (axis, bounds, flag_meanings) pass through.
+    """
     return (dims, data, {"units": units, "long_name": long_name, **attrs})

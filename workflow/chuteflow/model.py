@@ -253,7 +253,7 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
         "validity_limit_deg": scal(limit, "degree",
                                    "smallest tilt with u < 0 at the lower wall (at the "
                                    "calibration width)"),
-        "at_bound": scal(int(res["at_bound"]), "1", "1: a parameter sits on its bound"),
+        "at_bound": scal(int(res["at_bound"]), "flag", "1: a parameter sits on its bound"),
     }, attrs={"title": "stress-fluctuation model parameters (eq. 4)",
               "calibration": str(calibration_path), "global_fit": int(p["global_fit"]),
               "calibration_half_width": b})
@@ -323,11 +323,11 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
                                        "rms error with the DEM's measured stresses"),
         "validity_limit_deg": v(limit, ("scene",), "degree",
                                 "smallest tilt with predicted u < 0 at the lower wall"),
-        "beyond_validity": v(flagged, ("scene",), "1", "1: the tilt is beyond the validity limit"),
+        "beyond_validity": v(flagged, ("scene",), "flag", "1: the tilt is beyond the validity limit"),
         "width": v([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
         "tilt_deg": v([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
         "u_model_lower_wall": v(uwall, ("scene",), "1", "predicted u in the bin at y = -b"),
-        "profile_steady": v(steady, ("scene",), "1", "1: the DEM profile passed the flux check"),
+        "profile_steady": v(steady, ("scene",), "flag", "1: the DEM profile passed the flux check"),
     }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
                "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
        attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dt,

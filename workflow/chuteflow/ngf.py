@@ -182,7 +182,7 @@ def run_fit(calibration_path, cfg, out_path, log=None):
                       "cooperativity length at the wall, A d / sqrt(mu_s - mu_wall): the "
                       "combination the data identify when A and mu_s run off together"),
         "n_params": sc(3, "1", "number of fitted parameters"),
-        "at_bound": sc(int(res["at_bound"]), "1", "1: a parameter sits on a bound"),
+        "at_bound": sc(int(res["at_bound"]), "flag", "1: a parameter sits on a bound"),
     }, attrs={"title": "nonlocal granular fluidity parameters", "phi_deg": p["phi_deg"],
               "stresses": p["stresses"], "calibration": str(calibration_path)})
     ds.attrs.update(provenance("ngf", cfg, time.perf_counter() - t0))

@@ -267,12 +267,13 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
         },
         coords={
             "window": var(windows[:nw], (wdim,), "1", "index of the run's steady window"),
-            "y_bin": var(yc, (ydim,), "d", "centre of the velocity bin across the channel"),
+            "y_bin": var(yc, (ydim,), "d", "centre of the velocity bin across the channel",
+                         bounds="y_bin_bounds"),
             "y": var(yg, (gdim,), "d", "position across the channel"),
             "cell_size": var(np.array(scales), ("cell_size",), "d",
                              "edge of the square cells for stress fluctuations"),
             "dev_bin": var(0.5 * (hist_edges[1:] + hist_edges[:-1]), ("dev_bin",), "1",
-                           "normalised shear-stress deviation"),
+                           "normalised shear-stress deviation", bounds="dev_bin_bounds"),
         },
         attrs={"rho_bulk_sim": rho_bulk, "half_width": b, "tilt_deg": tilt},
     )
@@ -326,7 +327,7 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
     mom_err = abs(slope - expected) / expected
     sy = ds["sigma_y"].values[core]
     sy_spread = float((sy.max() - sy.min()) / sy.mean()) if core.any() else math.nan
-    ds["flux_check"] = ((), int(flux_ok), {"units": "1", "long_name":
+    ds["flux_check"] = ((), int(flux_ok), {"units": "flag", "long_name":
                         f"1 if |mean flux - 1| <= {p['flux_tol']} (eq. 1), else unsteady"})
     ds["tau_slope"] = ((), slope, {"units": "1", "long_name":
                        "d tau/dy away from the walls (expected cos theta, eq. 2/7)"})

@@ -30,11 +30,11 @@ import xarray as xr
 from . import dem, fits, profile
 from .tradeoff_run import (DEM_SECTIONS, SECTIONS, apply_overrides, dem_overrides,  # noqa: F401
                            point_named, point_seeds, run_source, split_run_id)
-from .io import open_dataset, provenance, var, write_dataset
+from .io import open_dataset, provenance, unit_of, var, write_dataset
 
-METRIC_UNITS = {"dem_seconds": "s", "grain_steps_per_second": "1/s", "beta": "d", "beta_se": "d",
+METRIC_UNITS = {"dem_seconds": "s", "grain_steps_per_second": "s-1", "beta": "d", "beta_se": "d",
                 "beta_seed_sd": "d", "steady_travel": "d", "total_travel": "d",
-                "travel_used": "d", "beta_window_sd": "d"}
+                "travel_used": "d", "beta_window_sd": "d", "failed": "flag"}
 
 
 def _window_cost_fraction(run: xr.Dataset, n_used: int) -> float:
@@ -155,7 +155,8 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
     ds["u"] = var(u, ("y_bin",), "1", "velocity profile u(y)")
     ds["beta_seed"] = var(np.array(per_seed_beta, float), ("seed",), "d",
                           "beta fitted to each seed's mean profile alone")
-    ds = ds.assign_coords(y_bin=var(yb, ("y_bin",), "d", "bin centre"),
+    ds = ds.assign_coords(y_bin=var(yb, ("y_bin",), "d", "bin centre",
+                                    bounds="y_bin_bounds"),
                           seed=var(np.array([int(r.attrs["seed"]) for r in runs]), ("seed",), "1",
                                    "seed"))
     return ds
@@ -186,7 +187,7 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
                                    if ok and p.sizes["y_bin"] == ref.sizes["y_bin"] else math.nan)
         cols["cost"].append(float(p["dem_seconds"]))
     scal = [k for k in points[0].data_vars if points[0][k].ndim == 0]
-    data = {k: var(np.array([float(p[k]) for p in points]), ("point",), points[0][k].attrs["units"],
+    data = {k: var(np.array([float(p[k]) for p in points]), ("point",), unit_of(points[0][k]),
                    points[0][k].attrs["long_name"]) for k in scal}
     data["beta_error"] = var(np.array(cols["beta_error"]), ("point",), "d",
                              "|beta - beta_reference| for the same width and tilt")
@@ -209,7 +210,7 @@ def summarise(points: list[xr.Dataset], study: dict) -> xr.Dataset:
         dominated = np.any((cost <= cost[i]) & (err <= err[i]) & ((cost < cost[i]) | (err < err[i]))
                            & (width == width[i]))
         pareto[i] = int(not dominated)
-    data["pareto"] = var(pareto, ("point",), "1", "1: not dominated in (DEM time, u error)")
+    data["pareto"] = var(pareto, ("point",), "flag", "1: not dominated in (DEM time, u error)")
     ds = xr.Dataset(data, coords={"point": var(np.array(names), ("point",), "1", "study point")},
                     attrs={"title": "speed against accuracy", "reference": ref_name,
                            "seeds_json": json.dumps({p.attrs["point"]: p.attrs["seeds"]
