@@ -119,7 +119,8 @@ def test_netcdf_round_trip_keeps_values_and_attributes(tmp_path):
     back = io.open_dataset(path, stage="profile")
     for v in ("u", "sigma_y", "tau", "C"):
         np.testing.assert_array_equal(back[v].values, c[v].values)
-        assert back[v].attrs["units"] == c[v].attrs["units"]
+        assert io.unit_of(back[v]) == c[v].attrs["units"]   # the scale survives as CF attrs
+    assert back["tau"].attrs["units"] == "1" and back["tau"].attrs["unit_scale"] == "rho g d"
     assert io.params_of(back) == {"profile": P}
     assert not list(tmp_path.glob(".*tmp*"))
 
