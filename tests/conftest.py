@@ -54,11 +54,11 @@ def dry_run_jobs(workdir: Path, *args) -> dict:
         return jobs
     lines = out.splitlines()
     try:
-        start = next(i for i, l in enumerate(lines) if l.strip().startswith("Job stats"))
+        start = next(i for i, line in enumerate(lines) if line.strip().startswith("Job stats"))
     except StopIteration:
         return jobs
-    for l in lines[start + 3:]:
-        parts = l.split()
+    for line in lines[start + 3:]:
+        parts = line.split()
         if len(parts) != 2 or not parts[1].isdigit():
             break
         if parts[0] not in ("total", "all"):

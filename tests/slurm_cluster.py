@@ -75,7 +75,7 @@ PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
     deadline = time.time() + 60
     while time.time() < deadline:
         st = _run("sinfo", "-h", "-o", "%T", check=False).stdout.strip()
-        if st.startswith("idle") or st.startswith("mix"):
+        if st.startswith(("idle", "mix")):
             return {"workdir": workdir, "host": host}
         time.sleep(1)
     raise RuntimeError(f"SLURM node never became idle (sinfo: {st!r}); see {workdir}/*.log")

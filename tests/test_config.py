@@ -3,10 +3,9 @@ import copy
 
 import pytest
 import yaml
-from snakemake.utils import validate
-
-from chuteflow.config import ConfigError, check
+from chuteflow.config import check
 from conftest import ROOT, copy_workflow, run_snakemake
+from snakemake.utils import validate
 
 SCHEMA = str(ROOT / "config" / "schema" / "config.schema.yaml")
 

@@ -6,7 +6,6 @@ import subprocess
 import time
 
 import pytest
-
 from conftest import copy_workflow, run_snakemake, snakemake_bin
 
 pytestmark = pytest.mark.workflow
@@ -35,8 +34,8 @@ def test_sigkill_mid_run_then_rerun(tmp_path):
             done = list(runs.glob("*.nc")) if runs.exists() else []
             logs = list((wd / "results/logs/simulate").glob("*.log")) \
                 if (wd / "results/logs/simulate").exists() else []
-            running = [l for l in logs if not (runs / (l.stem + ".nc")).exists()
-                       and "travel" in l.read_text()]
+            running = [f for f in logs if not (runs / (f.stem + ".nc")).exists()
+                       and "travel" in f.read_text()]
             if done and running:
                 victim = running[0].stem
                 break

@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pymunk
 import pytest
-
 from chuteflow import dem, pack, simulate
 from chuteflow.scene import Scene
 

@@ -1,7 +1,6 @@
 """Shear-zone fits: recover known parameters, flag merged layers, never fail silently."""
 import numpy as np
 import pytest
-
 from chuteflow import fits
 
 

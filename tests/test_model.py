@@ -3,10 +3,10 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
-from scipy import integrate
-
 from chuteflow import model
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import integrate
 
 
 def flow_rate(b, tilt, alpha, dtau, phi=18.0):
@@ -67,8 +67,7 @@ def test_finite_at_extreme_parameters(b, alpha, dtau, tilt):
 @given(b=st.floats(2.0, 200.0), alpha=st.floats(0.01, 10.0), dtau=st.floats(0.01, 20.0),
        tilt=st.floats(0.0, 71.9), phi=st.floats(5.0, 30.0))
 def test_flow_rate_condition_holds(b, alpha, dtau, tilt, phi):
-    if tilt > 90 - phi:
-        tilt = 90 - phi
+    tilt = min(tilt, 90 - phi)
     assert flow_rate(b, tilt, alpha, dtau, phi) == pytest.approx(1.0, rel=1e-9)
 
 

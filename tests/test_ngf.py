@@ -1,10 +1,9 @@
 """The nonlocal granular fluidity model: flow rate, symmetry, convergence, extremes, fit."""
 import numpy as np
 import pytest
-from scipy import integrate
-
 from chuteflow import ngf
 from chuteflow.model import ModelError
+from scipy import integrate
 
 PAR = dict(A=0.8, mu_s=0.40, c=1.5)
 
@@ -22,7 +21,7 @@ def test_flow_rate_condition(b, tilt):
 
 
 def test_symmetric_at_theta_zero():
-    y, u = u_on(8, 0)
+    _, u = u_on(8, 0)
     np.testing.assert_allclose(u, u[::-1], atol=1e-12)
 
 

@@ -4,10 +4,9 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
-from scipy import integrate
-
-from chuteflow import dem, io, profile
+from chuteflow import io, profile
 from chuteflow.io import var
+from scipy import integrate
 
 P = dict(kernel="gaussian", kernel_width=0.5, bin_width=1.0, grid_spacing=0.1, box_width=1.5,
          fluct_cells=[2.0], allow_unsteady=False, flux_tol=0.02, wall_exclusion=1.0)
@@ -78,9 +77,9 @@ def test_simple_shear_binned_profile_is_exact():
 def test_single_contact_stress_integrates_to_f_times_l():
     y = np.array([0.0, 1.0])
     f = np.array([0.3, 2.0])
-    l = np.array([0.2, -1.0])   # centre a minus centre b
+    branch = np.array([0.2, -1.0])   # centre a minus centre b
     c = {"a": [0], "b": [1], "fx": [f[0]], "fy": [f[1]], "ax": [-5.0], "ay": [0.0],
-         "lx": [l[0]], "ly": [l[1]]}
+         "lx": [branch[0]], "ly": [branch[1]]}
     L = 10.0
     d = profile.coarse_grain_run(synthetic_run(y, np.zeros(2), contacts=c, L=L), P)
     yg = d["y"].values
@@ -88,8 +87,8 @@ def test_single_contact_stress_integrates_to_f_times_l():
     syy = d["sigma_y_window"].values[0] * rho_bulk
     sxy = d["tau_window"].values[0] * rho_bulk
     # Integral across the section of the band-averaged stress = f_b l_b / L.
-    assert integrate.simpson(syy, x=yg) == pytest.approx(f[1] * l[1] / L, rel=1e-3)
-    assert integrate.simpson(sxy, x=yg) == pytest.approx(0.5 * (f[0] * l[1] + f[1] * l[0]) / L,
+    assert integrate.simpson(syy, x=yg) == pytest.approx(f[1] * branch[1] / L, rel=1e-3)
+    assert integrate.simpson(sxy, x=yg) == pytest.approx(0.5 * (f[0] * branch[1] + f[1] * branch[0]) / L,
                                                          rel=1e-3)
     # and the stress lives on the branch segment between the two centres
     assert np.all(np.abs(syy[(yg < -2.5) | (yg > 3.5)]) < 1e-4 * np.abs(syy).max())
@@ -141,7 +140,8 @@ def test_bad_result_files_name_the_file(tmp_path):
 
 def test_stress_profile_is_insensitive_to_kernel_width_on_a_plateau(tmp_path, smoke_config):
     """On a real (small) DEM run the core stresses change little between kernel widths."""
-    from chuteflow import pack as packmod, simulate
+    from chuteflow import pack as packmod
+    from chuteflow import simulate
     from chuteflow.scene import Scene
 
     cfg = smoke_config
@@ -181,7 +181,6 @@ def test_hydrostatic_column_across_the_channel():
     """Grains settled onto the lower wall by gravity along -y: sigma_y grows linearly with
     depth, d sigma_y/dy = -rho g (a real DEM state through the coarse-graining)."""
     from chuteflow import dem as dm
-
     from chuteflow import pack as pk
 
     b, n = 8.0, 150

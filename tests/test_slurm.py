@@ -3,10 +3,9 @@ import os
 
 import numpy as np
 import pytest
-
 import slurm_cluster
 from chuteflow import io
-from conftest import ROOT, copy_workflow, dry_run_jobs, run_snakemake
+from conftest import copy_workflow, dry_run_jobs, run_snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slurm]
 TARGET = ("results/model/predictions.nc",)

@@ -4,7 +4,6 @@ import math
 import numpy as np
 import pytest
 import yaml
-
 from chuteflow import fits, tradeoff, tradeoff_run
 from conftest import ROOT
 

@@ -1,11 +1,9 @@
 """The smoke workflow end to end, and selective reruns read from `snakemake -n`."""
 import os
-import shutil
 
 import numpy as np
 import pytest
 import xarray as xr
-
 from chuteflow import io, tradeoff
 from conftest import copy_workflow, dry_run_jobs, run_snakemake
 

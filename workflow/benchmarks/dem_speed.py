@@ -13,13 +13,13 @@ With --packings the sizes come from settled packings of a reproduction (each als
 import argparse
 import copy
 import math
+import os
 import resource
 import time
 from pathlib import Path
 
 import numpy as np
 import yaml
-
 from chuteflow import dem, pack, simulate
 from chuteflow.scene import Scene
 
@@ -103,19 +103,20 @@ def main():
                     help="also time each packing stacked this many times along the channel")
     ap.add_argument("--skip-overhead", action="store_true")
     args = ap.parse_args()
-    cfg = yaml.safe_load(open(args.config))
+    cfg = yaml.safe_load(Path(args.config).read_text())
 
     if args.packings:
         scaling_from_packings(args, cfg)
         return
     # 1. Stage overhead on the reference scene, same steps both ways.
     sc = Scene(16, 0, 1)
-    pk = pack.make_packing(sc, cfg["pack"], cfg["physics"], log=open("/dev/null", "w"))
+    quiet = open(os.devnull, "w")  # noqa: SIM115 - a sink for the stage logs, closed at exit
+    pk = pack.make_packing(sc, cfg["pack"], cfg["physics"], log=quiet)
     p = copy.deepcopy(cfg["simulate"])
     p.update(min_travel=2.0, window_travel=1.0, measure_windows=2, max_travel=4.0,
              steady_flux_tol=1.0, steady_profile_tol=1e9, progress_seconds=1e9)
     t0 = time.perf_counter()
-    ds = simulate.run_scene(sc, pk, cfg["physics"], p, log=open("/dev/null", "w"))
+    ds = simulate.run_scene(sc, pk, cfg["physics"], p, log=quiet)
     stage = time.perf_counter() - t0
     per_step, n = bare_rate(pk, cfg, int(ds.attrs["steps"]))
     bare = per_step * ds.attrs["steps"]

@@ -5,7 +5,7 @@ import hashlib
 import math
 from pathlib import Path
 
-from .scene import Scene, scenes_from_config, fmt_num
+from .scene import Scene, fmt_num, scenes_from_config
 
 
 class ConfigError(ValueError):

@@ -9,12 +9,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from . import fits as fitmod  # noqa: E402
-from . import model  # noqa: E402
-from .io import open_dataset  # noqa: E402
+from . import fits as fitmod
+from . import model
+from .io import open_dataset
 
 plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 7,
                      "figure.constrained_layout.use": True})
@@ -491,8 +491,8 @@ def claims(inp, outputs, cfg):
                  "not measured: tilts at or beyond the limit are refused by the config check"))
     cal = [p for p in profs if p.attrs["variant"] == "free" and float(p.attrs["tilt_deg"]) == 0]
     fl = [float(np.nanmean(p["tau_fluct_std"].values[-1])) for p in cal]
-    rows.append((f"measured shear-stress fluctuation, cells {float(cal[0]['cell_size'][-1]):g} d "
-                 "(rho g d)", "dtau = 0.9 (fitted, unmeasured)", float(np.mean(fl)), math.nan,
+    rows.append(((f"measured shear-stress fluctuation, cells {float(cal[0]['cell_size'][-1]):g} d "
+                  "(rho g d)"), "dtau = 0.9 (fitted, unmeasured)", float(np.mean(fl)), math.nan,
                  f"{float(np.mean(fl)) / float(par['dtau']):.1f} x our fitted dtau"))
     ratios = []
     for p in sorted(cal, key=lambda q: q.attrs["width"]):
@@ -510,7 +510,7 @@ def claims(inp, outputs, cfg):
     err = pred["rms_error"].values
     rows.append(("model rms prediction error, all scenes", "'good agreement'",
                  float(np.nanmean(err)), float(np.nanstd(err)),
-                 f"max {float(np.nanmax(err)):.3f} at {str(pred['scene'].values[int(np.nanargmax(err))])}"))
+                 f"max {float(np.nanmax(err)):.3f} at {pred['scene'].values[int(np.nanargmax(err))]!s}"))
     if "ngf" in inp:
         ng = open_dataset(inp["ngf"], stage="ngf")
         t = ng["tilt_deg"].values
@@ -525,8 +525,8 @@ def claims(inp, outputs, cfg):
             better = "NGF" if n_ < e else "Eyring"
             rows.append((f"which theory predicts the {label} better: mean rms error",
                          "(not in the paper)", n_, math.nan,
-                         f"{better} by {abs(e - n_):.3f} (Eyring {e:.3f} with 2 parameters, "
-                         f"NGF {n_:.3f} with 3)"))
+                         (f"{better} by {abs(e - n_):.3f} (Eyring {e:.3f} with 2 parameters, "
+                          f"NGF {n_:.3f} with 3)")))
     for out in outputs:
         tmp = f"{out}.tmp{os.getpid()}"
         with open(tmp, "w", newline="") as fh:
@@ -569,5 +569,5 @@ FIGURES = {
 
 
 def make(name, inputs, outputs, cfg):
-    fig_cfg = cfg["figures"] if "figures" in cfg else cfg
+    fig_cfg = cfg.get("figures", cfg)
     FIGURES[name](inputs, outputs, fig_cfg)

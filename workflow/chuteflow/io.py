@@ -40,8 +40,8 @@ SCALES = {
     "sqrt(d/g)": ("time scale sqrt(d/g)", "0.015964 s"),
     "sqrt(g d)": ("velocity scale sqrt(g d)", "0.15660 m s-1"),
     "sqrt(g/d)": ("rate scale sqrt(g/d)", "62.642 s-1"),
-    "rho g d": ("stress scale rho g d, rho the measured bulk density of the band (the "
-                "file's rho_bulk_sim attribute, in units of the grain density)", None),
+    "rho g d": (("stress scale rho g d, rho the measured bulk density of the band (the "
+                 "file's rho_bulk_sim attribute, in units of the grain density)"), None),
     "rho_s g d": ("stress scale rho_s g d, rho_s the grain density (DEM units)", "66.218 Pa"),
     "rho_s g d^2": ("force scale rho_s g d^2 per unit rod length (DEM units)", "0.16554 N m-1"),
     "rho_s d^2": ("mass scale rho_s d^2 per unit rod length (DEM units)", "0.016875 kg m-1"),
@@ -89,7 +89,7 @@ def provenance(stage: str, params: dict, wall_seconds: float, **extra) -> dict:
     git = _git_state()
     attrs = {
         "source": f"chuteflow {v.get('chuteflow', '?')} ({stage} stage)",
-        "history": f"{_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')}"
+        "history": f"{_dt.datetime.now(_dt.UTC).isoformat(timespec='seconds')}"
                    f" chuteflow {stage}",
         "stage": stage,
         "params_json": json.dumps(params, sort_keys=True, default=_json_default),
@@ -242,7 +242,7 @@ def open_dataset(path: str | os.PathLike, stage: str | None = None,
         ds = xr.open_dataset(path, engine=ENGINE)
         ds.load()
         ds.close()
-    except Exception as exc:  # netCDF4/HDF5 raise many types; name the file instead
+    except Exception as exc:  # noqa: BLE001 - netCDF4/HDF5 raise many types; name the file
         raise ResultFileError(
             f"{path}: not a readable netCDF file ({type(exc).__name__}: {exc}); "
             "it may be truncated or foreign — delete it and rerun the rule that makes it"

@@ -221,7 +221,8 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, scalar as scal, write_dataset
+    from .io import open_dataset, provenance, write_dataset
+    from .io import scalar as scal
 
     log = log or sys.stderr
     t0 = time.perf_counter()

@@ -162,7 +162,8 @@ def run_fit(calibration_path, cfg, out_path, log=None):
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, scalar as sc, write_dataset
+    from .io import open_dataset, provenance, write_dataset
+    from .io import scalar as sc
 
     log = log or sys.stderr
     t0 = time.perf_counter()

@@ -111,10 +111,10 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
     radius = run["radius"].values
     mass = run["mass"].values
     plate_x = run["plate_x"].values
-    x, y = run["x"].values.astype(float), run["y"].values.astype(float)
+    y = run["y"].values.astype(float)
     dxr, dyr = run["dx"].values.astype(float), run["dy"].values.astype(float)
     vx, vy = run["vx"].values.astype(float), run["vy"].values.astype(float)
-    ca, cb = run["contact_a"].values, run["contact_b"].values
+    cb = run["contact_b"].values
     fx, fy = run["fx"].values.astype(float), run["fy"].values.astype(float)
     ax, ay = run["ax"].values.astype(float), run["ay"].values.astype(float)
     lx, ly = run["lx"].values.astype(float), run["ly"].values.astype(float)

@@ -28,9 +28,17 @@ import numpy as np
 import xarray as xr
 
 from . import dem, fits, profile
-from .tradeoff_run import (DEM_SECTIONS, SECTIONS, apply_overrides, dem_overrides,  # noqa: F401
-                           point_named, point_seeds, run_source, split_run_id)
 from .io import open_dataset, provenance, unit_of, var, write_dataset
+from .tradeoff_run import (  # noqa: F401
+    DEM_SECTIONS,
+    SECTIONS,
+    apply_overrides,
+    dem_overrides,
+    point_named,
+    point_seeds,
+    run_source,
+    split_run_id,
+)
 
 METRIC_UNITS = {"dem_seconds": "s", "grain_steps_per_second": "s-1", "beta": "d", "beta_se": "d",
                 "beta_seed_sd": "d", "steady_travel": "d", "total_travel": "d",
@@ -225,11 +233,11 @@ def markdown_table(summary: xr.Dataset) -> str:
     """The study as a markdown table (one row per point), for the README and reviews."""
     seeds = json.loads(summary.attrs.get("seeds_json", "{}"))
     fails = json.loads(summary.attrs.get("failures_json", "{}"))
-    rows = ["| point | 2b | seeds x windows | DEM s | β (d) ± se | vs reference (d) | rms u error "
-            "| momentum balance | max overlap | I |", "|" + "---|" * 10]
+    rows = [("| point | 2b | seeds x windows | DEM s | β (d) ± se | vs reference (d) | rms u error "
+             "| momentum balance | max overlap | I |"), "|" + "---|" * 10]
     f = lambda x, fmt: "—" if not np.isfinite(x) else format(x, fmt)  # noqa: E731
     for i, name in enumerate(summary["point"].values):
-        g = lambda k: float(summary[k].values[i])  # noqa: E731
+        g = lambda k, i=i: float(summary[k].values[i])  # noqa: E731
         name = str(name)
         n_seeds = len(seeds.get(name, "1").split(","))
         if g("failed"):

@@ -4,5 +4,5 @@ import sys
 
 def to_log(snakemake):
     if snakemake.log:
-        sys.stderr = open(snakemake.log[0], "w", buffering=1)
+        sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: SIM115 - open for the job
     return sys.stderr

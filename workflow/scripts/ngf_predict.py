@@ -4,4 +4,4 @@ from chuteflow import ngf
 log = to_log(snakemake)  # noqa: F821
 ngf.run_predict(snakemake.input.params, snakemake.input.eyring,  # noqa: F821
                 list(snakemake.input.profiles), snakemake.params.cfg,  # noqa: F821
-                snakemake.output[0], log)
+                snakemake.output[0], log)  # noqa: F821
