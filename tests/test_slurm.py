@@ -1,21 +1,56 @@
 """The smoke workflow through a real single-node SLURM cluster equals a local run."""
 import os
+import re
 
 import numpy as np
 import pytest
 import slurm_cluster
+import yaml
 from chuteflow import io
-from conftest import copy_workflow, dry_run_jobs, run_snakemake
+from conftest import ROOT, copy_workflow, dry_run_jobs, run_snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slurm]
 TARGET = ("results/model/predictions.nc",)
 SMOKE = ("--configfile", "config/smoke.yaml")
+# The test cluster has no accounting (so squeue, not sacct) and jobs of seconds: these are
+# its values, not the profile's (a site's are in config/profiles/slurm/config.yaml).
+CI_TIMINGS = ("--slurm-status-command", "squeue", "--slurm-init-seconds-before-status-checks", "2")
+PROFILE = ROOT / "config" / "profiles" / "slurm" / "config.yaml"
 
 
 def test_slurm_profile_dry_run_lists_the_jobs(tmp_path):
     wd = copy_workflow(tmp_path)
     jobs = dry_run_jobs(wd, *TARGET, "--profile", "config/profiles/slurm", *SMOKE)
     assert {"pack", "simulate", "profile", "model_fit", "model_predict"} <= set(jobs)
+
+
+def test_profile_holds_no_resources_and_no_site_values():
+    text = PROFILE.read_text()
+    prof = yaml.safe_load(text)
+    assert prof["executor"] == "slurm"
+    for key in ("default-resources", "set-resources", "slurm-init-seconds-before-status-checks",
+                "slurm-status-command"):
+        assert key not in prof, key
+    assert "slurm_partition=" in text and "slurm_account=" in text  # documented for the user
+
+
+def _job_blocks(out: str) -> dict[str, tuple[str, str]]:
+    """Rule name -> ("rule" or "localrule", the first job's block) from Snakemake's job log."""
+    blocks = {}
+    for m in re.finditer(r"^(localrule|rule) (\w+):\n((?:    .*\n)*)", out, re.MULTILINE):
+        blocks.setdefault(m.group(2), (m.group(1), m.group(3)))
+    return blocks
+
+
+def test_cluster_rules_carry_their_resources(tmp_path):
+    wd = copy_workflow(tmp_path)
+    res = run_snakemake(wd, "-n", "--profile", "config/profiles/slurm", *SMOKE)
+    blocks = _job_blocks(res.stdout + res.stderr)
+    for rule in ("pack", "simulate", "profile"):
+        block = blocks[rule][1]
+        assert re.search(r"mem_mb=\d+", block) and re.search(r"runtime=\d+", block), block
+    # the rule's own values (workflow/rules/simulate.smk), first attempt
+    assert "runtime=30" in blocks["simulate"][1] and "mem_mb=1000" in blocks["simulate"][1]
 
 
 @pytest.fixture(scope="module")
@@ -34,8 +69,14 @@ def test_smoke_on_slurm_equals_local(cluster, tmp_path):
     local = copy_workflow(tmp_path / "local")
     run_snakemake(local, *TARGET, *SMOKE)
     remote = copy_workflow(tmp_path / "slurm")
-    run_snakemake(remote, *TARGET, "--profile", "config/profiles/slurm", "--jobs", "2", *SMOKE,
-                  timeout=1200)
+    res = run_snakemake(remote, *TARGET, "--profile", "config/profiles/slurm", "--jobs", "2",
+                        *SMOKE, *CI_TIMINGS, timeout=1200)
+    # small jobs ran on this host, the DEM stages as cluster jobs
+    blocks = _job_blocks(res.stdout + res.stderr)
+    for rule in ("model_fit", "model_predict", "fit_scene"):
+        assert blocks[rule][0] == "localrule", rule
+    for rule in ("pack", "simulate", "profile"):
+        assert blocks[rule][0] == "rule", rule
     nc = sorted(p.relative_to(local) for p in (local / "results").rglob("*.nc"))
     assert nc, "local run produced nothing"
     for rel in nc:

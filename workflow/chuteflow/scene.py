@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, asdict
 
 VARIANTS = ("free", "blocked")  # "blocked": grain rotation blocked (paper section IV)
 COLUMNS = ("lid", "full")       # short column under a lid, or the experiment's 480 d
@@ -67,7 +67,7 @@ class Scene:
         return (math.cos(t), -math.sin(t))
 
     @classmethod
-    def parse(cls, scene_id: str) -> Scene:
+    def parse(cls, scene_id: str) -> "Scene":
         m = _SCENE_RE.match(scene_id)
         if not m:
             raise SceneError(

@@ -11,7 +11,8 @@ rule pack:
     benchmark:
         "results/benchmarks/pack/{packing}.tsv"
     resources:
-        runtime=20,
-        mem_mb=1000,
+        # longest measured 3.3 min (2b = 44), RSS 0.11 GB
+        runtime=per_attempt(15),
+        mem_mb=per_attempt(500),
     script:
         "../scripts/pack.py"

@@ -12,7 +12,8 @@ rule profile:
     benchmark:
         "results/benchmarks/profile/{group}.tsv"
     resources:
-        runtime=20,
-        mem_mb=4000,
+        # under a minute per group; largest RSS 0.8 GB (2b = 44, README)
+        runtime=per_attempt(10),
+        mem_mb=per_attempt(2000),
     script:
         "../scripts/profile.py"

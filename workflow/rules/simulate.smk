@@ -1,9 +1,3 @@
-def simulate_params(scene):
-    """This scene's simulate section (wide bins take `wide_numerics`, see
-    chuteflow.simulate.scene_params) and the physics."""
-    return {"simulate": scene_params(config["simulate"], scene.width), "physics": config["physics"]}
-
-
 rule simulate:
     """Plate-driven DEM run of one scene until steady state plus the measured windows."""
     input:
@@ -11,14 +5,15 @@ rule simulate:
     output:
         "results/runs/{scene}.nc",
     params:
-        cfg=lambda wc: simulate_params(Scene.parse(wc.scene)),
+        cfg=simulate_params,
         code=code_version("simulate"),
     log:
         "results/logs/simulate/{scene}.log",
     benchmark:
         "results/benchmarks/simulate/{scene}.tsv"
     resources:
-        runtime=60,
-        mem_mb=3000,
+        # longest production run 12 min (2b = 44), largest RSS 0.2 GB (README, Benchmarks)
+        runtime=per_attempt(30),
+        mem_mb=per_attempt(1000),
     script:
         "../scripts/simulate.py"

@@ -1,30 +1,6 @@
 # Speed against accuracy (issue 7). Not part of `rule all`:
 #   snakemake --cores 2 results/figures/fig_tradeoff.png
-from chuteflow import tradeoff as _tradeoff
-
-TRADEOFF = config.get("tradeoff", {"points": [], "reference": "reference"})
-TRADEOFF_POINTS = [p["name"] for p in TRADEOFF["points"]]
-
-
-def _tradeoff_point(name):
-    return _tradeoff.point_named(TRADEOFF["points"], name)
-
-
-def tradeoff_run_params(wildcards):
-    """Only what the DEM of this (point, seed) depends on: its scene, its DEM overrides and
-    the physics/pack/simulate sections. Profile overrides and the other points are not
-    passed, so an analysis-only point or a new point never reruns an existing run."""
-    name, _ = _tradeoff.split_run_id(wildcards.run)
-    point = _tradeoff_point(name)
-    point = {**point, "overrides": _tradeoff.dem_overrides(point)}
-    point.pop("windows", None)
-    point.pop("seeds", None)
-    return {"tradeoff": {"points": [point]}, **params_of(*_tradeoff.DEM_SECTIONS)}
-
-
-def tradeoff_point_runs(wildcards):
-    return [f"results/tradeoff/runs/{_tradeoff.run_source(TRADEOFF['points'], wildcards.point, s)}.nc"
-            for s in _tradeoff.point_seeds(_tradeoff_point(wildcards.point))]
+# Helpers (point lookup, run sharing): common.smk.
 
 
 rule tradeoff_run:
@@ -39,8 +15,9 @@ rule tradeoff_run:
     benchmark:
         "results/benchmarks/tradeoff/runs/{run}.tsv"
     resources:
-        runtime=120,
-        mem_mb=3000,
+        # longest measured 27 min per seed (2b = 44 at dt 0.01, V 0.05), RSS 0.2 GB
+        runtime=per_attempt(60),
+        mem_mb=per_attempt(1000),
     script:
         "../scripts/tradeoff_run.py"
 
@@ -52,16 +29,16 @@ rule tradeoff_point:
     output:
         "results/tradeoff/points/{point}.nc",
     params:
-        cfg=lambda wc: {"tradeoff": {"points": [_tradeoff_point(wc.point)]},
-                        **params_of("profile", "fit")},
+        cfg=tradeoff_point_params,
         code=code_version("tradeoff"),
     log:
         "results/logs/tradeoff/{point}.log",
     benchmark:
         "results/benchmarks/tradeoff/{point}.tsv"
     resources:
-        runtime=30,
-        mem_mb=3000,
+        # coarse-grains up to 4 seeds x 12 windows at once (profile-like memory)
+        runtime=per_attempt(15),
+        mem_mb=per_attempt(2000),
     script:
         "../scripts/tradeoff_point.py"
 

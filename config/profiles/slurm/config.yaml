@@ -1,27 +1,16 @@
-# SLURM profile (snakemake-executor-plugin-slurm):
+# SLURM profile (snakemake-executor-plugin-slurm): only what every site shares.
 #   snakemake --profile config/profiles/slurm [--configfile ...]
-# Per-rule resources come from the measured benchmarks (README, "Running on a cluster"):
-# the DEM runs dominate; 2b = 44 takes ~25 min of one core with the default config.
+# Resources (runtime in minutes, mem_mb) live in the rules (workflow/rules/*.smk), sized
+# from the measured benchmarks and multiplied by the attempt, so a retry asks for more.
+# Fits, model, figures and claims run on the submitting host (localrules, common.smk).
+#
+# Site values, set by the user (on the command line, or in a copy of this profile):
+#   --default-resources slurm_partition=<partition> slurm_account=<account>
+#       without them SLURM's default partition is used and the plugin guesses the account;
+#   --slurm-status-command squeue
+#       on a cluster without SLURM accounting (sacct fails there), as in the test suite.
 executor: slurm
 jobs: 50
 latency-wait: 30
 rerun-incomplete: true
 retries: 1
-default-resources:
-  slurm_partition: debug
-  runtime: 10
-  mem_mb: 500
-  cpus_per_task: 1
-set-resources:
-  pack:
-    runtime: 20
-    mem_mb: 1000
-  simulate:
-    runtime: 60
-    mem_mb: 2000
-  profile:
-    runtime: 15
-    mem_mb: 3000
-# Without SLURM accounting, sacct fails: ask squeue for job states instead.
-slurm-status-command: squeue
-slurm-init-seconds-before-status-checks: 2
