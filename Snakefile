@@ -8,6 +8,8 @@ configfile: "config/config.yaml"
 
 validate(config, "config/schema/config.schema.yaml")
 
+report: "workflow/report/workflow.rst"
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/pack.smk"
 include: "workflow/rules/simulate.smk"

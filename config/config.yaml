@@ -1,5 +1,6 @@
 # Full reproduction of Pouliquen & Gutfraind (1996): four widths, four tilts.
-# Every key is documented in config/schema/config.schema.yaml (types, ranges, defaults).
+# The one source of every default: a --configfile is merged over this file. Every key is
+# documented in config/schema/config.schema.yaml and config/README.md (generated from it).
 scenes:
   widths: [10, 16, 28, 44]      # 2b in mean grain diameters d (paper Fig. 5)
   tilts: [0, 33, 45, 59.2]      # theta in degrees, at tilt_width (paper Fig. 13)
@@ -23,6 +24,7 @@ pack:
   measure_height: 20            # height of the measured band (d)
   margin_min: 8                 # band-to-lid and band-to-plate distance: max(margin_min,
   margin_widths: 1.0            #   margin_widths * 2b); 2b fixes momentum balance (trade study)
+  margin_max: 1.0e+6            # cap on the margin (d): none
   full_height: 480              # the experiment's column, for column: full
   check_interval: 0.5
   max_settle_time: 400

@@ -22,6 +22,7 @@ pack:
   measure_height: 6
   margin_min: 4
   margin_widths: 0.5
+  margin_max: 1.0e+6
   full_height: 480
   check_interval: 0.5
   max_settle_time: 200

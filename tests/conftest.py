@@ -64,3 +64,13 @@ def dry_run_jobs(workdir: Path, *args) -> dict:
         if parts[0] not in ("total", "all"):
             jobs[parts[0]] = int(parts[1])
     return jobs
+
+
+def dry_run_outputs(workdir: Path, *args) -> set[str]:
+    """Every output file of the jobs `snakemake -n` would run."""
+    res = run_snakemake(workdir, "-n", *args)
+    outs = set()
+    for line in (res.stdout + res.stderr).splitlines():
+        if line.strip().startswith("output:"):
+            outs |= {f.strip() for f in line.split(":", 1)[1].split(",")}
+    return outs

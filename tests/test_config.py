@@ -1,8 +1,10 @@
 """Bad configs are refused before any job runs, with a message naming the key."""
 import copy
+from pathlib import Path
 
 import pytest
 import yaml
+from chuteflow import configdoc
 from chuteflow.config import check
 from conftest import ROOT, copy_workflow, run_snakemake
 from snakemake.utils import validate
@@ -75,10 +77,52 @@ def test_good_configs_pass(cfg):
         check(c)
 
 
-def test_schema_fills_defaults(cfg):
+def test_a_missing_key_is_named(cfg):
     del cfg["simulate"]["progress_seconds"]
+    with pytest.raises(Exception, match="progress_seconds"):
+        validate(cfg, SCHEMA)
+
+
+def test_schema_fills_the_per_point_defaults(cfg):
+    cfg["tradeoff"]["points"] = [{"name": "p", "width": 8}]
     validate(cfg, SCHEMA)
-    assert cfg["simulate"]["progress_seconds"] == 15
+    assert cfg["tradeoff"]["points"][0]["seeds"] == [1]
+
+
+def _schema_keys():
+    schema = yaml.safe_load(Path(SCHEMA).read_text())
+    return list(configdoc.iter_keys(schema, schema["$defs"]))
+
+
+def test_every_schema_key_has_a_description():
+    keys = _schema_keys()
+    assert len(keys) > 80
+    undocumented = [".".join(p) for p, s, _ in keys if len(s.get("description", "")) < 10]
+    assert undocumented == []
+
+
+def test_config_yaml_is_the_one_source_of_defaults():
+    full = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    for path, s, optional in _schema_keys():
+        dotted = ".".join(path)
+        if "[]" in path:   # per-point keys: only the schema can hold their defaults
+            continue
+        assert "default" not in s, f"{dotted}: a schema default would be a second copy"
+        if optional:       # e.g. simulate.wide_numerics.iterations: absent = not overridden
+            continue
+        node = full
+        for k in path:
+            assert k in node, f"{dotted}: not set in config/config.yaml (no default anywhere)"
+            node = node[k]
+
+
+def test_config_readme_is_generated_from_the_schema():
+    text = (ROOT / "config" / "README.md").read_text()
+    assert text == configdoc.markdown(), ("config/README.md is stale: "
+                                          "python -m chuteflow config-doc > config/README.md")
+    for path, _, _ in _schema_keys():
+        key = ".".join(path[1:]).replace(".[].", "[].")
+        assert not key or f"`{key}`" in text, key
 
 
 @pytest.mark.workflow

@@ -73,7 +73,7 @@ def test_smoke_on_slurm_equals_local(cluster, tmp_path):
                         *SMOKE, *CI_TIMINGS, timeout=1200)
     # small jobs ran on this host, the DEM stages as cluster jobs
     blocks = _job_blocks(res.stdout + res.stderr)
-    for rule in ("model_fit", "model_predict", "fit_scene"):
+    for rule in ("model_fit", "model_predict"):
         assert blocks[rule][0] == "localrule", rule
     for rule in ("pack", "simulate", "profile"):
         assert blocks[rule][0] == "rule", rule

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import xarray as xr
 from chuteflow import io, tradeoff
-from conftest import copy_workflow, dry_run_jobs, run_snakemake
+from conftest import copy_workflow, dry_run_jobs, dry_run_outputs, run_snakemake
 
 pytestmark = pytest.mark.workflow
 SMOKE = ("--configfile", "config/smoke.yaml")
@@ -62,9 +62,13 @@ UPSTREAM = {"pack", "simulate", "profile"}
 
 
 def test_fit_setting_reruns_fits_and_figures_only(smoke_run):
-    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "n_boot: 50", "n_boot: 60"))
-    assert {"fit_scene", "beta_vs_width", "claims", "fig05_velocity", "fig06_beta"} <= set(jobs)
+    variant = _variant(smoke_run, "n_boot: 50", "n_boot: 60")
+    jobs = dry_run_jobs(smoke_run, *variant)
+    assert {"fit_scene", "beta_vs_width", "claims", "figure"} <= set(jobs)
     assert not UPSTREAM & set(jobs)
+    outs = dry_run_outputs(smoke_run, *variant)
+    assert {"results/figures/fig05_velocity.png", "results/figures/fig06_beta.png"} <= outs
+    assert "results/figures/fig09_force_network.png" not in outs   # reads a DEM run only
 
 
 def test_dem_numeric_reruns_simulate_and_downstream_not_pack(smoke_run):
@@ -86,10 +90,19 @@ def test_ngf_setting_never_reruns_the_eyring_model(smoke_run):
 
 
 def test_html_report_builds(smoke_run):
-    run_snakemake(smoke_run, *SMOKE, "--report", "results/report.html")
+    res = run_snakemake(smoke_run, *SMOKE, "--report", "results/report.html")
     html = (smoke_run / "results" / "report.html").read_text(errors="replace")
     assert len(html) > 50_000
     assert "fig05_velocity" in html and "summary.csv" in html
+    # no docutils error in any caption or the workflow page (e.g. a bare |x| substitution)
+    for marker in ("system-message", "System Message", "Docutils System Messages"):
+        assert marker not in html, marker
+    log = res.stdout + res.stderr
+    for level in ("(WARNING/2)", "(ERROR/3)", "(SEVERE/4)"):
+        assert level not in log, log[-3000:]
+    # the workflow-level page and each figure's own caption
+    assert "What the pipeline does" in html and "The claims table" in html
+    assert "Compare with the paper" in html and "Figs. 8 and 14" in html
 
 
 def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):

@@ -1,8 +1,14 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: chuteflow configuration
 description: >
-  Every key of config/config.yaml with its type, range and default. Unknown keys are
-  refused (additionalProperties: false) so a typo never runs silently.
+  Every key of the configuration with its type, range and meaning. The values of the full
+  reproduction live in one place, config/config.yaml (a --configfile is merged over it, so
+  it gives the default of every key); this schema carries no second copy of them, except
+  the per-point defaults of tradeoff.points, which config.yaml cannot hold. Unknown keys are
+  refused (additionalProperties: false) and missing ones are named (required), so a typo
+  never runs silently. config/README.md is generated from this file
+  (python -m chuteflow config-doc). Lengths are in mean grain diameters d (2.5 mm in the
+  experiment), times in sqrt(d/g), speeds in sqrt(g d), angles in degrees.
 type: object
 additionalProperties: false
 required: [scenes, physics, pack, simulate, profile, fit, model, ngf, figures]
@@ -10,171 +16,259 @@ $defs:
   numerics:
     type: object
     additionalProperties: false
+    description: "pymunk integrator settings"
     properties:
-      dt: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.01, description: "time step in sqrt(d/g)"}
-      iterations: {type: integer, minimum: 1, maximum: 1000, default: 20, description: "pymunk solver iterations"}
-      collision_slop: {type: number, minimum: 0, maximum: 0.1, default: 0.005, description: "overlap tolerated before correction (d)"}
-      collision_bias: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.001, description: "fraction of overlap left after one time unit"}
+      dt: {type: number, exclusiveMinimum: 0, maximum: 0.1,
+           description: "time step in sqrt(d/g); the cost goes as 1/dt, and above ~0.02 (0.01 at 2b >= 40) overlaps pass the guard's limit"}
+      iterations: {type: integer, minimum: 1, maximum: 1000,
+                   description: "pymunk solver iterations per step; fewer are cheaper (10 saves 29%) but raise the overlap and the u(y) error"}
+      collision_slop: {type: number, minimum: 0, maximum: 0.1,
+                       description: "overlap (d) tolerated before pymunk corrects it; pymunk's default 0.1 would allow 10% of a grain"}
+      collision_bias: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
+                       description: "fraction of an overlap left after one time unit (pymunk's correction speed); smaller corrects harder"}
     required: [dt, iterations, collision_slop, collision_bias]
 properties:
   scenes:
     type: object
     additionalProperties: false
-    required: [widths, seeds]
+    description: "which scenes run: widths, tilts, seeds, column and rotation variant"
+    required: [widths, tilts, tilt_width, seeds, column, blocked_widths]
     properties:
       widths:
         type: array
         minItems: 1
         uniqueItems: true
         items: {type: number, minimum: 4, maximum: 400}
-        description: "vertical bin widths 2b in d; below 4 d (about 3 grains) no bulk exists"
+        description: "vertical bin widths 2b (d), paper Fig. 5-6; below 4 d (about 3 grains) no bulk exists; the cost grows faster than 2b (grains and pressure)"
       tilts:
         type: array
-        default: []
         uniqueItems: true
         items: {type: number, minimum: 0, exclusiveMaximum: 90}
-        description: "tilts theta from the vertical (deg), simulated at tilt_width"
-      tilt_width: {type: number, minimum: 4, maximum: 400, default: 16}
+        description: "tilts theta from the vertical (degree), simulated at tilt_width (paper Fig. 13); must stay below the flow limit 90 - wall friction angle"
+      tilt_width: {type: number, minimum: 4, maximum: 400,
+                   description: "bin width 2b (d) of the tilted scenes (the paper's 16 d)"}
       seeds:
         type: array
         minItems: 1
         uniqueItems: true
         items: {type: integer, minimum: 0}
-      column: {type: string, enum: [lid, full], default: lid}
+        description: "random seeds of the packings; every scene runs once per seed (more seeds: smaller seed part of the beta error, linear cost)"
+      column: {type: string, enum: [lid, full],
+               description: "lid: a short column under the saturated Janssen stress (cheap); full: the experiment's pack.full_height with a free surface (7.5x the cost at 2b = 44)"}
       blocked_widths:
         type: array
-        default: []
         uniqueItems: true
         items: {type: number, minimum: 4, maximum: 400}
+        description: "widths (d) also run with grain rotation blocked (paper section IV, wall slip 0.8 in MD)"
   physics:
     type: object
     additionalProperties: false
+    description: "the grains and the walls (paper section II)"
+    required: [grain_diameters, fraction_small, friction_angle_deg, wall_friction_angle_deg,
+               plate_friction_angle_deg, restitution]
     properties:
       grain_diameters:
         type: array
         minItems: 2
         maxItems: 2
         items: {type: number, exclusiveMinimum: 0, maximum: 10}
-        default: [0.8, 1.2]
-      fraction_small: {type: number, minimum: 0, maximum: 1, default: 0.5}
-      friction_angle_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90, default: 19.5}
-      wall_friction_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 19.5}
-      plate_friction_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 19.5}
-      restitution: {type: number, minimum: 0, maximum: 1, default: 0.0}
+        description: "[small, large] disk diameters (d): the experiment's 2 and 3 mm rods over d = 2.5 mm; the mixture prevents crystallisation"
+      fraction_small: {type: number, minimum: 0, maximum: 1,
+                       description: "fraction of small grains by number"}
+      friction_angle_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90,
+                           description: "grain-grain contact friction angle (degree); tan 19.5 deg for the aluminium rods"}
+      wall_friction_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90,
+                                description: "grain-wall-rod contact friction angle (degree); it also sets the flow limit of the tilts"}
+      plate_friction_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90,
+                                 description: "grain-plate contact friction angle (degree)"}
+      restitution: {type: number, minimum: 0, maximum: 1,
+                    description: "coefficient of restitution of every contact (0: perfectly inelastic, quasi-static)"}
   pack:
     type: object
     additionalProperties: false
+    description: "the settled random packing of each width (stage pack)"
+    required: [packed_fraction, loose_fraction, damping, measure_height, margin_min,
+               margin_widths, margin_max, full_height, check_interval, max_settle_time, ke_tol,
+               calm_checks, overlap_max, numerics]
     properties:
-      packed_fraction: {type: number, exclusiveMinimum: 0.3, maximum: 0.91, default: 0.82}
-      loose_fraction: {type: number, exclusiveMinimum: 0.05, maximum: 0.5, default: 0.45}
-      damping: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "velocity kept per time unit while the grains rain down (1: no damping)"}
-      measure_height: {type: number, exclusiveMinimum: 0, default: 20}
-      margin_min: {type: number, minimum: 0, default: 10}
-      margin_widths: {type: number, minimum: 0, default: 1.0}
-      margin_max: {type: number, exclusiveMinimum: 0, default: 1.0e+6,
-                   description: "cap on the margin (d); the study shows where a cap costs no accuracy"}
-      full_height: {type: number, exclusiveMinimum: 0, default: 480}
-      check_interval: {type: number, exclusiveMinimum: 0, default: 0.5}
-      max_settle_time: {type: number, exclusiveMinimum: 0, default: 400}
-      ke_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-7}
-      calm_checks: {type: integer, minimum: 1, default: 3}
-      overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}
-      numerics: {$ref: "#/$defs/numerics", default: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}}
+      packed_fraction: {type: number, exclusiveMinimum: 0.3, maximum: 0.91,
+                        description: "area fraction assumed when counting the grains of a column (the settled 2D random packing's)"}
+      loose_fraction: {type: number, exclusiveMinimum: 0.05, maximum: 0.5,
+                       description: "area fraction of the loose random deposition the grains settle from; higher settles faster, too high fails to place grains"}
+      damping: {type: number, exclusiveMinimum: 0, maximum: 1,
+                description: "velocity kept per time unit while the grains rain down (1: no damping); lower settles faster"}
+      measure_height: {type: number, exclusiveMinimum: 0,
+                       description: "height (d) of the measured band; taller: more grains per sample (less noise), more cost"}
+      margin_min: {type: number, minimum: 0,
+                   description: "smallest distance (d) from the measured band to the lid and to the plate"}
+      margin_widths: {type: number, minimum: 0,
+                      description: "band-to-lid/plate margin in units of 2b (margin = max(margin_min, margin_widths x 2b)); 2b fixes the momentum balance, b costs less but biases beta (trade study)"}
+      margin_max: {type: number, exclusiveMinimum: 0,
+                   description: "cap on that margin (d); 1e6 means no cap (the study shows where a cap costs no accuracy)"}
+      full_height: {type: number, exclusiveMinimum: 0,
+                    description: "column height (d) of column: full (the experiment's 480 d)"}
+      check_interval: {type: number, exclusiveMinimum: 0,
+                       description: "time (sqrt(d/g)) between checks that the packing has come to rest"}
+      max_settle_time: {type: number, exclusiveMinimum: 0,
+                        description: "time (sqrt(d/g)) after which a packing still moving is an error"}
+      ke_tol: {type: number, exclusiveMinimum: 0,
+               description: "kinetic energy per grain (rho_s g d^3) below which a check counts as at rest"}
+      calm_checks: {type: integer, minimum: 1,
+                    description: "consecutive calm checks that declare the packing settled"}
+      overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1,
+                    description: "guard: largest contact overlap (fraction of a diameter) allowed while settling"}
+      numerics: {$ref: "#/$defs/numerics", description: "integrator settings while settling"}
   simulate:
     type: object
     additionalProperties: false
+    description: "the plate-driven DEM run of each scene (stage simulate)"
+    required: [plate_speed, numerics, sample_travel, window_travel, min_travel, measure_windows,
+               max_travel, steady_flux_tol, steady_profile_tol, steady_loss_tol, steady_bin_width,
+               janssen_k_mu, overlap_max, ke_max, no_flow_flux, progress_seconds]
     properties:
-      plate_speed: {type: number, exclusiveMinimum: 0, maximum: 5, default: 0.05}
-      numerics: {$ref: "#/$defs/numerics", default: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}}
+      plate_speed: {type: number, exclusiveMinimum: 0, maximum: 5,
+                    description: "plate speed V (sqrt(g d)); faster is cheaper but raises the inertial number (quasi-static up to ~0.2 at 2b = 16)"}
+      numerics: {$ref: "#/$defs/numerics", description: "integrator settings of the run"}
       wide_numerics:
         type: object
         additionalProperties: false
-        description: "numerics (and plate speed) overrides for bins with 2b >= min_width"
+        description: "numerics (and plate speed) overrides for bins with 2b >= min_width (wide bins need a smaller dt and, at equal inertial number, a faster plate)"
         required: [min_width]
         properties:
-          min_width: {type: number, minimum: 4}
-          dt: {type: number, exclusiveMinimum: 0, maximum: 0.1}
-          iterations: {type: integer, minimum: 1, maximum: 1000}
-          plate_speed: {type: number, exclusiveMinimum: 0, maximum: 10}
-      sample_travel: {type: number, exclusiveMinimum: 0, default: 0.25}
-      window_travel: {type: number, exclusiveMinimum: 0, default: 10.0}
-      min_travel: {type: number, minimum: 0, default: 20.0}
-      measure_windows: {type: integer, minimum: 1, default: 3}
-      max_travel: {type: number, exclusiveMinimum: 0, default: 150.0}
-      steady_flux_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02}
-      steady_profile_tol: {type: number, exclusiveMinimum: 0, default: 0.08}
-      steady_loss_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "a measured window whose flux is off eq. 1 by more than this withdraws steady state"}
-      steady_bin_width: {type: number, exclusiveMinimum: 0, default: 1.0}
-      janssen_k_mu: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.35}
-      overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1}
-      ke_max: {type: number, exclusiveMinimum: 0, default: 1.0}
-      no_flow_flux: {type: number, minimum: 0, maximum: 1, default: 0.3}
-      progress_seconds: {type: number, exclusiveMinimum: 0, default: 15}
+          min_width: {type: number, minimum: 4, description: "bins at least this wide (2b, d) take these overrides"}
+          dt: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "time step (sqrt(d/g)) in wide bins"}
+          iterations: {type: integer, minimum: 1, maximum: 1000, description: "solver iterations in wide bins"}
+          plate_speed: {type: number, exclusiveMinimum: 0, maximum: 10, description: "plate speed (sqrt(g d)) in wide bins"}
+      sample_travel: {type: number, exclusiveMinimum: 0,
+                      description: "plate travel (d) between samples of the grain records; smaller: more records, bigger files"}
+      window_travel: {type: number, exclusiveMinimum: 0,
+                      description: "plate travel (d) per measurement window; windows are the unit of steady-state tests and of the statistics"}
+      min_travel: {type: number, minimum: 0,
+                   description: "plate travel (d) before steady state can be declared (the paper's 5 cm = 20 d)"}
+      measure_windows: {type: integer, minimum: 1,
+                        description: "steady windows measured per run; more: smaller window part of the beta error, linear cost"}
+      max_travel: {type: number, exclusiveMinimum: 0,
+                   description: "plate travel (d) at which a run that never became steady stops, flagged unsteady"}
+      steady_flux_tol: {type: number, exclusiveMinimum: 0, maximum: 1,
+                        description: "a window is steady when the flux condition eq. 1 holds within this (relative)"}
+      steady_profile_tol: {type: number, exclusiveMinimum: 0,
+                           description: "... and its profile differs from the previous window's by at most this mean |du| (units of V)"}
+      steady_loss_tol: {type: number, exclusiveMinimum: 0, maximum: 1,
+                        description: "a measured window whose flux is off eq. 1 by more than this withdraws steady state"}
+      steady_bin_width: {type: number, exclusiveMinimum: 0,
+                         description: "bin width (d) of the per-window velocity profile of the steady-state test"}
+      janssen_k_mu: {type: number, exclusiveMinimum: 0, maximum: 10,
+                     description: "K tan(delta_eff) of the saturated Janssen stress the lid presses with, b cos(theta)/(K mu_eff) (measured 0.35 at 2b = 16)"}
+      overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1,
+                    description: "guard: largest contact overlap (fraction of a diameter); beyond it the run stops with an error naming scene and time"}
+      ke_max: {type: number, exclusiveMinimum: 0,
+               description: "guard: kinetic energy per grain (rho_s g d^3) that stops a run as a blow-up"}
+      no_flow_flux: {type: number, minimum: 0, maximum: 1,
+                     description: "guard: after min_travel, a column whose mean relative velocity stays below this has arched (no flow): the run stops"}
+      progress_seconds: {type: number, exclusiveMinimum: 0,
+                         description: "wall-clock seconds between progress lines in the run's log"}
   profile:
     type: object
     additionalProperties: false
+    description: "coarse-graining of the runs into profiles across the bin (stage profile)"
+    required: [kernel, kernel_width, bin_width, grid_spacing, box_width, fluct_cells,
+               allow_unsteady, flux_tol, wall_exclusion]
     properties:
-      kernel: {type: string, enum: [gaussian, lucy], default: gaussian}
-      kernel_width: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.5}
-      bin_width: {type: number, exclusiveMinimum: 0, default: 1.0}
-      grid_spacing: {type: number, exclusiveMinimum: 0, default: 0.25}
-      box_width: {type: number, exclusiveMinimum: 0, default: 1.5}
+      kernel: {type: string, enum: [gaussian, lucy],
+               description: "coarse-graining kernel in y for density, concentration and stresses"}
+      kernel_width: {type: number, exclusiveMinimum: 0, maximum: 10,
+                     description: "kernel width (d); wider is smoother and blurs the wall layers (0.25-1 leaves beta unchanged)"}
+      bin_width: {type: number, exclusiveMinimum: 0,
+                  description: "width (d) of the velocity bins of u(y), the experiment's binning; at most half the narrowest width"}
+      grid_spacing: {type: number, exclusiveMinimum: 0,
+                     description: "spacing (d) of the grid the kernel fields are evaluated on"}
+      box_width: {type: number, exclusiveMinimum: 0,
+                  description: "width (d) of the sliding box of the experiment's concentration C(y)"}
       fluct_cells:
         type: array
         minItems: 1
         items: {type: number, exclusiveMinimum: 0}
-        default: [1.5, 3.0, 6.0]
-      allow_unsteady: {type: boolean, default: false}
-      flux_tol: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02}
-      wall_exclusion: {type: number, minimum: 0, default: 2.0}
+        description: "edges (d) of the square cells of the stress-fluctuation statistics (the fluctuation depends on the cell size)"
+      allow_unsteady: {type: boolean,
+                       description: "coarse-grain runs that never reached steady state (for inspection; flagged in the file)"}
+      flux_tol: {type: number, exclusiveMinimum: 0, maximum: 1,
+                 description: "the profile's flux_check passes when its mean flux is within this of 1 (eq. 1)"}
+      wall_exclusion: {type: number, minimum: 0,
+                       description: "distance (d) from the walls left out of the momentum-balance and sigma_y checks"}
   fit:
     type: object
     additionalProperties: false
+    description: "the plug-plus-parabola fit of the velocity profiles (stage fit)"
+    required: [n_boot, bootstrap_seed]
     properties:
-      n_boot: {type: integer, minimum: 0, maximum: 100000, default: 200}
-      bootstrap_seed: {type: integer, minimum: 0, default: 0}
+      n_boot: {type: integer, minimum: 0, maximum: 100000,
+               description: "bootstrap resamples for the beta intervals; the fit's cost is linear in it"}
+      bootstrap_seed: {type: integer, minimum: 0,
+                       description: "seed of the bootstrap's random numbers (reproducible intervals)"}
   model:
     type: object
     additionalProperties: false
+    description: "the stress-fluctuation model eq. 4 (stage model)"
+    required: [calibration_width, calibration_tilt, phi_source, phi_deg, global_fit]
     properties:
-      calibration_width: {type: number, minimum: 4, default: 16}
-      calibration_tilt: {type: number, minimum: 0, exclusiveMaximum: 90, default: 0}
-      phi_source: {type: string, enum: [config, measured], default: config}
-      phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 18.0}
-      global_fit: {type: boolean, default: false}
+      calibration_width: {type: number, minimum: 4,
+                          description: "bin width 2b (d) of the scene alpha and dtau are fitted at (the paper's 16 d); must name a simulated scene"}
+      calibration_tilt: {type: number, minimum: 0, exclusiveMaximum: 90,
+                         description: "tilt (degree) of the calibration scene"}
+      phi_source: {type: string, enum: [config, measured],
+                   description: "internal friction angle of eq. 8: config takes phi_deg, measured the DEM's effective wall friction angle"}
+      phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90,
+                description: "internal friction angle phi (degree) when phi_source is config (the paper's 18)"}
+      global_fit: {type: boolean,
+                   description: "fit alpha, dtau to every free scene at once instead of the calibration scene alone"}
   ngf:
     type: object
     additionalProperties: false
+    description: "the nonlocal granular fluidity model beside eq. 4 (issue 9)"
+    required: [phi_deg, stresses, grid_points]
     properties:
-      phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 18.0}
-      stresses: {type: string, enum: [closed_form, measured], default: closed_form}
-      grid_points: {type: integer, minimum: 51, maximum: 100001, default: 801}
+      phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90,
+                description: "friction angle phi (degree) of the closed-form stresses"}
+      stresses: {type: string, enum: [closed_form, measured],
+                 description: "stresses the model is solved with: closed_form (eq. 3/8) or measured (the DEM profiles)"}
+      grid_points: {type: integer, minimum: 51, maximum: 100001,
+                    description: "grid points across the bin of the fluidity solver; more: accurate wall layers, linear cost"}
   tradeoff:
     type: object
     additionalProperties: false
     description: "speed-accuracy study points (not part of `rule all`; target results/figures/fig_tradeoff.png)"
+    required: [reference, points]
     properties:
-      reference: {type: string, default: reference}
+      reference: {type: string,
+                  description: "name of the reference point; a point's errors are against `reference` or `reference_*` of its scene"}
       points:
         type: array
-        default: []
+        description: "the study points: each is the default configuration with its overrides, for one scene"
         items:
           type: object
           additionalProperties: false
           required: [name, width]
           properties:
-            name: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
-            width: {type: number, minimum: 2}
-            tilt_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 0}
+            name: {type: string, pattern: "^[A-Za-z0-9_.-]+$",
+                   description: "point name (file names under results/tradeoff/)"}
+            width: {type: number, minimum: 2, description: "bin width 2b (d) of the point's scene"}
+            tilt_deg: {type: number, minimum: 0, exclusiveMaximum: 90, default: 0,
+                       description: "tilt (degree) of the point's scene"}
             seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1, default: [1],
                     description: "seeds run for this point; points with equal DEM settings share runs"}
             windows: {type: integer, minimum: 1,
                       description: "use only the first N measured windows of each seed (cost prorated by plate travel)"}
-            column: {type: string, enum: [lid, full], default: lid}
-            overrides: {type: object, default: {}}
+            column: {type: string, enum: [lid, full], default: lid,
+                     description: "column of the point's scene (as scenes.column)"}
+            overrides: {type: object, default: {},
+                        description: "dotted config keys and the values this point changes, e.g. simulate.numerics.dt: 0.01"}
   figures:
     type: object
     additionalProperties: false
+    description: "the figures and the claims table (stage figures)"
+    required: [dpi, snapshot_seed]
     properties:
-      dpi: {type: integer, minimum: 30, maximum: 1200, default: 150}
-      snapshot_seed: {type: integer, minimum: 0, default: 1}
+      dpi: {type: integer, minimum: 30, maximum: 1200,
+            description: "resolution of the PNG figures (the PDFs are vector)"}
+      snapshot_seed: {type: integer, minimum: 0,
+                      description: "seed whose run draws the force-network snapshot (Fig. 9); must be in scenes.seeds"}

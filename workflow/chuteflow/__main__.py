@@ -1,5 +1,6 @@
 """Command line: `python -m chuteflow provenance FILE...` prints where a result came from;
-`python -m chuteflow tradeoff-table results/tradeoff/summary.nc` prints the study as a table."""
+`python -m chuteflow tradeoff-table results/tradeoff/summary.nc` prints the study as a table;
+`python -m chuteflow config-doc` prints config/README.md (every config key)."""
 import argparse
 import json
 import sys
@@ -44,7 +45,13 @@ def main(argv=None):
     pv.add_argument("files", nargs="+")
     tt = sub.add_parser("tradeoff-table", help="print a trade-study summary as a markdown table")
     tt.add_argument("summary")
+    sub.add_parser("config-doc", help="print config/README.md from the schema and config.yaml")
     args = ap.parse_args(argv)
+    if args.cmd == "config-doc":
+        from .configdoc import markdown
+
+        print(markdown(), end="")
+        return 0
     if args.cmd == "tradeoff-table":
         return tradeoff_table(args.summary)
     return provenance(args.files)

@@ -1,0 +1,29 @@
+"""Linters as tests (run by CI through the README's test command): ruff and snakemake --lint."""
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+from conftest import ROOT, copy_workflow, snakemake_bin
+
+# Deployment is the exact pip lock (environment.txt), not conda or containers: this one
+# snakemake lint is a deliberate choice, every other lint fails the test.
+ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
+
+
+def test_ruff_is_clean():
+    ruff = Path(sys.executable).with_name("ruff")
+    res = subprocess.run([str(ruff), "check", "--no-cache", "."], cwd=ROOT, capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_snakemake_lint_finds_nothing_but_the_accepted(tmp_path):
+    wd = copy_workflow(tmp_path)
+    res = subprocess.run([snakemake_bin(), "--lint", "--configfile", "config/smoke.yaml"],
+                         cwd=wd, capture_output=True, text=True, timeout=300)
+    out = res.stdout + res.stderr
+    assert "Lints for rule" in out or res.returncode == 0, out   # the linter really ran
+    found = set(re.findall(r"^\s*\* (.+?):?$", out, re.MULTILINE))
+    assert found <= ACCEPTED_LINTS, f"new snakemake lints: {found - ACCEPTED_LINTS}\n{out[-4000:]}"
+    assert "Lints for snakefile" not in out, out   # e.g. mixed rules and functions
