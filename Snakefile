@@ -4,11 +4,15 @@ from snakemake.utils import min_version, validate
 
 min_version("9.0")
 
+
 configfile: "config/config.yaml"
+
 
 validate(config, "config/schema/config.schema.yaml")
 
+
 report: "workflow/report/workflow.rst"
+
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/pack.smk"
@@ -21,9 +25,9 @@ include: "workflow/rules/tradeoff.smk"
 
 
 rule all:
+    default_target: True
     input:
         ALL_FIGURES,
         "results/summary.csv",
         "results/model/predictions.nc",
         "results/fits/beta_vs_width.nc",
-    default_target: True

@@ -1,4 +1,5 @@
-"""Linters as tests (run by CI through the README's test command): ruff and snakemake --lint."""
+"""Linters as tests (run by CI through the README's test command): ruff, snakefmt and
+snakemake --lint."""
 import re
 import subprocess
 import sys
@@ -27,3 +28,10 @@ def test_snakemake_lint_finds_nothing_but_the_accepted(tmp_path):
     found = set(re.findall(r"^\s*\* (.+?):?$", out, re.MULTILINE))
     assert found <= ACCEPTED_LINTS, f"new snakemake lints: {found - ACCEPTED_LINTS}\n{out[-4000:]}"
     assert "Lints for snakefile" not in out, out   # e.g. mixed rules and functions
+
+
+def test_snakefmt_is_clean():
+    snakefmt = Path(sys.executable).with_name("snakefmt")
+    res = subprocess.run([str(snakefmt), "--check", "Snakefile", "workflow/rules"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr   # 1: would reformat, 2+: cannot parse

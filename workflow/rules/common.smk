@@ -7,14 +7,21 @@ from chuteflow.simulate import scene_params
 
 check(config)
 
-GROUPS = groups(config)                      # scene group -> scenes (one per seed)
+GROUPS = groups(config)  # scene group -> scenes (one per seed)
 GROUP_IDS = sorted(GROUPS)
-VERTICAL_FREE = sorted(g for g, sc in GROUPS.items()
-                       if sc[0].tilt_deg == 0 and sc[0].variant == "free")
-TILT_GROUPS = sorted((g for g, sc in GROUPS.items()
-                      if sc[0].width == config["scenes"]["tilt_width"] and sc[0].variant == "free"),
-                     key=lambda g: GROUPS[g][0].tilt_deg)
+VERTICAL_FREE = sorted(
+    g for g, sc in GROUPS.items() if sc[0].tilt_deg == 0 and sc[0].variant == "free"
+)
+TILT_GROUPS = sorted(
+    (
+        g
+        for g, sc in GROUPS.items()
+        if sc[0].width == config["scenes"]["tilt_width"] and sc[0].variant == "free"
+    ),
+    key=lambda g: GROUPS[g][0].tilt_deg,
+)
 CALIBRATION = calibration_group(config)
+
 
 # Small jobs (seconds to a minute each: fits, model, figures, claims) run on the host that
 # runs Snakemake, never as cluster jobs; the DEM, coarse-graining and study runs are the
@@ -53,31 +60,52 @@ def simulate_params(wildcards):
     """This scene's simulate section (wide bins take `wide_numerics`, see
     chuteflow.simulate.scene_params) and the physics."""
     scene = Scene.parse(wildcards.scene)
-    return {"simulate": scene_params(config["simulate"], scene.width), "physics": config["physics"]}
+    return {
+        "simulate": scene_params(config["simulate"], scene.width),
+        "physics": config["physics"],
+    }
 
 
 # --- figures --------------------------------------------------------------------------
 SNAPSHOT_RUN = f"results/runs/{CALIBRATION}_s{config['figures']['snapshot_seed']}.nc"
-TILTED_EXAMPLE = (max(TILT_GROUPS, key=lambda g: GROUPS[g][0].tilt_deg) if TILT_GROUPS
-                  else CALIBRATION)
+TILTED_EXAMPLE = (
+    max(TILT_GROUPS, key=lambda g: GROUPS[g][0].tilt_deg)
+    if TILT_GROUPS
+    else CALIBRATION
+)
 FIGURE_INPUTS = {
-    "fig05_velocity": dict(profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE],
-                           fits=[f"results/fits/{g}.nc" for g in VERTICAL_FREE]),
+    "fig05_velocity": dict(
+        profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE],
+        fits=[f"results/fits/{g}.nc" for g in VERTICAL_FREE],
+    ),
     "fig06_beta": dict(beta="results/fits/beta_vs_width.nc"),
-    "fig07_concentration": dict(profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]),
-    "fig08_14_stress_theory": dict(profiles=sorted({f"results/profiles/{CALIBRATION}.nc",
-                                                    f"results/profiles/{TILTED_EXAMPLE}.nc"}),
-                                   params="results/model/params.nc"),
+    "fig07_concentration": dict(
+        profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]
+    ),
+    "fig08_14_stress_theory": dict(
+        profiles=sorted(
+            {
+                f"results/profiles/{CALIBRATION}.nc",
+                f"results/profiles/{TILTED_EXAMPLE}.nc",
+            }
+        ),
+        params="results/model/params.nc",
+    ),
     "fig09_force_network": dict(run=SNAPSHOT_RUN),
     "fig10_stress_profiles": dict(profile=f"results/profiles/{CALIBRATION}.nc"),
     "fig11_model_widths": dict(predictions="results/model/predictions.nc"),
     "fig13_model_tilts": dict(predictions="results/model/predictions.nc"),
-    "fig_fluctuations": dict(profile=f"results/profiles/{CALIBRATION}.nc",
-                             params="results/model/params.nc"),
-    "fig_ngf_compare": dict(predictions="results/model/predictions.nc",
-                            ngf="results/model/ngf_predictions.nc"),
+    "fig_fluctuations": dict(
+        profile=f"results/profiles/{CALIBRATION}.nc", params="results/model/params.nc"
+    ),
+    "fig_ngf_compare": dict(
+        predictions="results/model/predictions.nc",
+        ngf="results/model/ngf_predictions.nc",
+    ),
 }
-ALL_FIGURES = [f"results/figures/{n}.{ext}" for n in FIGURE_INPUTS for ext in ("png", "pdf")]
+ALL_FIGURES = [
+    f"results/figures/{n}.{ext}" for n in FIGURE_INPUTS for ext in ("png", "pdf")
+]
 # Figures outside `rule all` (their inputs are separate studies).
 FIGURE_INPUTS["fig_tradeoff"] = dict(summary="results/tradeoff/summary.nc")
 
@@ -108,10 +136,14 @@ def tradeoff_run_params(wildcards):
 
 
 def tradeoff_point_params(wildcards):
-    return {"tradeoff": {"points": [tradeoff_point(wildcards.point)]},
-            **params_of("profile", "fit")}
+    return {
+        "tradeoff": {"points": [tradeoff_point(wildcards.point)]},
+        **params_of("profile", "fit"),
+    }
 
 
 def tradeoff_point_runs(wildcards):
-    return [f"results/tradeoff/runs/{_tradeoff.run_source(TRADEOFF['points'], wildcards.point, s)}.nc"
-            for s in _tradeoff.point_seeds(tradeoff_point(wildcards.point))]
+    return [
+        f"results/tradeoff/runs/{_tradeoff.run_source(TRADEOFF['points'], wildcards.point, s)}.nc"
+        for s in _tradeoff.point_seeds(tradeoff_point(wildcards.point))
+    ]

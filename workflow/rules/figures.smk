@@ -15,16 +15,16 @@ rule figure:
             labels={"figure": "{name}"},
         ),
         pdf="results/figures/{name}.pdf",
+    log:
+        "results/logs/figures/{name}.log",
+    benchmark:
+        "results/benchmarks/figures/{name}.tsv"
     wildcard_constraints:
         name="|".join(FIGURE_INPUTS),
     params:
         figure="{name}",
         cfg=params_of("figures"),
         code=code_version("figures"),
-    log:
-        "results/logs/figures/{name}.log",
-    benchmark:
-        "results/benchmarks/figures/{name}.tsv"
     script:
         "../scripts/figure.py"
 
@@ -40,13 +40,13 @@ rule claims:
         ngf="results/model/ngf_predictions.nc",
     output:
         report("results/summary.csv", caption="../report/claims.rst", category="Claims"),
-    params:
-        figure="claims",
-        cfg=params_of("figures"),
-        code=code_version("figures"),
     log:
         "results/logs/figures/claims.log",
     benchmark:
         "results/benchmarks/figures/claims.tsv"
+    params:
+        figure="claims",
+        cfg=params_of("figures"),
+        code=code_version("figures"),
     script:
         "../scripts/figure.py"

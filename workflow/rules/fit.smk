@@ -4,13 +4,13 @@ rule fit_scene:
         "results/profiles/{group}.nc",
     output:
         "results/fits/{group}.nc",
-    params:
-        cfg=params_of("fit"),
-        code=code_version("fit"),
     log:
         "results/logs/fit/{group}.log",
     benchmark:
         "results/benchmarks/fit/{group}.tsv"
+    params:
+        cfg=params_of("fit"),
+        code=code_version("fit"),
     script:
         "../scripts/fit_scene.py"
 
@@ -21,12 +21,12 @@ rule beta_vs_width:
         [f"results/fits/{g}.nc" for g in VERTICAL_FREE],
     output:
         "results/fits/beta_vs_width.nc",
-    params:
-        cfg=params_of("fit"),
-        code=code_version("fit"),
     log:
         "results/logs/fit/beta_vs_width.log",
     benchmark:
         "results/benchmarks/fit/beta_vs_width.tsv"
+    params:
+        cfg=params_of("fit"),
+        code=code_version("fit"),
     script:
         "../scripts/beta_vs_width.py"

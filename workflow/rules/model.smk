@@ -2,17 +2,20 @@ rule model_fit:
     """alpha, dtau of eq. 4 fitted at the calibration scene (or globally)."""
     input:
         calibration=f"results/profiles/{CALIBRATION}.nc",
-        profiles=lambda wc: ([f"results/profiles/{g}.nc" for g in GROUP_IDS]
-                             if config["model"]["global_fit"] else []),
+        profiles=lambda wc: (
+            [f"results/profiles/{g}.nc" for g in GROUP_IDS]
+            if config["model"]["global_fit"]
+            else []
+        ),
     output:
         "results/model/params.nc",
-    params:
-        cfg=params_of("model"),
-        code=code_version("model"),
     log:
         "results/logs/model/params.log",
     benchmark:
         "results/benchmarks/model/params.tsv"
+    params:
+        cfg=params_of("model"),
+        code=code_version("model"),
     script:
         "../scripts/model_fit.py"
 
@@ -24,13 +27,13 @@ rule model_predict:
         profiles=[f"results/profiles/{g}.nc" for g in GROUP_IDS],
     output:
         "results/model/predictions.nc",
-    params:
-        cfg=params_of("model"),
-        code=code_version("model"),
     log:
         "results/logs/model/predictions.log",
     benchmark:
         "results/benchmarks/model/predictions.tsv"
+    params:
+        cfg=params_of("model"),
+        code=code_version("model"),
     script:
         "../scripts/model_predict.py"
 
@@ -41,13 +44,13 @@ rule ngf_fit:
         calibration=f"results/profiles/{CALIBRATION}.nc",
     output:
         "results/model/ngf_params.nc",
-    params:
-        cfg=params_of("ngf"),
-        code=code_version("ngf"),
     log:
         "results/logs/model/ngf_params.log",
     benchmark:
         "results/benchmarks/model/ngf_params.tsv"
+    params:
+        cfg=params_of("ngf"),
+        code=code_version("ngf"),
     script:
         "../scripts/ngf_fit.py"
 
@@ -60,12 +63,12 @@ rule ngf_predict:
         profiles=[f"results/profiles/{g}.nc" for g in GROUP_IDS],
     output:
         "results/model/ngf_predictions.nc",
-    params:
-        cfg=params_of("ngf"),
-        code=code_version("ngf"),
     log:
         "results/logs/model/ngf_predictions.log",
     benchmark:
         "results/benchmarks/model/ngf_predictions.tsv"
+    params:
+        cfg=params_of("ngf"),
+        code=code_version("ngf"),
     script:
         "../scripts/ngf_predict.py"

@@ -3,9 +3,6 @@ rule pack:
     tilt and variant of the width)."""
     output:
         "results/packings/{packing}.nc",
-    params:
-        cfg=params_of("pack", "physics"),
-        code=code_version("pack"),
     log:
         "results/logs/pack/{packing}.log",
     benchmark:
@@ -14,5 +11,8 @@ rule pack:
         # longest measured 3.3 min (2b = 44), RSS 0.11 GB
         runtime=per_attempt(15),
         mem_mb=per_attempt(500),
+    params:
+        cfg=params_of("pack", "physics"),
+        code=code_version("pack"),
     script:
         "../scripts/pack.py"

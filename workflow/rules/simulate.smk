@@ -4,9 +4,6 @@ rule simulate:
         packing=lambda wc: f"results/packings/{Scene.parse(wc.scene).packing_id}.nc",
     output:
         "results/runs/{scene}.nc",
-    params:
-        cfg=simulate_params,
-        code=code_version("simulate"),
     log:
         "results/logs/simulate/{scene}.log",
     benchmark:
@@ -15,5 +12,8 @@ rule simulate:
         # longest production run 12 min (2b = 44), largest RSS 0.2 GB (README, Benchmarks)
         runtime=per_attempt(30),
         mem_mb=per_attempt(1000),
+    params:
+        cfg=simulate_params,
+        code=code_version("simulate"),
     script:
         "../scripts/simulate.py"

@@ -7,9 +7,6 @@ rule tradeoff_run:
     """Pack and simulate one seed of a study point, timed (a guard's stop is recorded)."""
     output:
         "results/tradeoff/runs/{run}.nc",
-    params:
-        cfg=tradeoff_run_params,
-        code=code_version("tradeoff_run"),
     log:
         "results/logs/tradeoff/runs/{run}.log",
     benchmark:
@@ -18,6 +15,9 @@ rule tradeoff_run:
         # longest measured 27 min per seed (2b = 44 at dt 0.01, V 0.05), RSS 0.2 GB
         runtime=per_attempt(60),
         mem_mb=per_attempt(1000),
+    params:
+        cfg=tradeoff_run_params,
+        code=code_version("tradeoff_run"),
     script:
         "../scripts/tradeoff_run.py"
 
@@ -28,9 +28,6 @@ rule tradeoff_point:
         tradeoff_point_runs,
     output:
         "results/tradeoff/points/{point}.nc",
-    params:
-        cfg=tradeoff_point_params,
-        code=code_version("tradeoff"),
     log:
         "results/logs/tradeoff/{point}.log",
     benchmark:
@@ -39,6 +36,9 @@ rule tradeoff_point:
         # coarse-grains up to 4 seeds x 12 windows at once (profile-like memory)
         runtime=per_attempt(15),
         mem_mb=per_attempt(2000),
+    params:
+        cfg=tradeoff_point_params,
+        code=code_version("tradeoff"),
     script:
         "../scripts/tradeoff_point.py"
 
@@ -49,12 +49,12 @@ rule tradeoff_summary:
         [f"results/tradeoff/points/{p}.nc" for p in TRADEOFF_POINTS],
     output:
         "results/tradeoff/summary.nc",
-    params:
-        cfg={"tradeoff": {"reference": TRADEOFF["reference"]}},
-        code=code_version("tradeoff"),
     log:
         "results/logs/tradeoff/summary.log",
     benchmark:
         "results/benchmarks/tradeoff/summary.tsv"
+    params:
+        cfg={"tradeoff": {"reference": TRADEOFF["reference"]}},
+        code=code_version("tradeoff"),
     script:
         "../scripts/tradeoff_summary.py"
