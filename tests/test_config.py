@@ -5,8 +5,9 @@ from pathlib import Path
 import pytest
 import yaml
 from chuteflow import configdoc
-from chuteflow.config import check
+from chuteflow.config import ConfigError, check
 from conftest import ROOT, copy_workflow, run_snakemake
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 SCHEMA = str(ROOT / "config" / "schema" / "config.schema.yaml")
@@ -58,13 +59,14 @@ BAD = [  # (dotted key, bad value, text the message must contain)
     ("simulate.max_travel", 5.0, "max_travel"),                       # contradictory
     ("pack.packed_fraction", 0.4, "loose_fraction"),
     ("pack.margin_max", 2.0, "margin_max"),                            # below margin_min
+    ("simulate.max_travel", 1.0e6, "windows per run"),                 # window ids overflow
 ]
 
 
 @pytest.mark.parametrize("key,value,needle", BAD, ids=[f"{k}={v}" for k, v, _ in BAD])
 def test_bad_config_is_refused_naming_the_key(cfg, key, value, needle):
     bad = _set(copy.deepcopy(cfg), key, value)
-    with pytest.raises(Exception) as exc:
+    with pytest.raises((WorkflowError, ConfigError)) as exc:
         validate(bad, SCHEMA)
         check(bad)
     assert needle in str(exc.value)
@@ -75,6 +77,16 @@ def test_good_configs_pass(cfg):
         c = yaml.safe_load((ROOT / "config" / path).read_text())
         validate(c, SCHEMA)
         check(c)
+
+
+def test_paper_overlay_is_a_valid_config_with_enough_statistics():
+    from snakemake.utils import update_config
+    c = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    update_config(c, yaml.safe_load((ROOT / "config" / "paper.yaml").read_text()))
+    validate(c, SCHEMA)
+    check(c)
+    assert len(c["scenes"]["seeds"]) >= 4 and c["simulate"]["measure_windows"] >= 6
+    assert c["scenes"]["widths"] == [10, 16, 28, 44]  # only statistics change
 
 
 def test_a_missing_key_is_named(cfg):

@@ -33,7 +33,7 @@ def test_force_on_resting_grain_is_minus_its_weight():
                   physics(), NUM, wall_x_range=(-5, 2), plate_x=0.0)
     c.step(300)
     ct = c.contacts()
-    assert list(ct["b"]) == [dem.PLATE]
+    assert list(ct["partner"]) == [dem.PLATE]
     assert ct["fx"][0] == pytest.approx(-c.mass[0], rel=1e-6)
     assert abs(ct["fy"][0]) < 1e-9
 
@@ -44,7 +44,7 @@ def test_pair_force_sign_and_branch_convention():
                   (1.0, 0.0), physics(), NUM, wall_x_range=(-5, 2), plate_x=0.0)
     c.step(500)
     ct = c.contacts()
-    pair = np.nonzero(ct["b"] >= 0)[0]
+    pair = np.nonzero(ct["partner"] >= 0)[0]
     assert len(pair) == 1
     i = pair[0]
     upper = 1 if ct["a"][i] == 1 else 0
@@ -100,7 +100,7 @@ def test_contact_friction_equals_configured_value_for_every_pair_type():
 def test_settled_column_force_balance(small_packing):
     c = settled(small_packing)
     ct = c.contacts()
-    boundary = ct["b"] < 0
+    boundary = ct["partner"] < 0
     weight = c.mass.sum()
     assert -ct["fx"][boundary].sum() == pytest.approx(weight, rel=0.01)
     # Lateral forces of the two walls cancel.
@@ -111,14 +111,14 @@ def test_tilted_bin_lower_wall_carries_the_load(small_packing):
     th = math.radians(45)
     c = settled(small_packing, gravity=(math.cos(th), -math.sin(th)))
     st, ct = c.state(), c.contacts()
-    wall = ct["b"] == dem.WALL
+    wall = ct["partner"] == dem.WALL
     lower = wall & (st["y"][ct["a"]] < 0)
     upper = wall & (st["y"][ct["a"]] > 0)
     f_lower, f_upper = ct["fy"][lower].sum(), ct["fy"][upper].sum()
     assert f_lower > 0  # the lower wall pushes the grains up (+y)
     assert f_lower > 3 * abs(f_upper)
     # walls and plate (by friction) together carry the across-channel weight m g sin(theta)
-    boundary = ct["b"] < 0
+    boundary = ct["partner"] < 0
     assert ct["fy"][boundary].sum() == pytest.approx(c.mass.sum() * math.sin(th), rel=0.01)
     assert -ct["fx"][boundary].sum() == pytest.approx(c.mass.sum() * math.cos(th), rel=0.01)
 
@@ -140,7 +140,7 @@ def test_lid_presses_with_the_configured_force(small_packing, cfg):
     for _ in range(20):
         c.step(20)
         ct = c.contacts()
-        forces.append(ct["fx"][ct["b"] == dem.LID].sum())
+        forces.append(ct["fx"][ct["partner"] == dem.LID].sum())
     assert np.mean(forces) == pytest.approx(f_lid, rel=0.05)
 
 
@@ -214,3 +214,50 @@ def test_full_column_mode_runs_with_a_free_surface(cfg):
     mid = 0.5 * pk.attrs["column_height"]
     assert ds.attrs["band_h_lo"] < mid < ds.attrs["band_h_hi"]
     assert ds.attrs["steady"] == 1
+
+
+def test_lid_servo_converges_to_a_janssen_fixed_point():
+    """Plate reaction of a Janssen column: F_sat + (F_lid - F_sat) q; the servo must reach
+    F_sat from either side, never move more than max_change per window, and stop at gain 0."""
+    f_sat, q = 300.0, 0.2
+    for f0 in (150.0, 500.0):
+        s = simulate.LidServo(f0, gain=1.0, balance_tol=0.02, max_change=0.5)
+        steps = []
+        for _ in range(8):
+            before = s.force
+            s.update(f_sat + (s.force - f_sat) * q)
+            steps.append(abs(s.force - before) / before)
+        assert s.force == pytest.approx(f_sat, rel=1e-4)
+        assert max(steps) <= 0.5 + 1e-12
+        assert s.balanced(f_sat + (s.force - f_sat) * q)
+    assert simulate.LidServo.from_params({"gain": 0.0, "balance_tol": 0.05}, 100.0) is None
+    assert simulate.LidServo.from_params(None, 100.0) is None
+
+
+def test_lid_servo_balances_plate_and_lid_in_a_run(small_packing, cfg):
+    """Under the servo the measured windows see a constant lid load that the plate's
+    reaction matches (the walls carry the weight), and the load actually moved."""
+    sim = copy.deepcopy(cfg["simulate"])
+    sim["lid_servo"] = {"gain": 1.0, "balance_tol": 0.06, "max_change": 0.5}
+    run = simulate.run_scene(Scene(8, 0, 1), small_packing, cfg["physics"], sim)
+    meas = run["window_steady"].values == 1
+    lid = run["window_lid_force"].values
+    ratio = run["window_plate_load"].values / lid
+    assert run.attrs["steady"] == 1
+    assert np.ptp(lid[meas]) == 0.0
+    assert run.attrs["lid_force"] != run.attrs["lid_force_initial"]
+    assert abs(ratio[meas].mean() - 1.0) < 0.1
+    assert run.attrs["lid_k_mu_eff"] == pytest.approx(
+        sim["janssen_k_mu"] * run.attrs["lid_force_initial"] / run.attrs["lid_force"])
+
+
+def test_gravity_scale_scales_the_lid_and_the_contact_forces(small_packing, cfg):
+    sim = copy.deepcopy(cfg["simulate"])
+    sim.update(gravity_scale=2.0, measure_windows=1)
+    run = simulate.run_scene(Scene(8, 0, 1), small_packing, cfg["physics"], sim)
+    base = simulate.lid_force(4.0, float(small_packing.attrs["area_fraction"]),
+                              sim["janssen_k_mu"])
+    assert run.attrs["lid_force_initial"] == pytest.approx(2.0 * base)
+    assert run.attrs["gravity_scale"] == 2.0
+    # the plate carries weight + lid minus wall friction: of the order of the lid load
+    assert 1.0 < run["window_plate_load"].values[-1] / base < 4.0

@@ -124,7 +124,8 @@ properties:
     description: "the plate-driven DEM run of each scene (stage simulate)"
     required: [plate_speed, numerics, sample_travel, window_travel, min_travel, measure_windows,
                max_travel, steady_flux_tol, steady_profile_tol, steady_loss_tol, steady_bin_width,
-               janssen_k_mu, overlap_max, ke_max, no_flow_flux, progress_seconds]
+               jam_top_speed, jam_windows, janssen_k_mu, lid_servo, gravity_scale, overlap_max,
+               ke_max, no_flow_flux, progress_seconds]
     properties:
       plate_speed: {type: number, exclusiveMinimum: 0, maximum: 5,
                     description: "plate speed V (sqrt(g d)); faster is cheaper but raises the inertial number (quasi-static up to ~0.2 at 2b = 16)"}
@@ -157,8 +158,23 @@ properties:
                         description: "a measured window whose flux is off eq. 1 by more than this withdraws steady state"}
       steady_bin_width: {type: number, exclusiveMinimum: 0,
                          description: "bin width (d) of the per-window velocity profile of the steady-state test"}
+      jam_top_speed: {type: number, minimum: 0, maximum: 1,
+                      description: "a column top moving slower than this fraction of the plate speed after min_travel counts towards a jam"}
+      jam_windows: {type: integer, minimum: 1,
+                    description: "that many consecutive slow windows: the column has arched and jammed; the run stops, flagged"}
       janssen_k_mu: {type: number, exclusiveMinimum: 0, maximum: 10,
-                     description: "K tan(delta_eff) of the saturated Janssen stress the lid presses with, b cos(theta)/(K mu_eff) (measured 0.35 at 2b = 16)"}
+                     description: "K tan(delta_eff) for the initial lid stress b cos(theta)/(K mu) (rho g d); the lid servo corrects it per scene"}
+      lid_servo:
+        type: object
+        additionalProperties: false
+        description: "brings the lid load to the column's saturated Janssen stress while not measuring (plate load = lid load); gain 0 keeps the janssen_k_mu load"
+        required: [gain, balance_tol, max_change]
+        properties:
+          gain: {type: number, minimum: 0, maximum: 1, description: "fraction of the plate-minus-lid load difference applied per window (1: fixed-point step; 0: servo off)"}
+          balance_tol: {type: number, exclusiveMinimum: 0, maximum: 1, description: "steady state needs |plate load / lid load - 1| within this (window mean)"}
+          max_change: {type: number, exclusiveMinimum: 0, maximum: 1, description: "largest relative change of the lid load per window"}
+      gravity_scale: {type: number, exclusiveMinimum: 0, maximum: 100,
+                      description: "multiplies gravity (and the lid load): every stress scales with it; with V ~ sqrt(g) the inertial number is unchanged, so u(y) must not move (pressure-scaling check, issue 13)"}
       overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1,
                     description: "guard: largest contact overlap (fraction of a diameter); beyond it the run stops with an error naming scene and time"}
       ke_max: {type: number, exclusiveMinimum: 0,

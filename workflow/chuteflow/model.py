@@ -25,6 +25,8 @@ from pathlib import Path
 import numpy as np
 from scipy import integrate, optimize
 
+from . import lsq
+
 
 class ModelError(ValueError):
     """Parameters outside the model's domain (e.g. tilt beyond the flow limit)."""
@@ -171,48 +173,47 @@ def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), 
     ys = [(np.asarray(p["y"]), np.asarray(p["u"]), np.asarray(p["u_se"]), p) for p in profiles]
 
     def resid(theta):
-        a, dt = np.exp(theta)
+        a, dtau = np.exp(theta)
         out = []
         for y, u, se, p in ys:
             ok = np.isfinite(u) & np.isfinite(se)
             um = binned_profile(y[ok], p.get("bin_width", 1.0), p["half_width"], p["tilt_deg"],
-                                a, dt, phi_deg)
-            out.append((um - u[ok]) / np.maximum(se[ok], 1e-3))
+                                a, dtau, phi_deg)
+            out.append((um - u[ok]) / np.maximum(se[ok], lsq.SE_FLOOR))
         return np.concatenate(out)
 
     lo = np.log([bounds[0][0], bounds[1][0]])
     hi = np.log([bounds[0][1], bounds[1][1]])
-    best = None
     starts = [x0, (0.1, 0.3), (2.0, 3.0), (0.3, 5.0), (5.0, 0.2)]
-    for s in starts:
-        try:
-            r = optimize.least_squares(resid, np.log(s), bounds=(lo, hi), method="trf")
-        except ModelError:
-            continue
-        if r.success and (best is None or r.cost < best.cost):
-            best = r
+    best = lsq.multistart(resid, [np.log(s) for s in starts], lo, hi, skip=ModelError)
     if best is None:
         raise ModelError("fit_alpha_dtau: no start converged")
-    a, dt = np.exp(best.x)
+    a, dtau = np.exp(best.x)
     J = best.jac
     dof = max(1, len(best.fun) - 2)
     try:
         cov_log = np.linalg.inv(J.T @ J) * (2 * best.cost / dof)
-        se = np.sqrt(np.diag(cov_log)) * np.array([a, dt])
+        se = np.sqrt(np.diag(cov_log)) * np.array([a, dtau])
     except np.linalg.LinAlgError:
         se = np.array([np.nan, np.nan])
-    at_bound = bool(np.any(np.isclose(best.x, lo, atol=1e-6) | np.isclose(best.x, hi, atol=1e-6)))
-    return {"alpha": float(a), "dtau": float(dt), "alpha_se": float(se[0]),
+    at_bound = lsq.at_bound(best.x, lo, hi)
+    return {"alpha": float(a), "dtau": float(dtau), "alpha_se": float(se[0]),
             "dtau_se": float(se[1]), "chi2_per_dof": float(2 * best.cost / dof),
             "at_bound": at_bound, "n_points": int(len(best.fun))}
 
 
 # --- I/O edges ------------------------------------------------------------------
-def _profile_dict(ds):
+def profile_dict(ds, with_stresses: bool = False) -> dict:
+    """The fields of a profile dataset that the model and NGF fits use (one adapter for
+    both): binned u and its error, geometry, and optionally tau and P = (sigma_x+sigma_y)/2."""
     yb = ds["y_bin"].values
-    return {"y": yb, "u": ds["u"].values, "u_se": ds["u_se"].values,
-            "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
-            "bin_width": float(yb[1] - yb[0]) if len(yb) > 1 else 1.0}
+    out = {"y": yb, "u": ds["u"].values, "u_se": ds["u_se"].values,
+           "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
+           "bin_width": float(yb[1] - yb[0]) if len(yb) > 1 else 1.0}
+    if with_stresses:
+        out.update(y_stress=ds["y"].values, tau=ds["tau"].values,
+                   P=0.5 * (ds["sigma_x"].values + ds["sigma_y"].values))
+    return out
 
 
 def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
@@ -235,7 +236,7 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
            else float(p["phi_deg"]))
     sources = ([open_dataset(f, stage="profile", require=("u", "u_se")) for f in profile_paths]
                if p["global_fit"] else [cal])
-    profs = [_profile_dict(d) for d in sources
+    profs = [profile_dict(d) for d in sources
              if d.attrs["variant"] == "free" and int(d["flux_check"])]
     res = fit_alpha_dtau(profs, phi_deg=phi)
     b = float(cal.attrs["half_width"])
@@ -268,12 +269,12 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, write_dataset
+    from .io import open_dataset, provenance, var, write_dataset
 
     log = log or sys.stderr
     t0 = time.perf_counter()
     par = open_dataset(params_path, stage="model", require=("alpha", "dtau", "phi_deg"))
-    a, dt, phi = float(par["alpha"]), float(par["dtau"]), float(par["phi_deg"])
+    a, dtau, phi = float(par["alpha"]), float(par["dtau"]), float(par["phi_deg"])
     profs = [open_dataset(f, stage="profile", require=("u", "tau", "sigma_y")) for f in profile_paths]
     nmax = max(d.sizes["y_bin"] for d in profs)
     ns = len(profs)
@@ -285,12 +286,12 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
     rms, rms_num, limit, flagged, uwall, steady = [], [], [], [], [], []
     labels = []
     for i, d in enumerate(profs):
-        pr = _profile_dict(d)
+        pr = profile_dict(d)
         n = len(pr["y"])
         b, tilt = pr["half_width"], pr["tilt_deg"]
         Y[i, :n], U[i, :n], USE[i, :n] = pr["y"], pr["u"], pr["u_se"]
         try:
-            P[i, :n] = binned_profile(pr["y"], pr["bin_width"], b, tilt, a, dt, phi)
+            P[i, :n] = binned_profile(pr["y"], pr["bin_width"], b, tilt, a, dtau, phi)
         except ModelError as exc:
             print(f"[model] {profile_paths[i]}: {exc}", file=log)
         # Eq. 4 integrated with the DEM's own measured stresses: tau(y) and
@@ -298,11 +299,11 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         yg = d["y"].values
         tau_m = d["tau"].values
         taus_m = math.tan(math.radians(phi)) * d["sigma_y"].values
-        PN[i, :n] = np.interp(pr["y"], yg, solve_profile(yg, tau_m, taus_m, a, dt))
+        PN[i, :n] = np.interp(pr["y"], yg, solve_profile(yg, tau_m, taus_m, a, dtau))
         ok = np.isfinite(U[i, :n])
         rms.append(float(np.sqrt(np.nanmean((P[i, :n] - U[i, :n])[ok] ** 2))))
         rms_num.append(float(np.sqrt(np.nanmean((PN[i, :n] - U[i, :n])[ok] ** 2))))
-        lim = validity_limit_deg(b, a, dt, phi)
+        lim = validity_limit_deg(b, a, dtau, phi)
         limit.append(lim)
         flagged.append(int(np.isfinite(lim) and tilt >= lim))
         uwall.append(float(P[i, 0]))
@@ -311,27 +312,26 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         print(f"[model] {labels[-1]}: rms error closed form {rms[-1]:.3f}, with measured "
               f"stresses {rms_num[-1]:.3f}{'  (beyond validity limit: u<0 at lower wall)' if flagged[-1] else ''}",
               file=log, flush=True)
-    v = lambda arr, dims, u, n: (dims, np.asarray(arr), {"units": u, "long_name": n})  # noqa: E731
     ds = xr.Dataset({
-        "y_bin": v(Y, ("scene", "k"), "d", "bin centre across the channel"),
-        "u_dem": v(U, ("scene", "k"), "1", "DEM velocity profile (relative displacement)"),
-        "u_dem_se": v(USE, ("scene", "k"), "1", "standard error of the DEM profile"),
-        "u_model": v(P, ("scene", "k"), "1", "model prediction, closed forms eq. 6/9"),
-        "u_model_measured_stress": v(PN, ("scene", "k"), "1",
+        "y_bin": var(Y, ("scene", "k"), "d", "bin centre across the channel"),
+        "u_dem": var(U, ("scene", "k"), "1", "DEM velocity profile (relative displacement)"),
+        "u_dem_se": var(USE, ("scene", "k"), "1", "standard error of the DEM profile"),
+        "u_model": var(P, ("scene", "k"), "1", "model prediction, closed forms eq. 6/9"),
+        "u_model_measured_stress": var(PN, ("scene", "k"), "1",
                                      "model prediction, eq. 4 with the DEM's measured stresses"),
-        "rms_error": v(rms, ("scene",), "1", "rms error of the closed-form prediction"),
-        "rms_error_measured_stress": v(rms_num, ("scene",), "1",
+        "rms_error": var(rms, ("scene",), "1", "rms error of the closed-form prediction"),
+        "rms_error_measured_stress": var(rms_num, ("scene",), "1",
                                        "rms error with the DEM's measured stresses"),
-        "validity_limit_deg": v(limit, ("scene",), "degree",
+        "validity_limit_deg": var(limit, ("scene",), "degree",
                                 "smallest tilt with predicted u < 0 at the lower wall"),
-        "beyond_validity": v(flagged, ("scene",), "flag", "1: the tilt is beyond the validity limit"),
-        "width": v([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
-        "tilt_deg": v([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
-        "u_model_lower_wall": v(uwall, ("scene",), "1", "predicted u in the bin at y = -b"),
-        "profile_steady": v(steady, ("scene",), "flag", "1: the DEM profile passed the flux check"),
-    }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
-               "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
-       attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dt,
+        "beyond_validity": var(flagged, ("scene",), "flag", "1: the tilt is beyond the validity limit"),
+        "width": var([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
+        "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
+        "u_model_lower_wall": var(uwall, ("scene",), "1", "predicted u in the bin at y = -b"),
+        "profile_steady": var(steady, ("scene",), "flag", "1: the DEM profile passed the flux check"),
+    }, coords={"scene": var(labels, ("scene",), "1", "scene group"),
+               "k": var(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
+       attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dtau,
               "phi_deg": phi})
     ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
     write_dataset(ds, out_path)

@@ -30,9 +30,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import integrate, linalg, optimize
+from scipy import integrate, linalg
 
-from .model import ModelError, stresses
+from . import lsq
+from .model import ModelError, profile_dict, stresses
 
 
 def closed_form_mu_p(y, half_width, tilt_deg, phi_deg):
@@ -116,7 +117,7 @@ def fit(profiles, phi_deg=18.0, n=801, stresses_from="closed_form"):
             S = shape_profile(grid, t, P, A, mu_s)
             cols.append(_binned(p["y"][ok], p.get("bin_width", 1.0), p["half_width"], S, grid))
             obs.append(p["u"][ok] - 1.0)
-            w.append(1.0 / np.maximum(p["u_se"][ok], 1e-3))
+            w.append(1.0 / np.maximum(p["u_se"][ok], lsq.SE_FLOOR))
         return np.concatenate(cols), np.concatenate(obs), np.concatenate(w)
 
     def resid(theta):
@@ -125,37 +126,21 @@ def fit(profiles, phi_deg=18.0, n=801, stresses_from="closed_form"):
         c = np.sum(w * w * s * o) / denom if denom > 0 else 0.0
         return w * (c * s - o)
 
-    best = None
     lo, hi = [math.log(1e-3), math.log(1e-7)], [math.log(1e3), math.log(2.0)]
-    for A0 in (0.3, 1.0, 3.0):
-        for d0 in (1e-4, 1e-2, 0.1):
-            x0 = [math.log(A0), math.log(d0)]
-            try:
-                r = optimize.least_squares(resid, x0, bounds=(lo, hi))
-            except (ModelError, ValueError, linalg.LinAlgError):
-                continue
-            if r.success and (best is None or r.cost < best.cost):
-                best = r
+    starts = [[math.log(A0), math.log(d0)] for A0 in (0.3, 1.0, 3.0) for d0 in (1e-4, 1e-2, 0.1)]
+    best = lsq.multistart(resid, starts, lo, hi, skip=(ModelError, ValueError, linalg.LinAlgError))
     if best is None:
         raise ModelError("ngf.fit: no start converged")
     s, o, w = design(best.x)
     c = float(np.sum(w * w * s * o) / np.sum((w * s) ** 2))
     dof = max(1, len(o) - 3)
-    at_bound = bool(np.any(np.isclose(best.x, lo, atol=1e-6) | np.isclose(best.x, hi, atol=1e-6)))
+    at_bound = lsq.at_bound(best.x, lo, hi)
     return {"A": float(math.exp(best.x[0])), "mu_s": float(mu_max + math.exp(best.x[1])),
             "c": c, "chi2_per_dof": float(2 * best.cost / dof), "mu_max": mu_max,
             "at_bound": at_bound, "n_params": 3}
 
 
 # --- I/O edges ------------------------------------------------------------------
-def _prof(ds):
-    yb = ds["y_bin"].values
-    return {"y": yb, "u": ds["u"].values, "u_se": ds["u_se"].values,
-            "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
-            "bin_width": float(yb[1] - yb[0]), "y_stress": ds["y"].values,
-            "tau": ds["tau"].values, "P": 0.5 * (ds["sigma_x"].values + ds["sigma_y"].values)}
-
-
 def run_fit(calibration_path, cfg, out_path, log=None):
     import sys
     import time
@@ -169,7 +154,7 @@ def run_fit(calibration_path, cfg, out_path, log=None):
     t0 = time.perf_counter()
     p = cfg["ngf"]
     cal = open_dataset(calibration_path, stage="profile", require=("u", "u_se", "tau"))
-    res = fit([_prof(cal)], p["phi_deg"], p["grid_points"], p["stresses"])
+    res = fit([profile_dict(cal, with_stresses=True)], p["phi_deg"], p["grid_points"], p["stresses"])
     print(f"[ngf] A = {res['A']:.3f}, mu_s = {res['mu_s']:.4f} (mu at the wall "
           f"{res['mu_max']:.4f}), c = {res['c']:.3f}, chi2/dof = {res['chi2_per_dof']:.2f}",
           file=log, flush=True)
@@ -196,7 +181,7 @@ def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, write_dataset
+    from .io import open_dataset, provenance, var, write_dataset
 
     log = log or sys.stderr
     t0 = time.perf_counter()
@@ -210,7 +195,7 @@ def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None
     rms, rms_e, labels = [], [], []
     eyr_names = [str(s) for s in eyr["scene"].values]
     for i, d in enumerate(profs):
-        pr = _prof(d)
+        pr = profile_dict(d, with_stresses=True)
         b, n = pr["half_width"], len(pr["y"])
         grid = np.linspace(-b, b, p["grid_points"])
         if p["stresses"] == "measured":
@@ -228,15 +213,14 @@ def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None
                      if name in eyr_names else math.nan)
         print(f"[ngf] {name}: rms error NGF {rms[-1]:.3f} vs Eyring {rms_e[-1]:.3f}",
               file=log, flush=True)
-    v = lambda a, dims, u, nm: (dims, np.asarray(a), {"units": u, "long_name": nm})  # noqa: E731
     ds = xr.Dataset({
-        "u_ngf": v(U, ("scene", "k"), "1", "NGF prediction (bin-averaged)"),
-        "rms_error_ngf": v(rms, ("scene",), "1", "rms error of the NGF prediction"),
-        "rms_error_eyring": v(rms_e, ("scene",), "1", "rms error of the Eyring (eq. 4) prediction"),
-        "width": v([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
-        "tilt_deg": v([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
-    }, coords={"scene": v(labels, ("scene",), "1", "scene group"),
-               "k": v(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
+        "u_ngf": var(U, ("scene", "k"), "1", "NGF prediction (bin-averaged)"),
+        "rms_error_ngf": var(rms, ("scene",), "1", "rms error of the NGF prediction"),
+        "rms_error_eyring": var(rms_e, ("scene",), "1", "rms error of the Eyring (eq. 4) prediction"),
+        "width": var([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
+        "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
+    }, coords={"scene": var(labels, ("scene",), "1", "scene group"),
+               "k": var(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
        attrs={"title": "NGF predictions beside the stress-fluctuation model", "A": A,
               "mu_s": mu_s, "c": c, "n_params_ngf": 3, "n_params_eyring": 2,
               "calibration": str(par.attrs["calibration"]).rsplit("/", 1)[-1][:-3]})

@@ -40,8 +40,10 @@ from .tradeoff_run import (  # noqa: F401
     split_run_id,
 )
 
-METRIC_UNITS = {"dem_seconds": "s", "grain_steps_per_second": "s-1", "beta": "d", "beta_se": "d",
-                "beta_seed_sd": "d", "steady_travel": "d", "total_travel": "d",
+METRIC_UNITS = {"beta_window_trend": "d", "beta_window_trend_se": "d", "wall_drift": "d",
+                "dem_seconds": "s", "grain_steps_per_second": "s-1", "beta": "d", "beta_se": "d",
+                "beta_seed_sd": "d", "delta_10": "d", "delta_10_se": "d", "delta_e": "d",
+                "delta_e_se": "d", "steady_travel": "d", "total_travel": "d",
                 "travel_used": "d", "beta_window_sd": "d", "failed": "flag"}
 
 
@@ -65,6 +67,33 @@ def _window_betas(prof: xr.Dataset, b: float, symmetric: bool) -> np.ndarray:
     return np.array(out, float)
 
 
+def window_trend(x: np.ndarray, order: np.ndarray, seeds: np.ndarray) -> tuple[float, float]:
+    """Slope of single-window values against their measured-window index (so per window
+    of plate travel) within seeds, pooled (each seed's mean removed), with its standard
+    error.  In a closed (lid) column the wall material drifts up through the band by
+    (1 - u_wall) per unit travel and recirculates past the plate: a beta that depends on
+    how much material has recirculated shows as a trend over the windows."""
+    x, order, seeds = (np.asarray(a, float) for a in (x, order, seeds))
+    ok = np.isfinite(x)
+    x, order, seeds = x[ok], order[ok], seeds[ok]
+    xs, ts = [], []
+    for s_ in np.unique(seeds):
+        m = seeds == s_
+        if m.sum() >= 2:
+            xs.append(x[m] - x[m].mean())
+            ts.append(order[m] - order[m].mean())
+    if not xs or sum(len(a) for a in xs) < 4:
+        return math.nan, math.nan
+    xc, tc = np.concatenate(xs), np.concatenate(ts)
+    sxx = float(np.sum(tc * tc))
+    if sxx == 0:
+        return math.nan, math.nan
+    slope = float(np.sum(tc * xc) / sxx)
+    dof = len(xc) - len(xs) - 1
+    resid = xc - slope * tc
+    return slope, (float(math.sqrt(np.sum(resid ** 2) / max(dof, 1) / sxx)))
+
+
 def _lag1(x: np.ndarray, seeds: np.ndarray) -> float:
     """Lag-1 autocorrelation of consecutive windows of the same seed (pooled): near 0 means
     windows 10 d apart are independent samples of the shear zone."""
@@ -77,11 +106,35 @@ def _lag1(x: np.ndarray, seeds: np.ndarray) -> float:
     return float(np.mean((a[:, 0] - mu) * (a[:, 1] - mu)) / np.nanvar(x))
 
 
+def _per_seed(runs, c, keep, b, symmetric):
+    """Each seed's profile (its first `keep` measured windows), prorated DEM cost and
+    beta; the plate travel used in all."""
+    per, attrs, seeds, per_seed_beta, cost = [], [], [], [], []
+    travel_used = 0.0
+    for r in runs:
+        pr = profile.coarse_grain_run(r, c)
+        n_used = pr.sizes["window"] if keep is None else min(int(keep), pr.sizes["window"])
+        pr = pr.isel(window=slice(0, n_used))
+        cost.append(float(r.attrs["dem_seconds"]) * _window_cost_fraction(r, n_used))
+        travel_used += n_used * float(r.attrs["window_travel"])
+        per.append(pr)
+        attrs.append(dict(r.attrs))
+        seeds.append(int(r.attrs["seed"]))
+        # weighted like the production fit (window standard errors): the weighting
+        # alone moves beta by a few tenths of d, so every beta here uses the same one
+        uw = pr["u_window"].values
+        one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(uw, 0), b,
+                                  fits.window_se(uw), symmetric)
+        per_seed_beta.append(one["beta"])
+    return per, attrs, seeds, per_seed_beta, cost, travel_used
+
+
 def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 200,
                   log=sys.stderr) -> xr.Dataset:
     """Coarse-grain and fit a point's runs (one per seed) into its study record."""
     name = point["name"]
     c = apply_overrides(cfg, point.get("overrides", {}), ("profile",))["profile"]
+    boot_seed = int(cfg.get("fit", {}).get("bootstrap_seed", 0))  # as the production fits
     b = 0.5 * float(point["width"])
     keep = point.get("windows")
     symmetric = point.get("tilt_deg", 0.0) == 0
@@ -89,7 +142,9 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
         "dem_seconds", "grain_steps_per_second", "beta", "beta_se", "beta_seed_sd", "u_wall",
         "flux_error", "overlap_max", "overlap_mean", "inertial_number",
         "momentum_balance_error", "steady_travel", "total_travel", "travel_used",
-        "beta_window_sd", "beta_window_lag1")}
+        "beta_window_sd", "beta_window_lag1", "momentum_balance", "momentum_balance_se",
+        "delta_10", "delta_10_se", "delta_e", "delta_e_se", "u_inf", "u_wall_se",
+        "lid_k_mu_eff", "beta_window_trend", "beta_window_trend_se", "wall_drift")}
     metrics.update(failed=0, n_grains=0, n_seeds=len(runs), n_windows=0)
     u = np.full(int(round(2 * b / c["bin_width"])), np.nan)
     failed = [r.attrs["failure"] for r in runs if int(r.attrs["failed"])]
@@ -98,29 +153,13 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
     try:
         if failed:
             raise dem.DEMError(failed[0].split(": ", 1)[-1])
-        per, attrs, seeds, per_seed_beta = [], [], [], []
-        travel_used = 0.0
-        for r in runs:
-            pr = profile.coarse_grain_run(r, c)
-            n_used = pr.sizes["window"] if keep is None else min(int(keep), pr.sizes["window"])
-            pr = pr.isel(window=slice(0, n_used))
-            frac = _window_cost_fraction(r, n_used)
-            cost.append(float(r.attrs["dem_seconds"]) * frac)
-            travel_used += n_used * float(r.attrs["window_travel"])
-            per.append(pr)
-            attrs.append(dict(r.attrs))
-            seeds.append(int(r.attrs["seed"]))
-            # weighted like the production fit (window standard errors): the weighting
-            # alone moves beta by a few tenths of d, so every beta here uses the same one
-            uw = pr["u_window"].values
-            one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(uw, 0), b,
-                                      fits.window_se(uw), symmetric)
-            per_seed_beta.append(one["beta"])
+        per, attrs, seeds, per_seed_beta, cost, travel_used = _per_seed(runs, c, keep, b,
+                                                                        symmetric)
         prof = profile.combine(per, seeds, attrs, c)
         beta_window = _window_betas(prof, b, symmetric)
         u = prof["u"].values
         rr = fits.bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
-                                prof["seed"].values, symmetric, n_boot, 0)
+                                prof["seed"].values, symmetric, n_boot, boot_seed)
         metrics.update(
             dem_seconds=float(sum(cost)), travel_used=travel_used,
             grain_steps_per_second=float(np.mean([a["grain_steps_per_second"] for a in attrs])),
@@ -132,6 +171,16 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
             total_travel=float(np.sum([a["total_travel"] for a in attrs])),
             flux_error=abs(float(prof["flux"]) - 1.0),
             momentum_balance_error=float(prof["momentum_balance_error"]),
+            momentum_balance=float(prof["momentum_balance"]),
+            momentum_balance_se=float(prof["momentum_balance_se"]),
+            delta_10=rr["delta_10"], delta_10_se=rr["delta_10_se"],
+            delta_e=rr["delta_e"], delta_e_se=rr["delta_e_se"], u_inf=rr["u_inf"],
+            u_wall_se=0.5 * math.hypot(rr["u_wall_lower_se"], rr["u_wall_upper_se"]),
+            lid_k_mu_eff=float(np.mean([a.get("lid_k_mu_eff", math.nan) for a in attrs])),
+            # how far the wall material has drifted up relative to the band by the run's
+            # end (closed columns recirculate it), in d, mean over seeds
+            wall_drift=(1.0 - 0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]))
+            * float(np.mean([a["total_travel"] for a in attrs])),
             beta=rr["beta"], beta_se=rr["beta_se"],
             beta_seed_sd=float(np.std(per_seed_beta, ddof=1)) if len(runs) > 1 else math.nan,
             u_wall=0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]),
@@ -139,6 +188,8 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
             beta_window_sd=float(np.nanstd(beta_window, ddof=1)) if len(beta_window) > 1
             else math.nan,
             beta_window_lag1=_lag1(beta_window, prof["seed"].values))
+        metrics["beta_window_trend"], metrics["beta_window_trend_se"] = window_trend(
+            beta_window, prof["window"].values % profile.WINDOW_STRIDE, prof["seed"].values)
     except (dem.DEMError, profile.ProfileError, fits.FitError) as exc:
         metrics["failed"] = 1
         message = f"{type(exc).__name__}: {exc}"

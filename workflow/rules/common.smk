@@ -2,7 +2,7 @@
 # every function the rules call (no function is defined between rule definitions).
 from chuteflow import tradeoff as _tradeoff
 from chuteflow.config import check, groups, calibration_group, code_version, scene_group
-from chuteflow.scene import Scene, SCENE_PATTERN
+from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
 from chuteflow.simulate import scene_params
 
 check(config)
@@ -41,8 +41,8 @@ localrules:
 
 wildcard_constraints:
     scene=SCENE_PATTERN,
-    group=r"w\d+(\.\d+)?_t\d+(\.\d+)?_(lid|full)_(free|blocked)",
-    packing=r"w\d+(\.\d+)?_(lid|full)_s\d+",
+    group=GROUP_PATTERN,
+    packing=PACKING_PATTERN,
 
 
 def params_of(*sections):
