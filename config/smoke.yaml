@@ -22,6 +22,7 @@ pack:
   measure_height: 6
   margin_min: 4
   margin_widths: 0.5
+  margin_max: 1.0e+6
   full_height: 480
   check_interval: 0.5
   max_settle_time: 200
@@ -46,6 +47,7 @@ simulate:
   jam_windows: 3                #   ... for this many windows: arched and jammed, the run stops
   janssen_k_mu: 0.35
   lid_servo: {gain: 1.0, balance_tol: 0.06, max_change: 0.5}
+  gravity_scale: 1.0
   overlap_max: 0.1
   ke_max: 1.0
   no_flow_flux: 0.3

@@ -1,7 +1,6 @@
 """The claims table's width-trend verdict: a weighted slope with an honest error."""
 import numpy as np
 import pytest
-
 from chuteflow.claims import width_slope
 
 
@@ -27,7 +26,6 @@ def test_width_slope_error_grows_with_scatter_beyond_the_errors():
 import math  # noqa: E402
 
 import xarray as xr  # noqa: E402
-
 from chuteflow import claims  # noqa: E402
 from chuteflow.config import STAGE_MODULES  # noqa: E402
 

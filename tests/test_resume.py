@@ -9,7 +9,6 @@ import time
 import numpy as np
 import pytest
 import xarray as xr
-
 from chuteflow import pack, simulate
 from chuteflow.io import provenance, write_dataset
 from chuteflow.scene import Scene
@@ -30,8 +29,8 @@ def setup(tmp_path_factory, smoke_config):
            "simulate": {**smoke_config["simulate"], "measure_windows": 8, "max_travel": 80.0,
                         "progress_seconds": 0.5}}
     (d / "cfg.json").write_text(json.dumps(cfg))
-    reference = simulate.run_scene(sc, pk, cfg["physics"], cfg["simulate"],
-                                   open(os.devnull, "w"))
+    with open(os.devnull, "w") as quiet:
+        reference = simulate.run_scene(sc, pk, cfg["physics"], cfg["simulate"], quiet)
     return d, cfg, reference
 
 
@@ -80,12 +79,12 @@ def test_sigkill_mid_run_resumes_from_the_last_window(setup):
 
 
 def test_a_checkpoint_from_other_settings_is_never_used(setup, tmp_path):
-    d, cfg, _ = setup
     out = tmp_path / f"{SCENE}.nc"
     a = simulate.Checkpoint.for_output(out, SCENE, {"dt": 0.01})
     b = simulate.Checkpoint.for_output(out, SCENE, {"dt": 0.02})
     assert a.path == b.path and a.fingerprint != b.fingerprint
     a.save({"anything": 1})
-    assert b.load(open(os.devnull, "w")) is None and not b.path.exists()
-    a.path.write_bytes(b"\x80garbage")
-    assert a.load(open(os.devnull, "w")) is None and not a.path.exists()
+    with open(os.devnull, "w") as quiet:
+        assert b.load(quiet) is None and not b.path.exists()
+        a.path.write_bytes(b"\x80garbage")
+        assert a.load(quiet) is None and not a.path.exists()

@@ -2,7 +2,6 @@
 import math
 
 import pytest
-
 from chuteflow.simulate import SteadyMonitor, WindowStats
 
 P = {"min_travel": 20.0, "steady_flux_tol": 0.02, "steady_profile_tol": 0.08,

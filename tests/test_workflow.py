@@ -1,13 +1,11 @@
 """The smoke workflow end to end, and selective reruns read from `snakemake -n`."""
 import os
-import shutil
 
 import numpy as np
 import pytest
 import xarray as xr
-
 from chuteflow import io, tradeoff
-from conftest import copy_workflow, dry_run_jobs, run_snakemake
+from conftest import copy_workflow, dry_run_jobs, dry_run_outputs, run_snakemake
 
 pytestmark = pytest.mark.workflow
 SMOKE = ("--configfile", "config/smoke.yaml")
@@ -64,9 +62,13 @@ UPSTREAM = {"pack", "simulate", "profile"}
 
 
 def test_fit_setting_reruns_fits_and_figures_only(smoke_run):
-    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "n_boot: 50", "n_boot: 60"))
-    assert {"fit_scene", "beta_vs_width", "claims", "fig05_velocity", "fig06_beta"} <= set(jobs)
+    variant = _variant(smoke_run, "n_boot: 50", "n_boot: 60")
+    jobs = dry_run_jobs(smoke_run, *variant)
+    assert {"fit_scene", "beta_vs_width", "claims", "figure"} <= set(jobs)
     assert not UPSTREAM & set(jobs)
+    outs = dry_run_outputs(smoke_run, *variant)
+    assert {"results/figures/fig05_velocity.png", "results/figures/fig06_beta.png"} <= outs
+    assert "results/figures/fig09_force_network.png" not in outs   # reads a DEM run only
 
 
 def test_dem_numeric_reruns_simulate_and_downstream_not_pack(smoke_run):
@@ -88,10 +90,19 @@ def test_ngf_setting_never_reruns_the_eyring_model(smoke_run):
 
 
 def test_html_report_builds(smoke_run):
-    run_snakemake(smoke_run, *SMOKE, "--report", "results/report.html")
+    res = run_snakemake(smoke_run, *SMOKE, "--report", "results/report.html")
     html = (smoke_run / "results" / "report.html").read_text(errors="replace")
     assert len(html) > 50_000
     assert "fig05_velocity" in html and "summary.csv" in html
+    # no docutils error in any caption or the workflow page (e.g. a bare |x| substitution)
+    for marker in ("system-message", "System Message", "Docutils System Messages"):
+        assert marker not in html, marker
+    log = res.stdout + res.stderr
+    for level in ("(WARNING/2)", "(ERROR/3)", "(SEVERE/4)"):
+        assert level not in log, log[-3000:]
+    # the workflow-level page and each figure's own caption
+    assert "What the pipeline does" in html and "The claims table" in html
+    assert "Compare with the paper" in html and "Figs. 8 and 14" in html
 
 
 def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
@@ -156,9 +167,68 @@ def test_beta_checks_table_and_tracked_copies(smoke_run, tmp_path):
     from chuteflow import beta_checks
     out = tmp_path / "study"
     text = beta_checks.run(smoke_run / "results", str(out))
-    rows = [line for line in text.splitlines() if line.startswith("| 8 ") or line.startswith("| 10 ")]
+    rows = [line for line in text.splitlines() if line.startswith(("| 8 ", "| 10 "))]
     assert len(rows) == 2  # the smoke widths, each with beta, shape-free widths, balance
     assert (out / "checks.md").read_text() == text
     assert (out / "fits" / "beta_vs_width.nc").exists()
     assert any((out / "profiles").glob("w8_t0_lid_free.nc"))
     assert not list(out.rglob("runs"))  # never the raw runs
+# One file of every stage, CF-checked (issue 16); tradeoff files need the study target.
+CF_FILES = ("packings/w8_lid_s1.nc", "runs/w8_t0_lid_free_s1.nc", "profiles/w8_t0_lid_free.nc",
+            "fits/w8_t0_lid_free.nc", "fits/beta_vs_width.nc", "model/params.nc",
+            "model/predictions.nc", "model/ngf_params.nc", "model/ngf_predictions.nc",
+            "tradeoff/runs/default_s1.nc", "tradeoff/points/default.nc", "tradeoff/summary.nc")
+
+
+@pytest.fixture(scope="module")
+def smoke_with_tradeoff(smoke_run):
+    run_snakemake(smoke_run, "results/figures/fig_tradeoff.png", *SMOKE)  # no-op once built
+    return smoke_run
+
+
+def test_every_unit_parses_and_names_its_scale(smoke_with_tradeoff):
+    import cf_units
+
+    ncs = sorted((smoke_with_tradeoff / "results").rglob("*.nc"))
+    stages = {p.relative_to(smoke_with_tradeoff / "results").parts[0] for p in ncs}
+    assert {"packings", "runs", "profiles", "fits", "model", "tradeoff"} <= stages
+    scaled = 0
+    for p in ncs:
+        ds = xr.open_dataset(p, engine=io.ENGINE)
+        for name, v in ds.variables.items():
+            if "units" not in v.attrs:
+                continue  # cell bounds (checked by check_self_describing)
+            u = v.attrs["units"]
+            assert u in io.REAL_UNITS, (p, name, u)   # never "d" (days), "rho g d", ...
+            cf_units.Unit(u)
+            if "unit_scale" in v.attrs:
+                scaled += 1
+                assert u == "1" and v.attrs["unit_scale"] in io.SCALES, (p, name)
+                if "unit_scale_si" in v.attrs:
+                    cf_units.Unit(v.attrs["unit_scale_si"].split(" ", 1)[1])
+            if "flag_values" in v.attrs:
+                assert v.dtype == np.int8 and v.attrs["flag_meanings"], (p, name)
+        for name in ds.data_vars:
+            for suffix in io.UNCERTAINTY_SUFFIXES:
+                stem = str(name)[:-len(suffix)]
+                if str(name).endswith(suffix) and stem in ds.data_vars:
+                    assert name in ds[stem].attrs["ancillary_variables"].split(), (p, name)
+        ds.close()
+    assert scaled > 100  # lengths, times, stresses really are labelled
+
+
+@pytest.mark.parametrize("rel", CF_FILES)
+def test_cf_checker_passes_one_file_of_every_stage(smoke_with_tradeoff, rel, tmp_path):
+    import json
+
+    from compliance_checker.runner import CheckSuite, ComplianceChecker
+
+    CheckSuite.load_all_available_checkers()
+    out = tmp_path / "cf.json"
+    ComplianceChecker.run_checker(str(smoke_with_tradeoff / "results" / rel), ["cf:1.11"], 0,
+                                  "normal", output_filename=str(out), output_format="json")
+    res = json.loads(out.read_text())["cf:1.11"]
+    assert res["possible_points"] > 50, res   # the checker really ran its CF checks
+    failed = [(r["name"], r["msgs"]) for key in ("high_priorities", "medium_priorities")
+              for r in res[key] if r["value"][0] < r["value"][1]]
+    assert failed == [], f"{rel}: {failed}"

@@ -1,6 +1,7 @@
 """Command line: `python -m chuteflow provenance FILE...` prints where a result came from;
 `python -m chuteflow tradeoff-table results/tradeoff/summary.nc` prints the study as a table;
-`python -m chuteflow beta-checks results [--out studies/beta_width]` the beta(2b) checks."""
+`python -m chuteflow beta-checks results [--out studies/beta_width]` the beta(2b) checks;
+`python -m chuteflow config-doc` prints config/README.md (every config key)."""
 import argparse
 import json
 import sys
@@ -49,7 +50,13 @@ def main(argv=None):
                         "(and, with --out, the small files behind them)")
     bc.add_argument("results", help="a results folder (fits/, profiles/, tradeoff/points/)")
     bc.add_argument("--out", help="folder to write checks.md, checks.csv and copies to")
+    sub.add_parser("config-doc", help="print config/README.md from the schema and config.yaml")
     args = ap.parse_args(argv)
+    if args.cmd == "config-doc":
+        from .configdoc import markdown
+
+        print(markdown(), end="")
+        return 0
     if args.cmd == "tradeoff-table":
         return tradeoff_table(args.summary)
     if args.cmd == "beta-checks":

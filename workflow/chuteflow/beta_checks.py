@@ -92,8 +92,8 @@ def _pm(x, se, fmt="{:.2f}"):
 
 
 def markdown(prod: dict, points: list[tuple]) -> str:
-    lines = ["| 2b | seeds × windows | β (d) | δ₁₀ (d) | δₑ (d) | u_wall | U∞ | "
-             "momentum balance | lid K μ_eff |", "|---" * 9 + "|"]
+    lines = [("| 2b | seeds × windows | β (d) | δ₁₀ (d) | δₑ (d) | u_wall | U∞ | "
+              "momentum balance | lid K μ_eff |"), "|---" * 9 + "|"]
     for key, r in sorted(prod.items(), key=lambda kv: kv[1]["width"]):
         n_seeds = len(str(r["seeds"]).split(","))
         lines.append(
@@ -104,9 +104,9 @@ def markdown(prod: dict, points: list[tuple]) -> str:
             f"{_pm(r['momentum_balance'], r['momentum_balance_se'], '{:+.3f}')} | "
             f"{r['lid_k_mu_eff']:.3f} |")
     if points:
-        lines += ["", "| check | point | 2b | seeds | β (d) | Δβ vs comparison (d) | Δδ₁₀ (d) | "
-                  "rms Δu | momentum balance | max overlap | β trend per window (d) | "
-                  "wall drift (d) |", "|---" * 12 + "|"]
+        lines += ["", ("| check | point | 2b | seeds | β (d) | Δβ vs comparison (d) | "
+                       "Δδ₁₀ (d) | rms Δu | momentum balance | max overlap | "
+                       "β trend per window (d) | wall drift (d) |"), "|---" * 12 + "|"]
         for what, name, p, c in points:
             if p.get("failed", 0):
                 lines.append(f"| {what} | {name} | {p['width']:g} | {p['seeds']} | stopped: "

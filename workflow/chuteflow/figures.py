@@ -6,13 +6,12 @@ import math
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from . import claims  # noqa: E402
-from . import fits as fitmod  # noqa: E402
-from . import model  # noqa: E402
-from .io import atomic_path, open_dataset  # noqa: E402
+from . import claims, model
+from . import fits as fitmod
+from .io import atomic_path, open_dataset
 
 plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 7,
                      "figure.constrained_layout.use": True})
@@ -436,5 +435,5 @@ FIGURES = {
 
 
 def make(name, inputs, outputs, cfg):
-    fig_cfg = cfg["figures"] if "figures" in cfg else cfg
+    fig_cfg = cfg.get("figures", cfg)
     FIGURES[name](inputs, outputs, fig_cfg)

@@ -238,7 +238,8 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
 
     import xarray as xr
 
-    from .io import open_dataset, provenance, scalar as scal, write_dataset
+    from .io import open_dataset, provenance, write_dataset
+    from .io import scalar as scal
 
     log = log or sys.stderr
     t0 = time.perf_counter()
@@ -270,7 +271,7 @@ def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
         "validity_limit_deg": scal(limit, "degree",
                                    "smallest tilt with u < 0 at the lower wall (at the "
                                    "calibration width)"),
-        "at_bound": scal(int(res["at_bound"]), "1", "1: a parameter sits on its bound"),
+        "at_bound": scal(int(res["at_bound"]), "flag", "1: a parameter sits on its bound"),
     }, attrs={"title": "stress-fluctuation model parameters (eq. 4)",
               "calibration": str(calibration_path), "global_fit": int(p["global_fit"]),
               "calibration_half_width": b})
@@ -419,7 +420,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
                                   "smallest tilt with predicted u < 0 at the lower wall"),
         "validity_limit_paper_deg": var(col("limit_paper"), ("scene",), "degree",
                                         "the same with the paper's alpha, dtau, phi"),
-        "beyond_validity": var(col("beyond").astype(int), ("scene",), "1",
+        "beyond_validity": var(col("beyond").astype(int), ("scene",), "flag",
                                "1: the tilt is beyond the validity limit"),
         "negative_barrier_fraction": var(col("negative_barrier"), ("scene",), "1",
                                          "fraction of the section with |tau| > tan(phi) "
@@ -428,7 +429,7 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
         "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
         "u_model_lower_wall": var(table("u_model")[:, 0], ("scene",), "1",
                                   "predicted u in the bin at y = -b"),
-        "profile_steady": var([int(d["flux_check"]) for d in profs], ("scene",), "1",
+        "profile_steady": var([int(d["flux_check"]) for d in profs], ("scene",), "flag",
                               "1: the DEM profile passed the flux check"),
     }, coords={"scene": var(labels, ("scene",), "1", "scene group"),
                "k": var(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},

@@ -25,7 +25,6 @@ from scipy import special
 from . import dem
 from .io import open_dataset, provenance, var, write_dataset
 
-
 # Combined profiles number windows WINDOW_STRIDE x (run index) + (window of that run):
 # unique as long as no run measures more windows (max_travel / window_travel < 1000).
 WINDOW_STRIDE = 1000
@@ -268,8 +267,8 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
                   **kernel_fields(g, band, ns), **contact_stress(c, band, ns, wgt),
                   **dict(zip(("mu_lower", "mu_upper"), wall_friction(c, wgt))),
                   **stress_fluctuations(c, band, s_in, scales)}
-        for key in out:
-            out[key].append(fields[key])
+        for key, values in out.items():
+            values.append(fields[key])
     A = {k: np.array(v) for k, v in out.items()}
     return _profile_dataset(A, band, windows, scales, float(run.attrs.get("gravity_scale", 1.0)))
 
@@ -331,12 +330,13 @@ def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float) -> xr
         },
         coords={
             "window": var(windows[:nw], (wdim,), "1", "index of the run's steady window"),
-            "y_bin": var(yc, (ydim,), "d", "centre of the velocity bin across the channel"),
+            "y_bin": var(yc, (ydim,), "d", "centre of the velocity bin across the channel",
+                         bounds="y_bin_bounds"),
             "y": var(yg, (gdim,), "d", "position across the channel"),
             "cell_size": var(np.array(scales), ("cell_size",), "d",
                              "edge of the square cells for stress fluctuations"),
             "dev_bin": var(0.5 * (hist_edges[1:] + hist_edges[:-1]), ("dev_bin",), "1",
-                           "normalised shear-stress deviation"),
+                           "normalised shear-stress deviation", bounds="dev_bin_bounds"),
         },
         attrs={"rho_bulk_sim": rho_bulk, "half_width": b, "tilt_deg": band["tilt"]},
     )
@@ -396,7 +396,7 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
     mb_mean, mb_se = _mean_se(mb_w, seed_w)
     sy = ds["sigma_y"].values[core]
     sy_spread = float((sy.max() - sy.min()) / sy.mean()) if core.any() else math.nan
-    ds["flux_check"] = ((), int(flux_ok), {"units": "1", "long_name":
+    ds["flux_check"] = ((), int(flux_ok), {"units": "flag", "long_name":
                         f"1 if |mean flux - 1| <= {p['flux_tol']} (eq. 1), else unsteady"})
     ds["tau_slope"] = ((), slope, {"units": "1", "long_name":
                        "d tau/dy away from the walls (expected cos theta, eq. 2/7)"})

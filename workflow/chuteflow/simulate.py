@@ -319,7 +319,7 @@ class Checkpoint:
         try:
             with open(self.path, "rb") as fh:
                 saved = pickle.load(fh)
-        except Exception as exc:  # a damaged checkpoint is discarded, never trusted
+        except Exception as exc:  # noqa: BLE001 - a damaged checkpoint is discarded, never trusted
             print(f"[simulate] checkpoint {self.path} unreadable ({type(exc).__name__}); "
                   "starting afresh", file=log, flush=True)
             self.remove()
@@ -605,7 +605,7 @@ RUN_VARIABLES = (
     ("sample_time", "diag", "time", "sample", "sqrt(d/g)", "time"),
     ("plate_x", "diag", "plate_x", "sample", "d", "plate position"),
     ("lid_x", "diag", "lid_x", "sample", "d", "lid position (NaN: no lid)"),
-    ("ke_mean", "diag", "ke_mean", "sample", "m g d", "mean kinetic energy per grain"),
+    ("ke_mean", "diag", "ke_mean", "sample", "rho_s g d^3", "mean kinetic energy per grain"),
     ("overlap_max", "diag", "overlap_max", "sample", "1",
      "largest contact overlap over grain diameter"),
     ("overlap_mean", "diag", "overlap_mean", "sample", "1",
@@ -642,11 +642,11 @@ RUN_VARIABLES = (
      "flux condition eq. 1: mass-weighted mean u in the measured band"),
     ("window_change", "win", "change", "window", "1",
      "mean |u_k(y) - u_{k-1}(y)| against the previous window"),
-    ("window_steady", "win", "steady", "window", "1",
+    ("window_steady", "win", "steady", "window", "flag",
      "1: window measured in steady state (from steady onset on)", np.int8),
     ("window_flux_all", "win", "flux_all", "window", "1",
-     "mean relative velocity of the whole column (1: it follows the plate; well below 1: "
-     "jammed)"),
+     ("mean relative velocity of the whole column (1: it follows the plate; well below 1: "
+      "jammed)")),
     ("window_pressure", "win", "pressure", "window", "rho_s g d",
      "virial contact pressure in the measured band"),
     ("window_plate_load", "win", "plate_load", "window", "rho_s g d^2",
