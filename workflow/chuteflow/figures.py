@@ -146,7 +146,7 @@ def fig_stress_theory(inp, outputs, cfg):
         ax.set_ylabel("stress (ρ g d)")
         ax.set_xlim(-b, b)
         ax.set_ylim(bottom=0)
-        ax.set_title(f"{claims.label(d)}, φ = {phi:g}°")
+        ax.set_title(f"{claims.label(d)}, φ = {phi:.1f}°")
         ax.legend(fontsize=6)
     fig.suptitle("Shear and yield stress across the bin (cf. paper Figs. 8 and 14)")
     _save(fig, outputs, cfg["dpi"])
@@ -258,7 +258,7 @@ def _fig_model(inp, outputs, cfg, title, key):
         ax.set_xlim(-b, b)
     axes[0, 0].set_ylabel("u = Δx/ΔX")
     axes[0, 0].legend(loc="lower center")
-    _finish_grid(fig, axes, len(names), f"{title}: α = {a:.3g}, Δτ = {dt:.3g}, φ = {pred.attrs['phi_deg']:g}° "
+    _finish_grid(fig, axes, len(names), f"{title}: α = {a:.3g}, Δτ = {dt:.3g}, φ = {pred.attrs['phi_deg']:.1f}° "
                  "(* beyond the model's u ≥ 0 limit)", outputs, cfg["dpi"])
 
 
@@ -288,15 +288,17 @@ def fig_dtau(inp, outputs, cfg):
                         mfc="none", capsize=3, label="tilted bins")
         ax.axhline(0.9, color="0.5", ls=":", lw=1, label="paper: Δτ = 0.9")
         ax.axhline(float(d["const_dtau"]), color="C0", ls="--", lw=1,
-                   label=f"one Δτ: χ²/dof {float(d['const_chi2_per_dof']):.1f}")
+                   label=f"one Δτ = {float(d['const_dtau']):.2f}: χ²/dof "
+                   f"{float(d['const_chi2_per_dof']):.1f}")
         ax.set_xlabel(xl)
     xs = np.linspace(0, max(sig.max(), 1.0) * 1.05, 50)
     a2.plot(xs, float(d["prop_kappa"]) * xs, "C1-", lw=1,
             label=f"Δτ = {float(d['prop_kappa']):.3f} σ: χ²/dof {float(d['prop_chi2_per_dof']):.1f}")
     a1.set_ylabel("Δτ (ρgd), fitted per scene")
     top = np.nanmax(dt + 2 * se) if np.isfinite(dt + 2 * se).any() else 2.0
+    top = max(min(top, 5 * np.nanmax(dt)), float(d["const_dtau"]), 0.9) * 1.15
     for ax in (a1, a2):
-        ax.set_ylim(0, min(top * 1.15, 5 * np.nanmax(dt)) if np.isfinite(top) else None)
+        ax.set_ylim(0, top)
         ax.set_xlim(left=0)
     a2.legend(fontsize=6)
     a1.legend(fontsize=6)
