@@ -57,6 +57,7 @@ simulate:
   # not measuring: K mu_eff is 0.30-0.31 at 2b = 16, not 0.35, and smaller at 2b = 44 (issue 13)
   lid_servo: {gain: 1.0, balance_tol: 0.06, max_change: 0.5}
   gravity_scale: 1.0            # pressure-scaling check only (tradeoff point); keep 1
+  precision: {beta_se: 0.0, u_se: 0.0}  # measure until these standard errors (0: off; presets: config/paper.yaml)
   overlap_max: 0.03             # accurate points stay <= 1.7%; dt = 0.05 (4.3%) is wrong
   ke_max: 1.0
   no_flow_flux: 0.3

@@ -48,6 +48,7 @@ simulate:
   janssen_k_mu: 0.35
   lid_servo: {gain: 1.0, balance_tol: 0.06, max_change: 0.5}
   gravity_scale: 1.0
+  precision: {beta_se: 0.0, u_se: 0.0}  # measure until these standard errors (0: off; presets: config/paper.yaml)
   overlap_max: 0.1
   ke_max: 1.0
   no_flow_flux: 0.3

@@ -124,7 +124,7 @@ properties:
     description: "the plate-driven DEM run of each scene (stage simulate)"
     required: [plate_speed, numerics, sample_travel, window_travel, min_travel, measure_windows,
                max_travel, steady_flux_tol, steady_profile_tol, steady_loss_tol, steady_bin_width,
-               jam_top_speed, jam_windows, janssen_k_mu, lid_servo, gravity_scale, overlap_max,
+               jam_top_speed, jam_windows, janssen_k_mu, lid_servo, precision, gravity_scale, overlap_max,
                ke_max, no_flow_flux, progress_seconds]
     properties:
       plate_speed: {type: number, exclusiveMinimum: 0, maximum: 5,
@@ -173,6 +173,14 @@ properties:
           gain: {type: number, minimum: 0, maximum: 1, description: "fraction of the plate-minus-lid load difference applied per window (1: fixed-point step; 0: servo off)"}
           balance_tol: {type: number, exclusiveMinimum: 0, maximum: 1, description: "steady state needs |plate load / lid load - 1| within this (window mean)"}
           max_change: {type: number, exclusiveMinimum: 0, maximum: 1, description: "largest relative change of the lid load per window"}
+      precision:
+        type: object
+        additionalProperties: false
+        description: "measure until a stated precision: every run keeps measuring windows (beyond measure_windows) until the combined standard errors of its scene would reach these, each of the n seeds to sqrt(n) x the target, capped by max_travel; 0 = off"
+        required: [beta_se, u_se]
+        properties:
+          beta_se: {type: number, minimum: 0, maximum: 10, description: "target standard error of beta of a scene (d), all seeds combined; 0: no target"}
+          u_se: {type: number, minimum: 0, maximum: 1, description: "target rms standard error of u(y) of a scene (units of the plate speed), all seeds combined; 0: no target"}
       gravity_scale: {type: number, exclusiveMinimum: 0, maximum: 100,
                       description: "multiplies gravity (and the lid load): every stress scales with it; with V ~ sqrt(g) the inertial number is unchanged, so u(y) must not move (pressure-scaling check, issue 13)"}
       overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1,

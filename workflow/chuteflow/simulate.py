@@ -16,6 +16,7 @@ been measured from steady onset, or at `max_travel` (then flagged unsteady).
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -94,10 +95,71 @@ class LidServo:
         return self.force
 
 
+class PrecisionTarget:
+    """Measure until a stated precision (issue 15): the run keeps measuring windows until
+    the standard errors of its own beta and u(y), from the window-to-window scatter
+    (consecutive 10-d windows are uncorrelated, lag-1 0.02), reach its share of the
+    target, capped by max_travel.  Targets of 0 are off."""
+
+    def __init__(self, q: dict | None, half_width: float, symmetric: bool, y_bins):
+        q = q or {}
+        self.beta_target = float(q.get("run_beta_se", 0.0))
+        self.u_target = float(q.get("run_u_se", 0.0))
+        self.b, self.symmetric, self.y = half_width, symmetric, np.asarray(y_bins)
+        self.reset()
+
+    @property
+    def active(self) -> bool:
+        return self.beta_target > 0 or self.u_target > 0
+
+    def reset(self) -> None:
+        """Steady state was lost: the windows measured so far no longer count."""
+        self.betas: list[float] = []
+        self.profiles: list[np.ndarray] = []
+
+    def add(self, profile: np.ndarray) -> None:
+        from .shearzone import FitError, fit_shear_zone
+
+        self.profiles.append(profile)
+        if self.beta_target > 0:
+            try:
+                self.betas.append(fit_shear_zone(self.y, profile, self.b, None,
+                                                 self.symmetric)["beta"])
+            except FitError:
+                self.betas.append(math.nan)
+
+    def reached(self) -> dict:
+        m = len(self.profiles)
+        beta_se = u_se = math.inf
+        if m >= 2:
+            b = np.array(self.betas, float)
+            b = b[np.isfinite(b)]
+            if len(b) >= 2:
+                beta_se = float(np.std(b, ddof=1) / math.sqrt(len(b)))
+            with np.errstate(invalid="ignore"):
+                u_se = float(np.sqrt(np.nanmean(np.nanvar(np.array(self.profiles), axis=0,
+                                                          ddof=1))) / math.sqrt(m))
+        ok = ((self.beta_target <= 0 or beta_se <= self.beta_target)
+              and (self.u_target <= 0 or u_se <= self.u_target))
+        return {"beta_se": beta_se, "u_se": u_se, "met": ok, "windows": m}
+
+    def windows_needed(self) -> int:
+        """Measured windows the targets need, from the scatter so far (1/sqrt(m) law)."""
+        r = self.reached()
+        m = max(r["windows"], 1)
+        need = m
+        for se, target in ((r["beta_se"], self.beta_target), (r["u_se"], self.u_target)):
+            if target > 0 and np.isfinite(se):
+                need = max(need, int(math.ceil(m * (se / target) ** 2)))
+            elif target > 0:
+                need = max(need, m + 2)
+        return need
+
+
 WIDE_TOP_LEVEL = ("plate_speed",)
 
 
-def scene_params(sim: dict, width: float) -> dict:
+def scene_params(sim: dict, width: float, n_seeds: int = 1) -> dict:
     """The simulate section one scene runs with: wide bins (2b >= wide_numerics.min_width)
     take `wide_numerics` over `numerics` (the lid stress grows with b, so contacts need a
     smaller dt, and the same inertial number allows a faster plate); `plate_speed` there
@@ -110,6 +172,12 @@ def scene_params(sim: dict, width: float) -> dict:
                            **{k: v for k, v in wide.items()
                               if k != "min_width" and k not in WIDE_TOP_LEVEL}}
         out.update({k: wide[k] for k in WIDE_TOP_LEVEL if k in wide})
+    prec = out.get("precision")
+    if prec and (prec.get("beta_se", 0) > 0 or prec.get("u_se", 0) > 0):
+        # each of n independent seeds needs sqrt(n) x the combined standard error
+        share = math.sqrt(max(int(n_seeds), 1))
+        out["precision"] = {**prec, "run_beta_se": prec["beta_se"] * share,
+                            "run_u_se": prec["u_se"] * share, "n_seeds": int(n_seeds)}
     return out
 
 
@@ -343,6 +411,7 @@ class RunState:
     monitor: SteadyMonitor
     recorder: Recorder
     acc: WindowAccumulator
+    precision: PrecisionTarget
     diag: dict
     win: dict
     st_prev: dict
@@ -359,8 +428,11 @@ def _new_state(setup: dict, p: dict, b: float) -> RunState:
     win["steady"] = monitor.flags
     st = chute.state()
     top = chute.lid_x if chute.lid is not None else float(np.min(st["x"] - setup["radius"]))
+    bins = np.arange(-b, b + 1e-9, p["steady_bin_width"])
+    precision = PrecisionTarget(p.get("precision"), b, setup["tilt_deg"] == 0,
+                                0.5 * (bins[1:] + bins[:-1]))
     return RunState(chute, setup["servo"], monitor, Recorder(),
-                    WindowAccumulator(b, setup["schedule"], p["steady_bin_width"]),
+                    WindowAccumulator(b, setup["schedule"], p["steady_bin_width"]), precision,
                     {k: [] for k in DIAG_KEYS}, win, st, top)
 
 
@@ -398,7 +470,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         now = time.perf_counter()
         if now - last_log >= p["progress_seconds"] or k == k0 + 1:
             _progress(where, travel, flux_inst, rs.monitor, sched, p, setup["V"], rs.chute, k,
-                      rs.t_step, log)
+                      rs.t_step, log, rs.precision)
             last_log = now
     wall = rs.wall + time.perf_counter() - t_wall0
     monitor, t_step = rs.monitor, rs.t_step
@@ -410,6 +482,18 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
     cat, ccat = rs.recorder.arrays()
     attrs = _run_attrs(scene, setup, sched, monitor, rs.win, rs.acc.profiles, p, rs.chute,
                        dict(travel=travel, steps=steps, t_step=t_step, wall=wall))
+    if rs.precision.active:
+        reached = rs.precision.reached()
+        attrs.update(precision_target_beta_se=rs.precision.beta_target,
+                     precision_target_u_se=rs.precision.u_target,
+                     precision_beta_se=reached["beta_se"], precision_u_se=reached["u_se"],
+                     precision_met=int(reached["met"]),
+                     precision_capped=int(not reached["met"] and steady))
+        if not reached["met"]:
+            print(f"[simulate {where}] PRECISION NOT REACHED within max_travel "
+                  f"{p['max_travel']:g} d: beta se {reached['beta_se']:.3f} d (target "
+                  f"{rs.precision.beta_target:g}), u se {reached['u_se']:.4f} (target "
+                  f"{rs.precision.u_target:g})", file=log, flush=True)
     return build_dataset(setup["radius"], rs.chute.mass, rs.diag, cat, ccat, rs.win, attrs)
 
 
@@ -472,6 +556,18 @@ def _end_window(rs: RunState, setup: dict, p: dict, scene: Scene, travel: float,
     if verdict.lost:
         print(f"[simulate {where}] steady state lost at travel {travel:.1f} d "
               f"(window flux {flux:.3f}); measuring again", file=log, flush=True)
+        rs.precision.reset()
+    if rs.precision.active:
+        if verdict.measuring:
+            rs.precision.add(rs.acc.profiles[-1])
+        reached = rs.precision.reached()
+        if verdict.done and not reached["met"]:
+            verdict = dataclasses.replace(verdict, done=False)  # keep measuring
+        if verdict.measuring:
+            print(f"[simulate {where}] precision after {reached['windows']} windows: beta "
+                  f"se {reached['beta_se']:.3f} d (target {rs.precision.beta_target:g}), u se "
+                  f"{reached['u_se']:.4f} (target {rs.precision.u_target:g})",
+                  file=log, flush=True)
     for key, val in (("start", travel - sched.window_travel), ("end", travel),
                      ("flux", flux), ("change", w["change"]),
                      ("pressure", w["pressure"]), ("flux_all", flux_all),
@@ -560,6 +656,7 @@ def _setup(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict) -> dict:
                       lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
     chute.set_plate_velocity(V)
     return {"chute": chute, "servo": servo, "radius": radius, "half_width": b,
+            "tilt_deg": scene.tilt_deg,
             "h_lo": h_lo, "h_hi": h_hi,
             "V": V, "f_lid": f_lid, "g_scale": g_scale, "column_h": column_h,
             "area_fraction": area_fraction,
@@ -575,11 +672,17 @@ def _no_flow_guard(travel: float, flux: float, p: dict, scene: Scene, tag: str) 
             "friction angle, or the material has arched")
 
 
-def _progress(where, travel, flux_inst, monitor, sched, p, V, chute, k, t_step, log):
-    """One progress line: travel against the goal, flux, steady state, rate, time left."""
+def _progress(where, travel, flux_inst, monitor, sched, p, V, chute, k, t_step, log,
+              precision=None):
+    """One progress line: travel against the goal, flux, steady state, rate, time left.
+    With a precision target the goal counts the windows the target still needs."""
     rate = k * sched.steps_per_sample / max(t_step, 1e-9)
+    windows = p["measure_windows"]
+    if precision is not None and precision.active and precision.profiles:
+        windows = max(windows, precision.windows_needed())
     goal = sched.expected_travel if not monitor.steady else (
-        monitor.onset + p["measure_windows"] * sched.window_travel)
+        monitor.onset + windows * sched.window_travel)
+    goal = min(goal, float(p["max_travel"]))
     left_steps = max(0.0, goal - travel) / (V * chute.numerics.dt)
     print(f"[simulate {where}] travel {travel:6.2f}/{goal:.1f} d "
           f"({100 * travel / goal:5.1f}%), flux {flux_inst:5.3f}, "

@@ -62,7 +62,9 @@ def simulate_params(wildcards):
     chuteflow.simulate.scene_params) and the physics."""
     scene = Scene.parse(wildcards.scene)
     return {
-        "simulate": scene_params(config["simulate"], scene.width),
+        "simulate": scene_params(
+            config["simulate"], scene.width, n_seeds=len(config["scenes"]["seeds"])
+        ),
         "physics": config["physics"],
     }
 
