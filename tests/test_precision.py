@@ -4,7 +4,6 @@ import math
 
 import numpy as np
 import pytest
-
 from chuteflow import pack, simulate
 from chuteflow.scene import Scene
 from chuteflow.shearzone import plug_parabola

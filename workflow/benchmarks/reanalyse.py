@@ -13,7 +13,6 @@ import sys
 from pathlib import Path
 
 import yaml
-
 from chuteflow import claims, figures, model, ngf
 from chuteflow.config import calibration_group, groups
 
