@@ -75,3 +75,14 @@ def test_a_loose_target_stops_at_measure_windows(packing, smoke_config):
     assert run.attrs["precision_met"] == 1 and run.attrs["precision_capped"] == 0
     assert int(run["window_steady"].sum()) == sim["measure_windows"]
     assert run.attrs["precision_u_se"] <= 10.0
+
+
+def test_the_profile_records_what_each_seed_reached(packing, smoke_config):
+    from chuteflow import profile
+    sim = copy.deepcopy(smoke_config["simulate"])
+    sim.update(precision={"run_beta_se": 0.0, "run_u_se": 10.0, "beta_se": 0.0, "u_se": 10.0})
+    run = simulate.run_scene(Scene(8, 0, 1), packing, smoke_config["physics"], sim)
+    pr = profile.coarse_grain_run(run, smoke_config["profile"])
+    ds = profile.combine([pr], [1], [dict(run.attrs)], smoke_config["profile"])
+    assert ds.attrs["precision_met_all"] == 1
+    assert float(ds.attrs["precision_target_u_se"]) == 10.0

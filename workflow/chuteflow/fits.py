@@ -178,7 +178,9 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
                               "1: the profile passed the flux condition eq. 1 (else unsteady)"})
     ds = xr.Dataset(data, attrs={"title": f"shear-zone fit {prof.attrs['title']}",
                                  "half_width": b, "width": 2 * b, "tilt_deg": tilt,
-                                 "variant": prof.attrs["variant"], "group": str(profile_path)})
+                                 "variant": prof.attrs["variant"], "group": str(profile_path),
+                                 **{k: v for k, v in prof.attrs.items()
+                                    if k.startswith("precision_")}})
     ds.attrs.update(provenance("fit", cfg, time.perf_counter() - t0, profile=str(profile_path)))
     write_dataset(ds, out_path)
 

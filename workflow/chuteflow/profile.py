@@ -422,9 +422,16 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
         "inertial_number": float(np.nanmean([a["inertial_number"] for a in run_attrs])),
         "rho_bulk_sim": float(np.mean([d.attrs["rho_bulk_sim"] for d in per_run])),
     })
+    # a precision target (simulate.precision): what each seed's run reached
+    if all("precision_met" in a for a in run_attrs):
+        for key in PRECISION_ATTRS:
+            ds.attrs[key] = ",".join(f"{float(a[key]):.4g}" for a in run_attrs)
+        ds.attrs["precision_met_all"] = int(all(int(a["precision_met"]) for a in run_attrs))
     return ds
 
 
+PRECISION_ATTRS = ("precision_target_beta_se", "precision_target_u_se", "precision_beta_se",
+                   "precision_u_se", "precision_met", "precision_capped")
 RUN_VARS = ("record_sample", "x", "y", "dx", "contact_sample", "fx", "fy", "lx", "ly",
             "window_steady", "sample_travel")
 
