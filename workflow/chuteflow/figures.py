@@ -1,4 +1,5 @@
-"""Figures in the paper's form, and the claims table. Each reads only netCDF results."""
+"""Figures in the paper's form (and of our studies); each reads only netCDF results.
+The claims table is chuteflow.claims."""
 from __future__ import annotations
 
 import math

@@ -13,6 +13,14 @@ whose top stands still for 3 windows while the plate recedes has arched and jamm
 (grains resting on the plate would otherwise look like a steady plug): the run ends,
 flagged `jammed`.  The run stops once `measure_windows` consecutive windows have
 been measured from steady onset, or at `max_travel` (then flagged unsteady).
+
+Inside: `SteadyMonitor` (the steady / lost / jammed state machine, fed window statistics),
+`LidServo` (the lid load brought to the plate's reaction while not measuring),
+`PrecisionTarget` (measure until a stated standard error), `Recorder` and
+`WindowAccumulator` (what a sample and a window leave behind), `RunState` and `Checkpoint`
+(everything a run changes, saved atomically at window ends so a killed run resumes),
+`build_dataset` (the run file, from the RUN_VARIABLES table).  Reads a packing, writes
+results/runs/{scene}.nc; config sections physics and simulate.
 """
 from __future__ import annotations
 
