@@ -155,7 +155,7 @@ def _save(results: Path, out: Path, prod: dict, rows: list, text: str) -> None:
                 if isinstance(v, (int, float, np.floating, bool)):
                     wr.writerow(["point", name, p["width"], q, float(v)])
     # the small derived files behind the numbers (never the raw runs)
-    for sub, pattern in (("fits", "*.nc"), ("profiles", "w*_t0_lid_*.nc"),
+    for sub, pattern in (("fits", "*.nc"), ("profiles", "*.nc"),
                          ("tradeoff/points", "*.nc")):
         src = results / sub
         if src.exists():
