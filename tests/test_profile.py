@@ -223,3 +223,34 @@ def test_hydrostatic_column_across_the_channel():
     core = (yg > -b + 2.0) & (yg < top - 2.5)
     slope = np.polyfit(yg[core], sy[core], 1)[0]
     assert slope == pytest.approx(-rho[core].mean(), rel=0.05)
+
+
+def test_fluctuations_split_into_column_wide_and_local_parts():
+    """Synthetic cells: a band-wide stress that changes between snapshots plus independent
+    cell noise. The split recovers each part, and their variances add up to the total;
+    the yield fraction counts the cells with |tau| >= mu sigma_y."""
+    rng = np.random.default_rng(2)
+    b, L, ell, ns = 4.0, 12.0, 2.0, 200
+    ncx, ncy = int(L / ell), int(2 * b / ell)
+    band = {"half_width": b, "L": L, "yg": -b + ell * (np.arange(ncy) + 0.5), "h_lo": 0.0}
+    column = rng.normal(0, 3.0, ns)               # whole band, per snapshot
+    cx, cy, s_id, tau = [], [], [], []
+    for s in range(ns):
+        for ix in range(ncx):
+            for iy in range(ncy):
+                cx.append((ix + 0.5) * ell)
+                cy.append(-b + (iy + 0.5) * ell)
+                s_id.append(s)
+                tau.append(column[s] + rng.normal(0, 1.0))
+    cx, cy, tau = np.array(cx), np.array(cy), np.array(tau) * ell * ell
+    # one contact per cell, branch (0, 1): tau_c = 0.5 fx ly / ell^2, sigma_y = fy ly / ell^2
+    c = {"fx": 2 * tau, "fy": np.full(len(tau), 10.0 * ell * ell), "lx": np.zeros(len(tau)),
+         "ly": np.ones(len(tau)), "ax": L - cx, "ay": cy + 0.5, "px": np.full(len(tau), L),
+         "sample": np.array(s_id)}
+    out = profile.stress_fluctuations(c, band, np.arange(ns), [ell], mu_yield=0.3)
+    col, loc, tot = out["fl_col_std"][0], out["fl_loc_std"][0], out["fl_std"][0]
+    assert np.allclose(col, 3.0, rtol=0.15)
+    assert np.allclose(loc, 1.0, rtol=0.1)
+    assert np.allclose(tot ** 2, col ** 2 + loc ** 2, rtol=1e-6)
+    expected = np.mean(np.abs(tau / (ell * ell)) >= 3.0)  # mu sigma_y = 0.3 x 10
+    assert np.allclose(out["yield_fraction"][0], expected, atol=0.03)

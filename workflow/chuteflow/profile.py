@@ -159,19 +159,27 @@ def wall_friction(c: dict, wgt: np.ndarray) -> tuple[float, float]:
     return mu_lo, mu_up
 
 
-def stress_fluctuations(c: dict, band: dict, s_in: np.ndarray, scales: list[float]) -> dict:
+def stress_fluctuations(c: dict, band: dict, s_in: np.ndarray, scales: list[float],
+                        mu_yield: float = math.nan) -> dict:
     """Stress fluctuations at the scale of a few grains, one snapshot at a time: virial
     shear (and normal sigma_y) stress of the contacts whose midpoint lies in an l x l cell,
     per cell size l: std and mean over snapshots and cells along x, on the grid y, and the
     pdf of the normalised deviations.  In force/length units here; divided by the same
-    bulk density as the mean stresses later, so std/mean ratios compare like with like."""
+    bulk density as the mean stresses later, so std/mean ratios compare like with like.
+
+    The std is split into a column-wide part (the cells' mean along x in one snapshot,
+    varying between snapshots: stick-slip of the whole band) and a local part (a cell's
+    deviation from that mean); independent local fluctuations fall as 1/l.  The yield
+    fraction is the share of cells with |tau| >= mu_yield sigma_y (the picture behind
+    eq. 4: material flows where the local stress reaches the yield stress)."""
     b, L, yg = band["half_width"], band["L"], band["yg"]
     ns = len(s_in)
     hist_edges = np.linspace(-HIST_RANGE, HIST_RANGE, HIST_BINS + 1)
     fxc, fyc, lxc, lyc = c["fx"], c["fy"], c["lx"], c["ly"]
     mx = c["ax"] - 0.5 * lxc
     my = c["ay"] - 0.5 * lyc
-    out = {"fl_std": [], "fl_mean": [], "fl_sy_std": [], "fl_hist": []}
+    out = {"fl_std": [], "fl_mean": [], "fl_sy_std": [], "fl_hist": [], "fl_col_std": [],
+           "fl_loc_std": [], "yield_fraction": []}
     for ell in scales:
         ncy = max(1, int(math.floor(2 * b / ell)))
         ncx = max(1, int(math.floor(L / ell)))
@@ -194,6 +202,14 @@ def stress_fluctuations(c: dict, band: dict, s_in: np.ndarray, scales: list[floa
         out["fl_sy_std"].append(np.interp(yg, ycell, sy_c.std(axis=0)))
         dev = (tau_c - tau_c.mean(axis=0)) / max(float(np.mean(tau_c.std(axis=0))), 1e-12)
         out["fl_hist"].append(np.histogram(dev.ravel(), bins=hist_edges, density=True)[0])
+        per_snap = tau_c.reshape(ns, ncx, ncy)
+        row_mean = per_snap.mean(axis=1)                      # (ns, ncy): the band's stress
+        out["fl_col_std"].append(np.interp(yg, ycell, row_mean.std(axis=0)))
+        local = (per_snap - row_mean[:, None, :]).reshape(ns * ncx, ncy)
+        out["fl_loc_std"].append(np.interp(yg, ycell, local.std(axis=0)))
+        with np.errstate(invalid="ignore"):
+            at_yield = np.abs(tau_c) >= mu_yield * sy_c
+        out["yield_fraction"].append(np.interp(yg, ycell, at_yield.mean(axis=0)))
     return out
 
 
@@ -254,7 +270,8 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
     scales = [float(s) for s in p["fluct_cells"]]
     out = {k: [] for k in ("u", "u_n", "flux", "rho", "C", "C_kernel", "ucg", "sxx", "syy",
                            "sxy", "kxx", "kyy", "kxy", "mu_lower", "mu_upper",
-                           "fl_std", "fl_mean", "fl_sy_std", "fl_hist")}
+                           "fl_std", "fl_mean", "fl_sy_std", "fl_hist", "fl_col_std",
+                           "fl_loc_std", "yield_fraction")}
     for w in windows:
         s_in = np.nonzero(w_of_s == w)[0]
         ns = len(s_in)
@@ -263,10 +280,12 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
         g, c = _select(grains, s_in), _select(contacts, s_in)
         u, cnt = velocity_bins(g, band)
         wgt = contact_weights(c, band)
+        mu = wall_friction(c, wgt)
         fields = {"u": u, "u_n": cnt, "flux": band_flux(g, band), "C": box_concentration(g, band, ns),
                   **kernel_fields(g, band, ns), **contact_stress(c, band, ns, wgt),
-                  **dict(zip(("mu_lower", "mu_upper"), wall_friction(c, wgt))),
-                  **stress_fluctuations(c, band, s_in, scales)}
+                  **dict(zip(("mu_lower", "mu_upper"), mu)),
+                  # yield at the window's own effective wall friction (model phi: measured)
+                  **stress_fluctuations(c, band, s_in, scales, 0.5 * (mu[0] + mu[1]))}
         for key, values in out.items():
             values.append(fields[key])
     A = {k: np.array(v) for k, v in out.items()}
@@ -285,7 +304,7 @@ def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float) -> xr
     rho_bulk = float(np.mean(A["rho"][:, np.abs(yg) <= b - 1]))
     # stresses in rho_bulk g d (d = 1; g = 1 unless the run scaled gravity)
     unit = rho_bulk * g_scale
-    for key in ("fl_std", "fl_mean", "fl_sy_std"):
+    for key in ("fl_std", "fl_mean", "fl_sy_std", "fl_col_std", "fl_loc_std"):
         A[key] = A[key] / unit
     sx = (A["sxx"] + A["kxx"]) / unit
     sy = (A["syy"] + A["kyy"]) / unit
@@ -327,6 +346,15 @@ def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float) -> xr
                                             "sigma_y"),
             "tau_fluct_hist_window": var(A["fl_hist"], (wdim, "cell_size", "dev_bin"), "1",
                                          "pdf of (tau_cell - mean)/std"),
+            "tau_fluct_column_std_window": var(A["fl_col_std"], (wdim, "cell_size", gdim),
+                                               "rho g d", "column-wide part of the cell shear "
+                                               "stress std (band mean along x per snapshot)"),
+            "tau_fluct_local_std_window": var(A["fl_loc_std"], (wdim, "cell_size", gdim),
+                                              "rho g d", "local part of the cell shear stress "
+                                              "std (deviation from the band mean)"),
+            "yield_fraction_window": var(A["yield_fraction"], (wdim, "cell_size", gdim), "1",
+                                         "fraction of cells with |tau| >= mu_wall sigma_y "
+                                         "(at yield; mu_wall the measured wall friction)"),
         },
         coords={
             "window": var(windows[:nw], (wdim,), "1", "index of the run's steady window"),
@@ -373,7 +401,9 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
              "tau_fluct_std": "tau_fluct_std_window", "sigma_y_fluct_std":
              "sigma_y_fluct_std_window", "tau_fluct_hist": "tau_fluct_hist_window",
              "wall_mu_lower": "wall_mu_lower_window", "wall_mu_upper": "wall_mu_upper_window",
-             "flux": "flux_window"}
+             "flux": "flux_window", "tau_fluct_column_std": "tau_fluct_column_std_window",
+             "tau_fluct_local_std": "tau_fluct_local_std_window",
+             "yield_fraction": "yield_fraction_window"}
     for short, full in names.items():
         m, se = _mean_se(ds[full], seed_w)
         attrs = dict(ds[full].attrs)
