@@ -1,11 +1,13 @@
 """Re-run the stages after `fit` (model, NGF, dtau laws, claims, figures) with the current
-code on an existing results folder's profiles and fits, into another folder.
+code on an existing results folder's profiles and fits, into another folder; with
+`--from-runs`, the profile and fit stages too, from the folder's DEM runs.
 
 For a study whose DEM, profile and fit stages are bit-identical to the current code's but
 whose model or figure code has changed since: no DEM rerun.  Every output records the
 current commit in its provenance, like a Snakemake run's.
 
-    python workflow/benchmarks/reanalyse.py SRC_RESULTS OUT_RESULTS [--configfile config/config.yaml]
+    python workflow/benchmarks/reanalyse.py SRC_RESULTS OUT_RESULTS [--from-runs]
+        [--configfile config/config.yaml]
 """
 import argparse
 import shutil
@@ -13,7 +15,7 @@ import sys
 from pathlib import Path
 
 import yaml
-from chuteflow import claims, figures, model, ngf
+from chuteflow import claims, figures, fits, model, ngf, profile
 from chuteflow.config import calibration_group, groups
 
 
@@ -22,14 +24,26 @@ def main(argv=None):
     ap.add_argument("src")
     ap.add_argument("out")
     ap.add_argument("--configfile", default="config/config.yaml")
+    ap.add_argument("--from-runs", action="store_true",
+                    help="coarse-grain and fit the DEM runs of SRC_RESULTS/runs again")
     a = ap.parse_args(argv)
     cfg = yaml.safe_load(Path(a.configfile).read_text())
     src, out = Path(a.src), Path(a.out)
+    ids = sorted(groups(cfg))
     for sub in ("profiles", "fits"):
         (out / sub).mkdir(parents=True, exist_ok=True)
-        for f in (src / sub).glob("*.nc"):
-            shutil.copy2(f, out / sub / f.name)
-    ids = sorted(groups(cfg))
+        if not a.from_runs:
+            for f in (src / sub).glob("*.nc"):
+                shutil.copy2(f, out / sub / f.name)
+    if a.from_runs:
+        for g, scenes in groups(cfg).items():
+            runs = [str(src / "runs" / f"{sc.id}.nc") for sc in scenes]
+            profile.run(runs, {"profile": cfg["profile"]}, str(out / "profiles" / f"{g}.nc"))
+            fits.run_scene(str(out / "profiles" / f"{g}.nc"), {"fit": cfg["fit"]},
+                           str(out / "fits" / f"{g}.nc"))
+        vertical_free = [g for g in ids if "_t0_" in g and g.endswith("_free")]
+        fits.run_beta_vs_width([str(out / "fits" / f"{g}.nc") for g in vertical_free],
+                               {"fit": cfg["fit"]}, str(out / "fits" / "beta_vs_width.nc"))
     prof = [str(out / "profiles" / f"{g}.nc") for g in ids]
     fit = [str(out / "fits" / f"{g}.nc") for g in ids]
     cal = str(out / "profiles" / f"{calibration_group(cfg)}.nc")
@@ -65,6 +79,7 @@ def main(argv=None):
         "fig_fluctuations": dict(profile=cal, params=inputs["params"]),
         "fig_ngf_compare": dict(predictions=inputs["predictions"], ngf=inputs["ngf"]),
         "fig_dtau": dict(dtau=inputs["dtau"]),
+        "fig_yield": dict(profiles=[str(out / "profiles" / f"{g}.nc") for g in vertical]),
     }
     (out / "figures").mkdir(exist_ok=True)
     for name, inp in per_fig.items():

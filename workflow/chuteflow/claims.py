@@ -337,10 +337,56 @@ def unsteady_profiles(profs) -> Claim:
 
 # --- measured stress fluctuations --------------------------------------------------------
 def fluctuation_size(cal: list, par) -> Claim:
-    fl = [float(np.nanmean(p["tau_fluct_std"].values[-1])) for p in cal]
-    return Claim(f"measured shear-stress fluctuation, cells {float(cal[0]['cell_size'][-1]):g} d "
-                 "(rho g d)", "dtau = 0.9 (fitted, unmeasured)", float(np.mean(fl)), math.nan,
-                 f"{float(np.mean(fl)) / float(par['dtau']):.1f} x our fitted dtau")
+    """At the calibration width (the one dtau was fitted at), largest cells."""
+    b = float(par.attrs.get("calibration_half_width", math.nan))
+    at = [p for p in cal if np.isclose(float(p.attrs["half_width"]), b)] or cal[:1]
+    p = at[0]
+    fl = float(np.nanmean(p["tau_fluct_std"].values[-1]))
+    return Claim(f"measured shear-stress fluctuation, cells {float(p['cell_size'][-1]):g} d, "
+                 f"2b = {float(p.attrs['width']):g} (rho g d)", "dtau = 0.9 (fitted, unmeasured)",
+                 fl, math.nan, f"{fl / float(par['dtau']):.1f} x our fitted dtau at the same width")
+
+
+def fluctuation_split(cal: list) -> Claim | None:
+    """Column-wide (stick-slip) against local fluctuations, and how the local part falls
+    with the cell size (independent cells: as 1/l)."""
+    if not cal or "tau_fluct_local_std" not in cal[0]:
+        return None
+    parts = []
+    for p in sorted(cal, key=lambda q: q.attrs["width"]):
+        core = np.abs(p["y"].values) <= float(p.attrs["half_width"]) - 1
+        cells = p["cell_size"].values
+        loc = [float(np.mean(p["tau_fluct_local_std"].values[j][core])) for j in range(len(cells))]
+        col = [float(np.mean(p["tau_fluct_column_std"].values[j][core])) for j in range(len(cells))]
+        slope = float(np.polyfit(np.log(cells), np.log(loc), 1)[0]) if len(cells) > 1 else math.nan
+        parts.append((float(p.attrs["width"]), col[-1], loc[-1], slope))
+    return Claim("cell shear-stress std split (largest cells, rho g d): column-wide vs local; "
+                 "local ~ l^slope", "(not in the paper)", float(np.mean([s for *_, s in parts])),
+                 math.nan, "; ".join(f"2b={w:g}: column {c:.2f}, local {lo:.2f}, slope {s:+.2f}"
+                                     for w, c, lo, s in parts)
+                 + " (independent local cells: slope -1)")
+
+
+def yield_picture(cal: list) -> Claim | None:
+    """The picture behind eq. 4: the fraction of cells at yield should follow the shear
+    rate across the bin (3-d cells): Pearson r between them per width."""
+    if not cal or "yield_fraction" not in cal[0]:
+        return None
+    rs = []
+    for p in sorted(cal, key=lambda q: q.attrs["width"]):
+        j = int(np.argmin(np.abs(p["cell_size"].values - 3.0)))
+        yb, u = p["y_bin"].values, p["u"].values
+        rate = np.abs(np.gradient(u, yb))
+        frac = np.interp(yb, p["y"].values, p["yield_fraction"].values[j])
+        ok = np.isfinite(rate) & np.isfinite(frac)
+        r = float(np.corrcoef(rate[ok], frac[ok])[0, 1]) if ok.sum() > 3 else math.nan
+        rs.append((float(p.attrs["width"]), r, float(np.nanmax(frac)), float(np.nanmin(frac))))
+    good = all(r > 0.5 for _, r, *_ in rs)
+    return Claim("fraction of 3-d cells at yield (|tau| >= mu_wall sigma_y) against |du/dy| "
+                 "across the bin: Pearson r", "(eq. 4's picture)", float(np.mean([r for _, r, *_ in rs])),
+                 math.nan, ("follows the shear rate: " if good else "does not follow it everywhere: ")
+                 + ", ".join(f"2b={w:g}: r {r:+.2f} (fraction {lo:.2f}-{hi:.2f})"
+                             for w, r, hi, lo in rs))
 
 
 def fluctuation_scaling(cal: list) -> Claim | None:
@@ -376,7 +422,8 @@ def table(beta, par, pred, profs: list, fitsd: list, ng=None) -> list[Claim]:
             beta_blocked(fby, ref_w), concentration(by), wall_friction(profs),
             asymmetry(fby, ref_w), momentum_vertical(profs), momentum_tilted(profs),
             excluded_runs(profs), unsteady_profiles(profs), validity_limit(par, pred),
-            flow_limit(), fluctuation_size(cal, par), fluctuation_scaling(cal), model_rms(pred),
+            flow_limit(), fluctuation_size(cal, par), fluctuation_scaling(cal),
+            fluctuation_split(cal), yield_picture(cal), model_rms(pred),
             model_beta(pred)]
     if ng is not None:
         rows += ngf_comparison(ng) + [theory_asymmetry(pred, ng)]

@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 import numpy as np
 
 from . import claims, model
@@ -308,6 +309,49 @@ def fig_dtau(inp, outputs, cfg):
     _save(fig, outputs, cfg["dpi"])
 
 
+def fig_yield(inp, outputs, cfg):
+    """The picture behind eq. 4 tested directly: fraction of 3-d cells at yield across the
+    bin beside the shear rate |du/dy| (top), and the column-wide and local parts of the
+    cell shear-stress std against the cell size (bottom)."""
+    profs = sorted(_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
+    n = len(profs)
+    fig, axes = plt.subplots(2, n, figsize=(2.4 * n, 4.6), squeeze=False)
+    for k, d in enumerate(profs):
+        ax, ax2 = axes[0, k], axes[1, k]
+        j = int(np.argmin(np.abs(d["cell_size"].values - 3.0)))
+        yb, u = d["y_bin"].values, d["u"].values
+        ax.plot(d["y"].values, d["yield_fraction"].values[j], "k-", lw=1.2,
+                label="cells at yield")
+        tw = ax.twinx()
+        tw.plot(yb, np.abs(np.gradient(u, yb)), "C3o", ms=3, mfc="none", label="|du/dy|")
+        tw.tick_params(axis="y", colors="C3")
+        tw.set_ylim(bottom=0)
+        if k == n - 1:
+            tw.set_ylabel("|du/dy| (1/d)", color="C3")
+        ax.set_ylim(0, 1)
+        ax.set_xlabel("y (d)")
+        ax.set_title(claims.label(d), fontsize=8)
+        core = np.abs(d["y"].values) <= float(d.attrs["half_width"]) - 1
+        cells = d["cell_size"].values
+        for key, style, lab in (("tau_fluct_column_std", "s-", "column-wide"),
+                                ("tau_fluct_local_std", "o-", "local")):
+            ax2.loglog(cells, [np.mean(d[key].values[i][core]) for i in range(len(cells))],
+                       style, ms=4, mfc="none", label=lab)
+        ref = np.mean(d["tau_fluct_local_std"].values[0][core])
+        ax2.loglog(cells, ref * cells[0] / cells, "k:", lw=0.8, label="∝ 1/l")
+        ax2.set_xlabel("cell size l (d)")
+        ax2.minorticks_off()
+        ax2.set_xticks(cells, [f"{c:g}" for c in cells])
+        ax2.yaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax2.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    axes[0, 0].set_ylabel("fraction of 3-d cells at yield")
+    axes[1, 0].set_ylabel("std of cell τ (ρgd)")
+    axes[0, 0].legend(loc="upper center", fontsize=6)
+    axes[1, 0].legend(fontsize=6)
+    fig.suptitle("Where the stress reaches yield, and how the fluctuations split", fontsize=9)
+    _save(fig, outputs, cfg["dpi"])
+
+
 def fig_fluctuations(inp, outputs, cfg):
     """Measured shear-stress fluctuations against the fitted dtau."""
     d = open_dataset(inp["profile"], stage="profile")
@@ -432,7 +476,7 @@ FIGURES = {
     "fig09_force_network": fig_force_network, "fig10_stress_profiles": fig_stress_profiles,
     "fig11_model_widths": fig_model_widths, "fig13_model_tilts": fig_model_tilts,
     "fig_fluctuations": fig_fluctuations, "fig_ngf_compare": fig_ngf_compare,
-    "fig_tradeoff": fig_tradeoff, "fig_dtau": fig_dtau,
+    "fig_tradeoff": fig_tradeoff, "fig_dtau": fig_dtau, "fig_yield": fig_yield,
     "claims": claims.make,
 }
 

@@ -106,6 +106,7 @@ FIGURE_INPUTS = {
         ngf="results/model/ngf_predictions.nc",
     ),
     "fig_dtau": dict(dtau="results/model/dtau_laws.nc"),
+    "fig_yield": dict(profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]),
 }
 ALL_FIGURES = [
     f"results/figures/{n}.{ext}" for n in FIGURE_INPUTS for ext in ("png", "pdf")
