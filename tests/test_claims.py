@@ -117,7 +117,11 @@ def test_stage_code_versions_follow_the_imports():
     # figures imports fits and model (and the claims module): changing them reruns figures
     assert {"figures.py", "claims.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
     assert "io.py" not in STAGE_MODULES["figures"]
-    assert set(STAGE_MODULES["simulate"]) == {"dem.py", "scene.py", "simulate.py"}
+    # simulate fits single windows for a precision target (shearzone, lsq), never the fit
+    # stage's own module: editing fits.py reruns fits, not the DEM
+    assert set(STAGE_MODULES["simulate"]) == {"dem.py", "scene.py", "simulate.py",
+                                              "shearzone.py", "lsq.py"}
+    assert "fits.py" not in STAGE_MODULES["simulate"]
 
 
 def test_theories_are_judged_on_the_asymmetry_itself():
