@@ -470,9 +470,9 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
         if k % sched.samples_per_window == 0:
             verdict = _end_window(rs, setup, p, scene, travel, st, tag, log)
             if checkpoint is not None and not (verdict.done or verdict.jammed):
-                wall, rs.wall = rs.wall, rs.wall + time.perf_counter() - t_wall0
-                checkpoint.save(rs)
-                rs.wall = wall
+                # the saved state carries the wall time spent so far, this attempt included
+                checkpoint.save(dataclasses.replace(
+                    rs, wall=rs.wall + time.perf_counter() - t_wall0))
             if verdict.done or verdict.jammed:
                 break
         now = time.perf_counter()
