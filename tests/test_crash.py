@@ -44,7 +44,10 @@ def test_sigkill_mid_run_then_rerun(tmp_path):
         os.killpg(proc.pid, signal.SIGKILL)   # the whole job tree, as a crash would
         proc.wait()
     assert victim, "never caught a DEM job running after another had finished"
-    finished = {p: _sha(p) for p in (wd / "results").rglob("*.nc")}
+    # Hidden ".name.tmpPID.nc" files are writes the kill interrupted (swept by the rerun),
+    # not finished outputs.
+    finished = {p: _sha(p) for p in (wd / "results").rglob("*.nc")
+                if not p.name.startswith(".")}
     assert not (runs / f"{victim}.nc").exists()
     # A killed Snakemake leaves its lock: the documented recovery is --unlock, then rerun.
     run_snakemake(wd, "--unlock", *args)
