@@ -31,12 +31,16 @@ pack:
   ke_tol: 1.0e-7
   calm_checks: 3
   overlap_max: 0.1
-  numerics: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}
+  numerics: {dt: 0.01, iterations: 20, collision_slop: 0.005, collision_bias: 0.001,
+             # packings as before (pack is 3% of the cost)
+             spatial_order: false, spatial_hash_above: null, threads: 1}
 
 simulate:
   plate_speed: 0.05             # V in sqrt(g d)
   # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
-  numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001}
+  numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001,
+             # memory order along the channel; spatial hash above 2,000 grains (issue 14)
+             spatial_order: true, spatial_hash_above: 2000, threads: 1}
   # 2b = 44: dt 0.02 trips the 3% overlap guard after 26 d (lid stress grows with b), so
   # dt 0.01; the plate at 0.1 keeps the inertial number of 2b = 16 at 0.05 (3.3e-3 vs 3.1e-3)
   # and gives the dt-0.01 reference's beta at half its cost (trade study, README)

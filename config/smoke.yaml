@@ -29,11 +29,15 @@ pack:
   ke_tol: 1.0e-6
   calm_checks: 2
   overlap_max: 0.1
-  numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001}
+  numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001,
+             # packings as before (pack is 3% of the cost)
+             spatial_order: false, spatial_hash_above: null, threads: 1}
 
 simulate:
   plate_speed: 0.1
-  numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001}
+  numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001,
+             # memory order along the channel; spatial hash above 2,000 grains (issue 14)
+             spatial_order: true, spatial_hash_above: 2000, threads: 1}
   sample_travel: 0.25
   window_travel: 3.0
   min_travel: 4.0

@@ -173,7 +173,10 @@ def test_guard_no_flow_names_scene(small_packing, cfg):
     # Nearly horizontal bin with very rough walls and no lid load: the grains rest on
     # the lower wall and do not follow the plate.
     ph = {**cfg["physics"], "wall_friction_angle_deg": 80.0}
-    p = _sim_params(cfg, janssen_k_mu=10.0)
+    # Grain order pinned: in this pathological bin a grain may instead creep round the
+    # end of the wall rods (the escape guard, tested below) depending on the solver order.
+    p = _sim_params(cfg, janssen_k_mu=10.0,
+                    numerics={**cfg["simulate"]["numerics"], "spatial_order": False})
     with pytest.raises(dem.DEMError, match=r"w8_t85_lid_free_s1.*no flow"):
         simulate.run_scene(Scene(8, 85, 1), small_packing, ph, p)
 
@@ -261,3 +264,56 @@ def test_gravity_scale_scales_the_lid_and_the_contact_forces(small_packing, cfg)
     assert run.attrs["gravity_scale"] == 2.0
     # the plate carries weight + lid minus wall friction: of the order of the lid load
     assert 1.0 < run["window_plate_load"].values[-1] / base < 4.0
+
+
+# --- speed settings (issue 14): they may change the solver's order, never the physics ---
+
+FAST = dem.Numerics(dt=0.01, iterations=20, collision_slop=0.005, collision_bias=0.001,
+                    spatial_order=True, spatial_hash_above=0)
+
+
+def _chute(packing, numerics):
+    return dem.Chute(4.0, packing["radius"].values, packing["x"].values, packing["y"].values,
+                     (1.0, 0.0), physics(), numerics, wall_x_range=(-40, 5), plate_x=0.0)
+
+
+def test_creation_order_sorts_along_the_channel_and_keeps_grain_indices(small_packing):
+    x, y = small_packing["x"].values, small_packing["y"].values
+    order = dem.creation_order(x, y, spatial=True)
+    assert sorted(order) == list(range(len(x)))
+    rows = np.floor(x[order])
+    assert np.all(np.diff(rows) >= 0), "rows along the channel in order"
+    assert list(dem.creation_order(x, y, spatial=False)) == list(range(len(x)))
+    c = _chute(small_packing, FAST)
+    st = c.state()
+    np.testing.assert_array_equal(st["x"], x)   # grain i is still grain i
+    np.testing.assert_array_equal(st["y"], y)
+
+
+def test_hash_and_spatial_order_are_deterministic_and_conserve_the_grains(small_packing):
+    a, b = _chute(small_packing, FAST), _chute(small_packing, FAST)
+    a.step(400)
+    b.step(400)
+    sa, sb = a.state(), b.state()
+    for k in sa:
+        np.testing.assert_array_equal(sa[k], sb[k])
+    assert len(sa["x"]) == len(small_packing["x"])
+    assert np.all(np.abs(sa["y"]) < 4.0)
+
+
+def test_speed_settings_settle_to_the_same_weight_on_the_plate(small_packing):
+    """Both solver orders carry the column's weight minus the wall friction the same way
+    within a few percent (the static load is history dependent, not exact)."""
+    loads = []
+    for num in (NUM, FAST):
+        c = _chute(small_packing, num)
+        c.step(1500)
+        ct = c.contacts()
+        loads.append(-ct["fx"][ct["partner"] == dem.PLATE].sum())
+    assert loads[1] == pytest.approx(loads[0], rel=0.1)
+
+
+def test_numerics_from_params_names_the_speed_keys():
+    with pytest.raises(KeyError, match="spatial"):
+        dem.Numerics.from_params({"dt": 0.01, "iterations": 20, "collision_slop": 0.005,
+                                  "collision_bias": 0.001})

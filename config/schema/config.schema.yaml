@@ -26,7 +26,13 @@ $defs:
                        description: "overlap (d) tolerated before pymunk corrects it; pymunk's default 0.1 would allow 10% of a grain"}
       collision_bias: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1,
                        description: "fraction of an overlap left after one time unit (pymunk's correction speed); smaller corrects harder"}
-    required: [dt, iterations, collision_slop, collision_bias]
+      spatial_order: {type: boolean,
+                      description: "create grain bodies row by row along the channel so that neighbours are near in memory (speed only: x1.3-1.4 at 5,000-19,000 grains with the hash; results equal within errors, not bitwise)"}
+      spatial_hash_above: {type: [integer, "null"], minimum: 0,
+                           description: "use Chipmunk's spatial hash (1.5 d cells) instead of its bounding-box tree for scenes with more grains than this; null: always the tree (the hash is slower below ~2,000 grains)"}
+      threads: {type: integer, minimum: 1, maximum: 2,
+                description: "Chipmunk's threaded solver for one run (2 uses a second core; helps a single large run on an idle node, not a reproduction that already runs one job per core)"}
+    required: [dt, iterations, collision_slop, collision_bias, spatial_order, spatial_hash_above, threads]
 properties:
   scenes:
     type: object

@@ -48,6 +48,8 @@ def _range(s: dict) -> str:
     if t == "array":
         inner = _range(s.get("items", {}))
         return f"list of {inner}" if inner else "list"
+    if isinstance(t, list):  # e.g. [integer, "null"]
+        t = " or ".join(t)
     out = [f"one of {', '.join(map(str, s['enum']))}" if "enum" in s else t]
     for k, op in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="),
                   ("exclusiveMaximum", "<")):

@@ -44,18 +44,35 @@ class Physics:
                    restitution=float(p["restitution"]))
 
 
+# Chipmunk's spatial hash: cell side (d) and table cells per grain.  The cell is 1.5 d
+# (the largest grain is 1.2 d) and 4 cells per grain: the fastest of 1.0-2.0 d and
+# 1-16 cells per grain at 19,000 grains (workflow/benchmarks/dem_speed.py, issue 14).
+HASH_CELL, HASH_CELLS_PER_GRAIN = 1.5, 4
+
+
 @dataclass(frozen=True)
 class Numerics:
     dt: float
     iterations: int
     collision_slop: float    # overlap (in d) tolerated before correction
     collision_bias: float    # fraction of overlap left uncorrected after one time unit
+    # Speed only (issue 14); the defaults here are the old behaviour, the config sets them.
+    spatial_order: bool = False        # create grain bodies in order along the channel
+    spatial_hash_above: int | None = None  # grains above which the spatial hash is used
+    threads: int = 1                   # Chipmunk's threaded solver for one large run
 
     @classmethod
     def from_params(cls, p: dict) -> "Numerics":
+        above = p["spatial_hash_above"]
         return cls(dt=float(p["dt"]), iterations=int(p["iterations"]),
                    collision_slop=float(p["collision_slop"]),
-                   collision_bias=float(p["collision_bias"]))
+                   collision_bias=float(p["collision_bias"]),
+                   spatial_order=bool(p["spatial_order"]),
+                   spatial_hash_above=None if above is None else int(above),
+                   threads=int(p["threads"]))
+
+    def uses_hash(self, n_grains: int) -> bool:
+        return self.spatial_hash_above is not None and n_grains > self.spatial_hash_above
 
 
 class LidDrive:
@@ -69,6 +86,18 @@ class LidDrive:
     def __call__(self, body, _gravity, damping, dt):
         pymunk.Body.update_velocity(body, (self.accel, 0.0), damping, dt)
         body.velocity = (body.velocity.x, 0.0)
+
+
+def creation_order(x: np.ndarray, y: np.ndarray, spatial: bool) -> np.ndarray:
+    """The order in which grains become pymunk bodies.  Chipmunk allocates each body and
+    shape on its own and solves contacts in the order its broad phase finds them, which
+    follows creation; creating grains row by row along the channel (rows 1 d thick, across
+    the bin within a row) keeps neighbours near in memory, so the solver's sweeps stay in
+    cache (x1.3-1.4 at 5,000-19,000 grains with the spatial hash, issue 14).  Results are
+    statistically, not bitwise, the same as in grain order: the solver order changes."""
+    if not spatial:
+        return np.arange(len(x))
+    return np.lexsort((np.asarray(y), np.floor(np.asarray(x))))
 
 
 class Chute:
@@ -89,12 +118,13 @@ class Chute:
         self.n = len(self.radius)
         self.mass = math.pi * self.radius ** 2
         self.physics, self.numerics = physics, numerics
-        s = self.space = pymunk.Space()
+        s = self.space = pymunk.Space(threaded=numerics.threads > 1)
         s.gravity = gravity
         s.iterations = numerics.iterations
         s.collision_slop = numerics.collision_slop
         s.collision_bias = numerics.collision_bias
         s.damping = damping  # fraction of velocity kept per time unit (1: none)
+        self._apply_speed_settings()
         # pymunk multiplies the two shapes' values: grains carry sqrt(mu), the rest
         # mu_contact / sqrt(mu) (scene.shape_friction)
         self._f_grain = math.sqrt(physics.friction)
@@ -105,6 +135,14 @@ class Chute:
         self._add_grains(x, y, rotation_blocked, angle, velocity)
         self._index_bodies()
         self.time = 0.0
+
+    def _apply_speed_settings(self) -> None:
+        """Spatial index and solver threads: neither pickles with a pymunk space, so they
+        are set here at creation and again when a checkpoint is restored."""
+        if self.numerics.uses_hash(self.n):
+            self.space.use_spatial_hash(HASH_CELL, HASH_CELLS_PER_GRAIN * self.n)
+        if self.numerics.threads > 1:
+            self.space.threads = self.numerics.threads
 
     def _add_walls(self, wall_x_range) -> None:
         """Static rods of diameter 1 at y = -(b + 1/2) and +(b + 1/2), touching."""
@@ -148,8 +186,8 @@ class Chute:
     def _add_grains(self, x, y, rotation_blocked: bool, angle, velocity) -> None:
         """Solid disks (inertia m r^2 / 2), or rotation blocked."""
         gfilter = pymunk.ShapeFilter(categories=_CAT_GRAIN)
-        self.bodies = []
-        for i in range(self.n):
+        self.bodies = [None] * self.n
+        for i in creation_order(x, y, self.numerics.spatial_order):
             r, m = float(self.radius[i]), float(self.mass[i])
             body = pymunk.Body(m, math.inf if rotation_blocked else 0.5 * m * r * r)
             body.position = (float(x[i]), float(y[i]))
@@ -160,7 +198,7 @@ class Chute:
             c = pymunk.Circle(body, r)
             c.friction, c.elasticity, c.filter = self._f_grain, self._e_grain, gfilter
             self.space.add(body, c)
-            self.bodies.append(body)
+            self.bodies[i] = body   # grain order, whatever the creation order
 
     def _index_bodies(self) -> None:
         """Map pymunk body ids to our indices once; batch output is in native order."""
@@ -188,6 +226,7 @@ class Chute:
     def __setstate__(self, state: dict) -> None:
         for k, v in state.items():
             setattr(self, k, v)
+        self._apply_speed_settings()
         self._index_bodies()
 
     # --- stepping -------------------------------------------------------------
