@@ -176,3 +176,26 @@ def test_fit_weights_come_from_at_least_four_windows():
     assert se == pytest.approx(uw.std(axis=0, ddof=1) / np.sqrt(6))
     few = ds.isel(window=slice(0, 3))
     assert np.all(model.fit_weights_se(few) == 9.9)  # too few windows: the profile's own
+
+
+def test_two_sample_weights_inflate_the_scatter_of_fitted_dtau():
+    """Issue 18.6: the same data (2 seeds x 4 windows) fitted with weights from the 2 seed
+    means scatter far more than with weights from the 8 windows (fit_weights_se): the
+    inverse variance of a 2-sample standard error is itself wildly noisy."""
+    import xarray as xr
+    b = 8.0
+    y = np.arange(-7.5, 8.0, 1.0)
+    u0 = model.binned_profile(y, 1.0, b, 0.0, 0.48, 1.4, 17.0)
+    rng = np.random.default_rng(3)
+    fitted = {"seeds": [], "windows": []}
+    for _ in range(40):
+        uw = u0 + 0.04 * rng.standard_normal((8, len(y))) * (0.5 + np.abs(y) / b)
+        seed_means = uw.reshape(2, 4, -1).mean(axis=1)
+        ds = xr.Dataset({"u_window": (("window", "y_bin"), uw),
+                         "u_se": ("y_bin", seed_means.std(0, ddof=1) / np.sqrt(2))})
+        for kind, se in (("seeds", ds["u_se"].values), ("windows", model.fit_weights_se(ds))):
+            prof = {"y": y, "u": uw.mean(0), "u_se": se, "half_width": b, "tilt_deg": 0.0,
+                    "bin_width": 1.0}
+            fitted[kind].append(model.fit_alpha_dtau([prof], 17.0)["dtau"])
+    ratio = np.std(fitted["seeds"]) / np.std(fitted["windows"])
+    assert ratio > 1.8, ratio
