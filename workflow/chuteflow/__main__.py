@@ -1,7 +1,9 @@
 """Command line: `python -m chuteflow provenance FILE...` prints where a result came from;
 `python -m chuteflow tradeoff-table results/tradeoff/summary.nc` prints the study as a table;
 `python -m chuteflow beta-checks results [--out studies/beta_width]` the beta(2b) checks;
-`python -m chuteflow config-doc` prints config/README.md (every config key)."""
+`python -m chuteflow config-doc` prints config/README.md (every config key);
+`python -m chuteflow presets-table default=results [--project paper=config/paper.yaml]`
+the presets table (cost and precision of real reproductions, projections)."""
 import argparse
 import json
 import sys
@@ -39,6 +41,31 @@ def tradeoff_table(path):
     return 0
 
 
+def presets_table(args):
+    from pathlib import Path
+
+    from .presets import PresetError, overlay_size, table
+
+    try:
+        real = [(n, Path(d)) for n, d in (_name_value(a) for a in args.runs)]
+        proj = [(n, *overlay_size(Path(f), Path(args.base_config)))
+                for n, f in (_name_value(a) for a in args.project)]
+        print(table(real, Path(args.reference) if args.reference else None, proj), end="")
+    except (PresetError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _name_value(arg: str) -> tuple[str, str]:
+    from .presets import PresetError
+
+    name, sep, value = arg.partition("=")
+    if not (sep and name and value):
+        raise PresetError(f"{arg!r}: expected NAME=PATH, e.g. default=results")
+    return name, value
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m chuteflow")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -51,7 +78,16 @@ def main(argv=None):
     bc.add_argument("results", help="a results folder (fits/, profiles/, tradeoff/points/)")
     bc.add_argument("--out", help="folder to write checks.md, checks.csv and copies to")
     sub.add_parser("config-doc", help="print config/README.md from the schema and config.yaml")
+    pt = sub.add_parser("presets-table", help="cost and precision of presets from real "
+                        "reproductions (NAME=RESULTS_DIR ...), as a markdown table")
+    pt.add_argument("runs", nargs="+", metavar="NAME=RESULTS_DIR")
+    pt.add_argument("--reference", help="profile with the reference u(y) at 2b = 16")
+    pt.add_argument("--project", nargs="*", default=[], metavar="NAME=OVERLAY.yaml",
+                    help="presets projected from the first real one's runs")
+    pt.add_argument("--base-config", default="config/config.yaml")
     args = ap.parse_args(argv)
+    if args.cmd == "presets-table":
+        return presets_table(args)
     if args.cmd == "config-doc":
         from .configdoc import markdown
 

@@ -1,0 +1,10 @@
+# Draft preset: one seed per scene, 4 measured windows (an overlay on config/config.yaml),
+#   snakemake --cores N --configfile config/draft.yaml
+# For trying a change end to end at about 60% of the default's DEM cost. Every figure is
+# made; β's standard error rests on the windows of one seed only (no seed-to-seed part), and
+# 4 windows are the fewest that weight the model fits (model.MIN_WEIGHT_SAMPLES). What it
+# costs and achieves, measured: README "Accuracy on demand" (python -m chuteflow presets-table).
+scenes:
+  seeds: [1]
+simulate:
+  measure_windows: 4
