@@ -8,6 +8,8 @@ rule simulate:
         "results/logs/simulate/{scene}.log",
     benchmark:
         "results/benchmarks/simulate/{scene}.tsv"
+    # Chipmunk's threaded solver (simulate.numerics.threads: 2) uses a second core
+    threads: config["simulate"]["numerics"]["threads"]
     resources:
         # longest production run 12 min (2b = 44), largest RSS 0.2 GB (README, Benchmarks)
         runtime=per_attempt(30),
