@@ -317,3 +317,26 @@ def test_numerics_from_params_names_the_speed_keys():
     with pytest.raises(KeyError, match="spatial"):
         dem.Numerics.from_params({"dt": 0.01, "iterations": 20, "collision_slop": 0.005,
                                   "collision_bias": 0.001})
+
+
+def test_checkpoint_round_trip_restores_the_state_and_resumes_deterministically(small_packing):
+    import pickle
+
+    top = float((small_packing["x"] - small_packing["radius"]).min())
+    c = dem.Chute(4.0, small_packing["radius"].values, small_packing["x"].values,
+                  small_packing["y"].values, (1.0, 0.0), physics(), FAST,
+                  wall_x_range=(top - 5, 5), plate_x=0.0, lid_x=top, lid_force=30.0)
+    c.set_plate_velocity(0.05)
+    c.step(300)
+    c.set_lid_force(42.0)
+    blob = pickle.dumps(c)
+    a, b = pickle.loads(blob), pickle.loads(blob)
+    for k, v in c.state().items():
+        np.testing.assert_array_equal(a.state()[k], v)
+    assert (a.time, a.plate_x, a.lid_x) == (c.time, c.plate_x, c.lid_x)
+    assert a.lid.velocity_func.accel * a.lid.mass == pytest.approx(42.0)
+    assert a.plate.velocity.x == pytest.approx(0.05)
+    a.step(50)
+    b.step(50)
+    for k, v in a.state().items():
+        np.testing.assert_array_equal(b.state()[k], v)

@@ -103,16 +103,15 @@ def creation_order(x: np.ndarray, y: np.ndarray, spatial: bool) -> np.ndarray:
 class Chute:
     """Grains between two rows of touching wall rods, a bottom plate, optionally a lid."""
 
-    # What a checkpoint keeps besides the pymunk space (which pickles bodies, shapes and
-    # the cached contact impulses of its arbiters)
-    _STATE = ("b", "radius", "n", "mass", "physics", "numerics", "wall_x_range", "bodies",
-              "plate", "lid", "time")
-
     def __init__(self, half_width: float, radius: np.ndarray, x: np.ndarray, y: np.ndarray,
                  gravity: tuple[float, float], physics: Physics, numerics: Numerics,
                  wall_x_range: tuple[float, float], plate_x: float,
                  rotation_blocked: bool = False, lid_x: float | None = None,
                  lid_force: float = 0.0, angle=None, velocity=None, damping: float = 1.0):
+        # what rebuilds this chute from a checkpoint (with the grains' state of that time)
+        self._build = {"half_width": half_width, "radius": radius, "gravity": gravity,
+                       "physics": physics, "numerics": numerics, "wall_x_range": wall_x_range,
+                       "rotation_blocked": rotation_blocked, "damping": damping}
         self.b = float(half_width)
         self.radius = np.asarray(radius, float)
         self.n = len(self.radius)
@@ -220,14 +219,31 @@ class Chute:
         self._blayout = pb.get_body_layout(self._bfields)
 
     # --- checkpoints -------------------------------------------------------------
+    # A checkpoint keeps the grains' state arrays and the plate and lid, and rebuilds the
+    # chute from them: pickling the pymunk space itself took 10-19 s per window at 4,771
+    # grains (6% of a 2b = 44 run; issue 14).  Lost on the way: Chipmunk's cached contact
+    # impulses (its warm start), rebuilt within a few steps; a resumed run was already only
+    # statistically equivalent to an uninterrupted one (Chipmunk rebuilds its contact graph).
     def __getstate__(self) -> dict:
-        return {"space": self.space, **{k: getattr(self, k) for k in self._STATE}}
+        lid = None if self.lid is None else {
+            "x": float(self.lid.position.x), "vx": float(self.lid.velocity.x),
+            "force": float(self.lid.velocity_func.accel) * float(self.lid.mass)}
+        return {"build": self._build, "grains": self.state(), "lid": lid, "time": self.time,
+                "plate": (float(self.plate.position.x), float(self.plate.velocity.x))}
 
     def __setstate__(self, state: dict) -> None:
-        for k, v in state.items():
-            setattr(self, k, v)
-        self._apply_speed_settings()
-        self._index_bodies()
+        g, lid = state["grains"], state["lid"]
+        self.__init__(**state["build"], x=g["x"], y=g["y"], angle=g["angle"],
+                      velocity=(g["vx"], g["vy"]), plate_x=state["plate"][0],
+                      lid_x=None if lid is None else lid["x"],
+                      lid_force=0.0 if lid is None else lid["force"])
+        if not state["build"]["rotation_blocked"]:
+            for body, w in zip(self.bodies, g["omega"], strict=True):
+                body.angular_velocity = float(w)
+        self.set_plate_velocity(state["plate"][1])
+        if lid is not None:
+            self.lid.velocity = (lid["vx"], 0.0)
+        self.time = state["time"]
 
     # --- stepping -------------------------------------------------------------
     def step(self, nsteps: int) -> None:

@@ -367,13 +367,13 @@ def contact_geometry(st: dict, ct: dict, band: np.ndarray) -> dict:
 
 class Checkpoint:
     """The full state of a run at its last window end (grains, velocities, spins, plate,
-    lid and servo, the cached contact impulses, records, diagnostics and the steady-state
-    monitor), pickled atomically to a hidden file beside the run's output.  A rerun of a
+    lid and servo, records, diagnostics and the steady-state monitor; see
+    dem.Chute.__getstate__), pickled atomically to a hidden file beside the run's output.  A rerun of a
     killed job resumes from it and loses at most one window of work.  A checkpoint written
     with other settings (fingerprint) or unreadable is discarded, never used.  The resumed
-    run continues from the same state, but Chipmunk rebuilds its contact graph on loading,
-    so the solver visits contacts in another order: the continuation is statistically
-    equivalent, not bit-identical (tests/test_resume.py)."""
+    run continues from the same state, but without Chipmunk's cached contact impulses (its
+    warm start): the continuation is statistically equivalent, not bit-identical
+    (tests/test_resume.py)."""
 
     def __init__(self, path: str | Path, fingerprint: str):
         self.path, self.fingerprint = Path(path), fingerprint
