@@ -139,11 +139,14 @@ def table(real: list[tuple[str, Path]], reference: Path | None,
         pr = project(res, seeds, windows)
         recs = _run_records(res)
         n0 = len(recs) / len({r["scene"] for r in recs})  # seeds per scene of the real run
-        # conservative: the seed part of the error falls only as 1/sqrt(seeds)
-        betas = ", ".join(f"{w:g}: ≤ {s * math.sqrt(n0 / seeds):.2f}" for w, s in
+        # the real run's error scaled as 1/sqrt(seeds): the seed part falls only so fast
+        # (the window part falls faster with more windows), and a 2-seed error is itself
+        # uncertain by ~70%
+        betas = ", ".join(f"{w:g}: ≈ {s * math.sqrt(n0 / seeds):.2f}" for w, s in
                           zip(p["width"], p["beta_se"], strict=True))
         walls = " / ".join(f"{_hms(pr['wall_seconds'][n])} on {n}" for n in (2, 16, 64))
-        lines.append(f"| {name} | projected ({seeds} seeds × {windows} windows) | — "
+        lines.append(f"| {name} | projected ({seeds} seeds × {windows} windows, from "
+                     f"{real[0][0]}) | — "
                      f"({pr['dem_core_hours']:.1f}) | {walls} cores | standard error {betas} | "
                      f"— |")
     return "\n".join(lines) + "\n"
