@@ -23,6 +23,7 @@ import copy
 import math
 import os
 import resource
+import sys
 import time
 from pathlib import Path
 
@@ -182,8 +183,6 @@ def markdown(rows, exps, cfg, args):
     import datetime
 
     names = list(VARIANTS)
-    import sys
-
     cmd = " ".join(["python workflow/benchmarks/dem_speed.py", *sys.argv[1:]])
     head = (f"Measured {datetime.date.today().isoformat()} on {_machine()} with `{cmd}` "
             f"(bare `space.step`, {args.steps} steps a variant, interleaved in one process per "
@@ -240,7 +239,6 @@ def phase_split(raw_lines):
 def profile(args, cfg):
     import shutil
     import subprocess
-    import sys
     import tempfile
 
     spy = shutil.which("py-spy") or str(Path(sys.executable).with_name("py-spy"))

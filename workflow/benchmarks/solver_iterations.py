@@ -13,11 +13,11 @@ so that differences are the solver's, not the packings'. Reads runs; writes only
 """
 import argparse
 import datetime
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 import yaml
 from chuteflow import fits, profile
 
@@ -25,21 +25,17 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def analyse(paths: list[str], cfg: dict) -> dict:
-    runs = [xr.load_dataset(f) for f in paths]
-    steady = [r for r in runs if int(r.attrs.get("steady", 0))]
-    if not steady:
-        return {"seeds": 0, "unsteady": len(runs)}
-    p, fp = cfg["profile"], cfg["fit"]
-    per = [profile.coarse_grain_run(r, p) for r in steady]
-    ds = profile.combine(per, [int(r.attrs["seed"]) for r in steady],
-                         [dict(r.attrs) for r in steady], p)
-    b = float(steady[0].attrs["half_width"])
+    try:
+        with open(os.devnull, "w") as quiet:
+            ds, attrs = profile.profile_of_runs(paths, cfg["profile"], log=quiet, stage=None)
+    except profile.ProfileError:
+        return {"seeds": 0, "unsteady": len(paths)}
+    b = float(ds.attrs["half_width"])
     core = np.abs(ds["y"].values) <= b - 1.0   # one diameter off the wall rods
     col = ds["tau_fluct_column_std"].values
     loc = ds["tau_fluct_local_std"].values
-    r = fits.bootstrap_fit(ds["y_bin"].values, ds["u_window"].values, b, ds["seed"].values,
-                           True, int(fp["n_boot"]), int(fp["bootstrap_seed"]))
-    return {"seeds": len(steady), "unsteady": len(runs) - len(steady),
+    r = fits.fit_profile(ds, cfg["fit"])
+    return {"seeds": len(attrs), "unsteady": len(paths) - len(attrs),
             "windows": int(ds.sizes.get("window", 0)),
             "balance": float(ds["momentum_balance"]), "balance_se": float(ds["momentum_balance_se"]),
             "beta": r["beta"], "beta_se": r["beta_se"],

@@ -118,6 +118,14 @@ def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, 
     return central
 
 
+def fit_profile(prof, p: dict) -> dict:
+    """bootstrap_fit of a profile dataset with the fit section `p` (symmetric layers in
+    vertical bins)."""
+    return bootstrap_fit(prof["y_bin"].values, prof["u_window"].values,
+                         float(prof.attrs["half_width"]), prof["seed"].values,
+                         float(prof.attrs["tilt_deg"]) == 0.0, p["n_boot"], p["bootstrap_seed"])
+
+
 # --- I/O edges ------------------------------------------------------------------
 def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
     import sys
@@ -131,10 +139,8 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
     t0 = time.perf_counter()
     p = cfg["fit"]
     prof = open_dataset(profile_path, stage="profile", require=("u_window", "seed"))
+    res = fit_profile(prof, p)
     b, tilt = float(prof.attrs["half_width"]), float(prof.attrs["tilt_deg"])
-    symmetric = tilt == 0.0
-    res = bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
-                        prof["seed"].values, symmetric, p["n_boot"], p["bootstrap_seed"])
     print(f"[fit] {profile_path}: beta = {res['beta']:.2f} d "
           f"[{res['beta_lo']:.2f}, {res['beta_hi']:.2f}], U_inf = {res['u_inf']:.3f}, "
           f"wall u = {res['u_wall_lower']:.3f}/{res['u_wall_upper']:.3f}"

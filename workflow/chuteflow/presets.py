@@ -25,13 +25,18 @@ class PresetError(ValueError):
     """A results folder that lacks what the table needs (names the file)."""
 
 
+def _benchmark(f: Path) -> dict:
+    """The one record of a Snakemake benchmark file."""
+    with open(f) as fh:
+        return next(csv.DictReader(fh, delimiter="\t"))
+
+
 def benchmark_rows(results: Path) -> list[dict]:
     """One row per job: rule, job name, wall s, CPU s, end time (the file's mtime)."""
     rows = []
     for rule in REPRODUCTION_RULES:
         for f in sorted((results / "benchmarks" / rule).rglob("*.tsv")):
-            with open(f) as fh:
-                rec = next(csv.DictReader(fh, delimiter="\t"))
+            rec = _benchmark(f)
             cpu = float(rec.get("cpu_time") or "nan")
             rows.append({"rule": rule, "job": f.stem, "s": float(rec["s"]),
                          "cpu_s": cpu if math.isfinite(cpu) else float(rec["s"]),
@@ -81,8 +86,7 @@ def _run_records(results: Path) -> list[dict]:
         run = results / "runs" / f"{f.stem}.nc"
         if not run.exists():
             raise PresetError(f"{run}: missing (the projection needs the runs' attributes)")
-        with open(f) as fh:
-            rec = next(csv.DictReader(fh, delimiter="\t"))
+        rec = _benchmark(f)
         with xr.open_dataset(run) as ds:
             a = ds.attrs
             recs.append({"scene": f.stem.rsplit("_s", 1)[0], "cpu_per_step":
@@ -110,7 +114,8 @@ def project(results: Path, seeds: int, windows: int, cores=(2, 16, 64)) -> dict:
         for j in jobs:
             load[int(np.argmin(load))] += j
         walls[n] = max(load)
-    return {"dem_core_hours": sum(jobs) / 3600, "wall_seconds": walls}
+    return {"dem_core_hours": sum(jobs) / 3600, "wall_seconds": walls,
+            "seeds_measured": len(recs) / len(by_scene)}
 
 
 def _hms(s: float) -> str:
@@ -137,8 +142,7 @@ def table(real: list[tuple[str, Path]], reference: Path | None,
             raise PresetError("a projection needs one real reproduction to scale from")
         res, p = first
         pr = project(res, seeds, windows)
-        recs = _run_records(res)
-        n0 = len(recs) / len({r["scene"] for r in recs})  # seeds per scene of the real run
+        n0 = pr["seeds_measured"]
         # the real run's error scaled as 1/sqrt(seeds): the seed part falls only so fast
         # (the window part falls faster with more windows), and a 2-seed error is itself
         # uncertain by ~70%

@@ -466,13 +466,15 @@ RUN_VARS = ("record_sample", "x", "y", "dx", "contact_sample", "fx", "fy", "lx",
             "window_steady", "sample_travel")
 
 
-def run(run_paths: list[str], cfg: dict, out_path: str, log=sys.stderr) -> None:
-    """I/O edge of the profile stage: coarse-grain every seed's run, combine, write."""
-    t0 = time.perf_counter()
-    p = cfg["profile"]
+def profile_of_runs(run_paths: list[str], p: dict, log=sys.stderr,
+                    stage: str | None = "simulate"):
+    """Coarse-grain every seed's run of one scene (unsteady ones excluded unless
+    `allow_unsteady`) and combine them: the profile dataset (exclusions in its
+    `seeds_excluded`) and the attributes of the runs it holds.  `stage=None` also takes
+    the trade study's DEM runs (same layout)."""
     per_run, seeds, attrs, excluded = [], [], [], []
     for path in run_paths:
-        r = open_dataset(path, stage="simulate", require=RUN_VARS)
+        r = open_dataset(path, stage=stage, require=RUN_VARS)
         if not r.attrs.get("steady", 0) and not p["allow_unsteady"]:
             why = "jammed" if r.attrs.get("jammed", 0) else "never steady"
             print(f"[profile] {path}: {why}; excluded from the profile", file=log, flush=True)
@@ -490,6 +492,13 @@ def run(run_paths: list[str], cfg: dict, out_path: str, log=sys.stderr) -> None:
                            f"({'; '.join(excluded)}); nothing to report")
     ds = combine(per_run, seeds, attrs, p)
     ds.attrs["seeds_excluded"] = "; ".join(excluded) or "none"
+    return ds, attrs
+
+
+def run(run_paths: list[str], cfg: dict, out_path: str, log=sys.stderr) -> None:
+    """I/O edge of the profile stage: coarse-grain every seed's run, combine, write."""
+    t0 = time.perf_counter()
+    ds, attrs = profile_of_runs(run_paths, cfg["profile"], log)
     ds.attrs.update(provenance("profile", cfg, time.perf_counter() - t0,
                                runs=[str(x) for x in run_paths],
                                dem_wall_seconds=float(sum(a["wall_seconds"] for a in attrs))))
