@@ -40,7 +40,10 @@ simulate:
   # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
   numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001,
              # memory order along the channel; spatial hash above 2,000 grains (issue 14)
-             spatial_order: true, spatial_hash_above: 2000, threads: 1}
+             spatial_order: true, spatial_hash_above: 2000, threads: 1,
+             # drop a separated contact at once: re-formed contacts otherwise report (and
+             # may apply) stale impulses, and the band's force budget does not close
+             collision_persistence: 1}
   # 2b = 44: dt 0.02 trips the 3% overlap guard after 26 d (lid stress grows with b), so
   # dt 0.01; the plate at 0.1 keeps the inertial number of 2b = 16 at 0.05 (3.3e-3 vs 3.1e-3)
   # and gives the dt-0.01 reference's beta at half its cost (trade study, README)

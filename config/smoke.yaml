@@ -37,7 +37,10 @@ simulate:
   plate_speed: 0.1
   numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001,
              # memory order along the channel; spatial hash above 2,000 grains (issue 14)
-             spatial_order: true, spatial_hash_above: 2000, threads: 1}
+             spatial_order: true, spatial_hash_above: 2000, threads: 1,
+             # drop a separated contact at once: re-formed contacts otherwise report (and
+             # may apply) stale impulses, and the band's force budget does not close
+             collision_persistence: 1}
   sample_travel: 0.25
   window_travel: 3.0
   min_travel: 4.0

@@ -32,6 +32,8 @@ $defs:
                            description: "use Chipmunk's spatial hash (1.5 d cells) instead of its bounding-box tree for scenes with more grains than this; null: always the tree (the hash is slower below ~2,000 grains)"}
       threads: {type: integer, minimum: 1, maximum: 2,
                 description: "Chipmunk's threaded solver for one run (2 uses a second core; helps a single large run on an idle node, not a reproduction that already runs one job per core)"}
+      collision_persistence: {type: integer, minimum: 1, maximum: 10,
+                              description: "steps a separated contact keeps its Chipmunk arbiter (Chipmunk's default 3); a contact re-forming within them reports an impulse it did not apply and may pull (a solver artifact), 1 drops separated contacts at once so that every band force budget closes exactly; packings keep 3 (unchanged)"}
     required: [dt, iterations, collision_slop, collision_bias, spatial_order, spatial_hash_above, threads]
 properties:
   scenes:

@@ -47,11 +47,26 @@ STAGE_MODULES = {stage: tuple(sorted(package_imports(entry) - set(PLUMBING)))
                  for stage, entry in STAGE_ENTRY.items()}
 
 
+def code_syntax(source: str) -> str:
+    """The module's syntax tree without docstrings (comments are not in the tree): what
+    the code does, not what its prose says, so a docstring or comment edit reruns nothing."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+                and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree, annotate_fields=False, include_attributes=False)
+
+
 def code_version(stage: str) -> str:
+    """Hash of the syntax trees (docstrings dropped) of the modules `stage` runs."""
     h = hashlib.sha256()
     for name in STAGE_MODULES[stage]:
         h.update(name.encode())
-        h.update((_HERE / name).read_bytes())
+        h.update(code_syntax((_HERE / name).read_text()).encode())
     return h.hexdigest()[:16]
 
 

@@ -60,6 +60,12 @@ class Numerics:
     spatial_order: bool = False        # create grain bodies in order along the channel
     spatial_hash_above: int | None = None  # grains above which the spatial hash is used
     threads: int = 1                   # Chipmunk's threaded solver for one large run
+    # Steps Chipmunk keeps a separated contact's arbiter (its default 3).  A contact that
+    # re-forms within them revives its arbiter as a "first contact": the old accumulated
+    # impulse is copied in but not applied, so the reported impulse is not the applied one
+    # and the solver's clamp (accumulated normal impulse >= 0) lets the step apply an
+    # attractive impulse.  1: a separated contact is dropped at once (column.py, budget).
+    collision_persistence: int = 3
 
     @classmethod
     def from_params(cls, p: dict) -> "Numerics":
@@ -69,7 +75,8 @@ class Numerics:
                    collision_bias=float(p["collision_bias"]),
                    spatial_order=bool(p["spatial_order"]),
                    spatial_hash_above=None if above is None else int(above),
-                   threads=int(p["threads"]))
+                   threads=int(p["threads"]),
+                   collision_persistence=int(p.get("collision_persistence", 3)))
 
     def uses_hash(self, n_grains: int) -> bool:
         return self.spatial_hash_above is not None and n_grains > self.spatial_hash_above
@@ -123,6 +130,7 @@ class Chute:
         s.collision_slop = numerics.collision_slop
         s.collision_bias = numerics.collision_bias
         s.damping = damping  # fraction of velocity kept per time unit (1: none)
+        s.collision_persistence = numerics.collision_persistence
         self._apply_speed_settings()
         # pymunk multiplies the two shapes' values: grains carry sqrt(mu), the rest
         # mu_contact / sqrt(mu) (scene.shape_friction)
@@ -251,6 +259,18 @@ class Chute:
         for _ in range(nsteps):
             step(dt)
         self.time += nsteps * dt
+
+    def step_keep_last(self, nsteps: int) -> np.ndarray:
+        """step(nsteps), returning the grains' x velocities before the last step (the same
+        steps: a run is unchanged), so that a momentum change matches the last step's
+        contact impulses."""
+        step, dt = self.space.step, self.numerics.dt
+        for _ in range(nsteps - 1):
+            step(dt)
+        vx_before = self.state()["vx"]
+        step(dt)
+        self.time += nsteps * dt
+        return vx_before
 
     # --- bulk extraction (pymunk.batch; no per-body Python loops) ---------------
     def _map_ids(self, ids: np.ndarray) -> np.ndarray:

@@ -45,6 +45,8 @@ SCALES = {
     "rho_s g d": ("stress scale rho_s g d, rho_s the grain density (DEM units)", "66.218 Pa"),
     "rho_s g d^2": ("force scale rho_s g d^2 per unit rod length (DEM units)", "0.16554 N m-1"),
     "rho_s d^2": ("mass scale rho_s d^2 per unit rod length (DEM units)", "0.016875 kg m-1"),
+    "rho_s d^3": ("mass times length, rho_s d^3 per unit rod length (DEM units)",
+                  "4.21875e-05 kg"),
     "rho_s g d^3": ("energy scale rho_s g d^3 per unit rod length (DEM units)",
                     "0.00041386 J m-1"),
 }

@@ -37,7 +37,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import dem
+from . import column, dem
+from .config import code_version
 from .io import atomic_path, open_dataset, provenance, var, write_dataset
 from .scene import Scene
 
@@ -420,6 +421,7 @@ class RunState:
     recorder: Recorder
     acc: WindowAccumulator
     precision: PrecisionTarget
+    column: column.ColumnAccumulator
     diag: dict
     win: dict
     st_prev: dict
@@ -441,7 +443,7 @@ def _new_state(setup: dict, p: dict, b: float) -> RunState:
                                 0.5 * (bins[1:] + bins[:-1]))
     return RunState(chute, setup["servo"], monitor, Recorder(),
                     WindowAccumulator(b, setup["schedule"], p["steady_bin_width"]), precision,
-                    {k: [] for k in DIAG_KEYS}, win, st, top)
+                    column.ColumnAccumulator(setup["grid"]), {k: [] for k in DIAG_KEYS}, win, st, top)
 
 
 def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
@@ -502,7 +504,8 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
                   f"{p['max_travel']:g} d: beta se {reached['beta_se']:.3f} d (target "
                   f"{rs.precision.beta_target:g}), u se {reached['u_se']:.4f} (target "
                   f"{rs.precision.u_target:g})", file=log, flush=True)
-    return build_dataset(setup["radius"], rs.chute.mass, rs.diag, cat, ccat, rs.win, attrs)
+    ds = build_dataset(setup["radius"], rs.chute.mass, rs.diag, cat, ccat, rs.win, attrs)
+    return add_column_variables(ds, rs.column, setup["grid"])
 
 
 def _sample(rs: RunState, setup: dict, p: dict, where: str):
@@ -510,7 +513,7 @@ def _sample(rs: RunState, setup: dict, p: dict, where: str):
     chute, sched, mass = rs.chute, setup["schedule"], rs.chute.mass
     h_lo, h_hi = setup["h_lo"], setup["h_hi"]
     t0 = time.perf_counter()
-    chute.step(sched.steps_per_sample)
+    vx_before = chute.step_keep_last(sched.steps_per_sample)
     rs.t_step += time.perf_counter() - t0
     travel = rs.k * sched.sample_travel
     st, ct = chute.state(), chute.contacts()
@@ -536,6 +539,12 @@ def _sample(rs: RunState, setup: dict, p: dict, where: str):
                float(np.sum((ct["fx"] * geo["lx"] + ct["fy"] * geo["ly"])
                             [geo["both_in_band"]]) / (2 * band_area)),
                -float(np.sum(ct["fx"][ct["partner"] == dem.PLATE])))
+    # the column along x and the band's force budget (chuteflow.column)
+    rs.column.add(column.sample_fields(st, dxs, ct, geo, chute.plate_x, mass, setup["radius"],
+                                       setup["grid"]),
+                  column.band_budget(st, vx_before, ct, band, chute.plate_x, h_hi, mass,
+                                     setup["gx"], chute.numerics.dt,
+                                     setup["grid"]["y_edges"]))
     if travel >= sched.record_from - 1e-9:
         rs.recorder.add(len(rs.diag["travel"]) - 1, idx, st, rs.st_prev, dxs, ct, geo)
     rs.st_prev = st
@@ -547,6 +556,7 @@ def _end_window(rs: RunState, setup: dict, p: dict, scene: Scene, travel: float,
     """Close a window: steady-state verdict, window records, lid servo, no-flow guard."""
     chute, servo, sched, where = rs.chute, rs.servo, setup["schedule"], scene.id
     w = rs.acc.close()
+    rs.column.close()
     flux = w["flux"]
     # An arched (jammed) column stands still while the plate recedes, and grains
     # resting on the plate then look like a steady plug: watch the column top (lid
@@ -663,7 +673,8 @@ def _setup(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict) -> dict:
                       rotation_blocked=(scene.variant == "blocked"),
                       lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
     chute.set_plate_velocity(V)
-    return {"chute": chute, "servo": servo, "radius": radius, "half_width": b,
+    # the column fields reach a little above the packed height (the column dilates)
+    return {"chute": chute, "grid": column.grid(b, column_h + 4.0), "gx": gravity[0], "servo": servo, "radius": radius, "half_width": b,
             "tilt_deg": scene.tilt_deg,
             "h_lo": h_lo, "h_hi": h_hi,
             "V": V, "f_lid": f_lid, "g_scale": g_scale, "column_h": column_h,
@@ -787,13 +798,77 @@ def build_dataset(radius, mass, diag: dict, rec: dict, con: dict, win: dict,
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+COLUMN_VARIABLES = (
+    # (name, key, dims, units, long_name); cell fields are window means of per-sample sums
+    ("column_sxx_sum", "sxx", ("window", "h_slice", "y_cell"), "rho_s g d^3",
+     "sum of f_x l_x over contacts with their midpoint in the cell (sample mean)"),
+    ("column_syy_sum", "syy", ("window", "h_slice", "y_cell"), "rho_s g d^3",
+     "sum of f_y l_y over contacts with their midpoint in the cell (sample mean)"),
+    ("column_sxy_sum", "sxy", ("window", "h_slice", "y_cell"), "rho_s g d^3",
+     "sum of (f_x l_y + f_y l_x)/2 over contacts with their midpoint in the cell (sample mean)"),
+    ("column_area", "area", ("window", "h_slice", "y_cell"), "rho_s d^2",
+     "area of the grains with their centre in the cell (sample mean)"),
+    ("column_mass", "mass", ("window", "h_slice", "y_cell"), "rho_s d^2",
+     "mass of the grains with their centre in the cell (sample mean)"),
+    ("column_mdx", "mdx", ("window", "h_slice", "y_cell"), "rho_s d^3",
+     "sum of m dx since the previous sample over grains in the cell (sample mean)"),
+    ("column_count", "count", ("window", "h_slice", "y_cell"), "1",
+     "grains with their centre in the cell (sample mean)"),
+    ("column_wall_fx", "wall_fx", ("window", "h_slice"), "rho_s g d^2",
+     "force of the walls along x on the grains of the slice (sample mean)"),
+    ("column_wall_fy", "wall_fy", ("window", "h_slice"), "rho_s g d^2",
+     "|force| of the walls across the channel on the grains of the slice (sample mean)"),
+    ("budget_weight", "weight", ("window",), "rho_s g d^2",
+     "weight of the band's grains along x (sample mean)"),
+    ("budget_wall", "wall", ("window",), "rho_s g d^2",
+     "force of the walls along x on the band's grains (sample mean)"),
+    ("budget_upper", "upper", ("window",), "rho_s g d^2",
+     "force along x across the band's upper cut (from grains above it, lid side)"),
+    ("budget_lower", "lower", ("window",), "rho_s g d^2",
+     "force along x across the band's lower cut (from grains below it, plate side)"),
+    ("budget_other", "other", ("window",), "rho_s g d^2",
+     "force along x of plate and lid on band grains (0 with margins)"),
+    ("budget_inertia", "inertia", ("window",), "rho_s g d^2",
+     "band momentum change along x over the sample's last step / dt (sample mean)"),
+    ("budget_upper_y", "y_upper", ("window", "y_cell"), "rho_s g d^2",
+     "force along x across the band's upper cut, per cell across the channel"),
+    ("budget_lower_y", "y_lower", ("window", "y_cell"), "rho_s g d^2",
+     "force along x across the band's lower cut, per cell across the channel"),
+    ("budget_wall_lower_y", "y_wall_lower", ("window", "y_cell"), "rho_s g d^2",
+     "force of the wall y = -b along x on band grains (in the cell next to it)"),
+    ("budget_wall_upper_y", "y_wall_upper", ("window", "y_cell"), "rho_s g d^2",
+     "force of the wall y = +b along x on band grains (in the cell next to it)"),
+    ("column_samples", "n_samples", ("window",), "1", "samples in the window"),
+)
+
+
+def add_column_variables(ds: xr.Dataset, acc: "column.ColumnAccumulator",
+                         g: dict) -> xr.Dataset:
+    """The column fields and the band budget (chuteflow.column) of every window."""
+    he, ye = g["h_edges"], g["y_edges"]
+    for name, key, dims, units, long_name in COLUMN_VARIABLES:
+        ds[name] = var(np.array(acc.windows[key], float).reshape(-1, *(
+            {"h_slice": len(he) - 1, "y_cell": len(ye) - 1}[d] for d in dims[1:])),
+            dims, units, long_name)
+    ds = ds.assign_coords(
+        h_slice=var(0.5 * (he[1:] + he[:-1]), ("h_slice",), "d",
+                    "height above the plate (slice centre)"),
+        y_cell=var(0.5 * (ye[1:] + ye[:-1]), ("y_cell",), "d",
+                   "position across the channel (cell centre)"))
+    ds.attrs["column_slice"] = float(column.SLICE)
+    return ds
+
+
 def run(scene_id: str, packing_path: str, cfg: dict, out_path: str, log=sys.stderr) -> None:
     """I/O edge of the simulate stage."""
     t0 = time.perf_counter()
     scene = Scene.parse(scene_id)
     packing = open_dataset(packing_path, stage="pack", require=("radius", "x", "y"))
+    # the code version too: a run killed, then resumed after a code edit, must not
+    # continue state made by other code
     ckpt = Checkpoint.for_output(out_path, scene.id, cfg["physics"], cfg["simulate"],
-                                 packing.attrs.get("title"), int(packing.sizes["grain"]))
+                                 packing.attrs.get("title"), int(packing.sizes["grain"]),
+                                 code_version("simulate"))
     ds = run_scene(scene, packing, cfg["physics"], cfg["simulate"], log, checkpoint=ckpt)
     ds.attrs.update(provenance("simulate", cfg, time.perf_counter() - t0,
                                scene=scene.as_dict(), packing=str(packing_path)))
