@@ -59,12 +59,12 @@ def packing(smoke_config):
 
 def test_an_unreachable_target_runs_to_the_cap_and_says_so(packing, smoke_config):
     sim = copy.deepcopy(smoke_config["simulate"])
-    sim.update(max_travel=30.0, precision={"run_beta_se": 1e-6, "run_u_se": 0.0,
+    sim.update(max_travel=45.0, precision={"run_beta_se": 1e-6, "run_u_se": 0.0,
                                            "beta_se": 1e-6, "u_se": 0.0})
     run = simulate.run_scene(Scene(8, 0, 1), packing, smoke_config["physics"], sim)
     assert run.attrs["steady"] == 1
     assert run.attrs["precision_met"] == 0 and run.attrs["precision_capped"] == 1
-    assert run.attrs["total_travel"] == pytest.approx(30.0, abs=sim["window_travel"])
+    assert run.attrs["total_travel"] == pytest.approx(45.0, abs=sim["window_travel"])
     assert int(run["window_steady"].sum()) > sim["measure_windows"]
 
 
