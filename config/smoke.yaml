@@ -75,6 +75,8 @@ profile:
 fit:
   n_boot: 50
   bootstrap_seed: 0
+  weighting: floored              # pooled noise + the misfit floor (chi2/dof = 1)
+  smooth_bins: 5
 
 model:
   calibration_width: 8

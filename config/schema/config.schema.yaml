@@ -237,6 +237,10 @@ properties:
                description: "bootstrap resamples for the beta intervals; the fit's cost is linear in it"}
       bootstrap_seed: {type: integer, minimum: 0,
                        description: "seed of the bootstrap's random numbers (reproducible intervals)"}
+      weighting: {type: string, enum: [floored, pooled, window, none],
+                  description: "errors the plug-parabola fit is weighted by: floored = pooled noise (window variance folded about y = 0, smoothed over smooth_bins) plus the error floor that makes chi2/dof = 1 (default); pooled = the pooled noise alone; window = each bin's own window scatter (follows the noise of its weights); none = unweighted"}
+      smooth_bins: {type: integer, minimum: 1, maximum: 21,
+                    description: "bins the pooled noise variance is averaged over"}
   model:
     type: object
     additionalProperties: false

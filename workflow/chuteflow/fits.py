@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from . import lsq
 from .shearzone import FitError, fit_shear_zone, plug_parabola  # noqa: F401 (the stage's API)
 
 DEFECT_LEVELS = {"10": 0.1, "e": math.exp(-1.0)}
@@ -72,29 +73,112 @@ def defect_widths(y, u, half_width, symmetric=True) -> dict:
 
 
 def window_se(u_windows):
-    """Standard error of the window-mean profile (the fit's weights); None for one window."""
+    """Standard error of the window-mean profile from each bin's own window scatter; None
+    for one window.  Noisy with few windows: see pooled_se, which the fits use."""
     u_windows = np.asarray(u_windows, float)
     n = u_windows.shape[0]
     return np.nanstd(u_windows, axis=0, ddof=1) / math.sqrt(n) if n > 1 else None
 
 
-def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, seed=0):
+# Weightings of the shear-zone fit: `floored` (default) = pooled noise plus the misfit
+# floor; `pooled` = pooled noise alone; `window` = each bin's own window scatter (the old
+# fit, which follows the noise of its weights); `none` = ordinary least squares.
+WEIGHTINGS = ("floored", "pooled", "window", "none")
+
+
+def pooled_se(u_windows, symmetric: bool, smooth_bins: int = 5):
+    """Standard error of the window-mean profile from a pooled noise model: the window
+    variance of each bin, folded about y = 0 where the bin is symmetric and averaged over
+    `smooth_bins` neighbouring bins, so that the weights carry the noise level's smooth
+    dependence on y and not the scatter of a variance estimated from a few windows."""
+    u_windows = np.asarray(u_windows, float)
+    n = u_windows.shape[0]
+    if n < 2:
+        return None
+    var = np.nanvar(u_windows, axis=0, ddof=1)
+    if symmetric:
+        var = 0.5 * (var + var[::-1])
+    k = max(1, int(smooth_bins))
+    if k > 1:
+        ok = np.isfinite(var)
+        pad = np.pad(np.where(ok, var, 0.0), (k // 2, k - 1 - k // 2), mode="edge")
+        cnt = np.pad(ok.astype(float), (k // 2, k - 1 - k // 2), mode="edge")
+        var = (np.convolve(pad, np.ones(k), "valid")
+               / np.maximum(np.convolve(cnt, np.ones(k), "valid"), 1e-12))
+    return np.sqrt(var / n)
+
+
+def misfit_floor(y, u, half_width, se, symmetric: bool) -> tuple[float, float]:
+    """The error floor f that, added in quadrature to the noise `se`, makes the plug-
+    parabola's chi2/dof = 1 (0 if it is already <= 1), and chi2/dof with the noise alone.
+    The DEM profile is not exactly a plug and two parabolas (the plug creeps); without a
+    floor the fit follows whichever bins have the smallest noise."""
+    from scipy.optimize import brentq
+
+    def chi2(f):
+        return fit_shear_zone(y, u, half_width, np.sqrt(se ** 2 + f ** 2),
+                              symmetric)["chi2_per_dof"]
+
+    chi0 = chi2(0.0)
+    if chi0 <= 1.0:
+        return 0.0, chi0
+    hi = float(np.nanmax(np.abs(u))) + 1.0
+    return float(brentq(lambda f: chi2(f) - 1.0, 0.0, hi, xtol=1e-6)), chi0
+
+
+def fit_errors(y, u_windows, half_width, symmetric: bool, weighting: str = "floored",
+               smooth_bins: int = 5) -> tuple[np.ndarray | None, dict]:
+    """The per-bin errors a weighting gives the fit of the window-mean profile, and what
+    it chose (chi2/dof with the noise alone, the floor)."""
+    if weighting not in WEIGHTINGS:
+        raise ValueError(f"fit.weighting must be one of {WEIGHTINGS}, got {weighting!r}")
+    mean = np.nanmean(np.asarray(u_windows, float), axis=0)
+    if weighting == "none" or np.asarray(u_windows).shape[0] < 2:
+        return None, {"error_floor": math.nan, "chi2_per_dof_noise": math.nan}
+    if weighting == "window":
+        se = window_se(u_windows)
+    else:
+        se = pooled_se(u_windows, symmetric, smooth_bins)
+    se = np.maximum(se, lsq.SE_FLOOR)
+    floor, chi0 = (misfit_floor(y, mean, half_width, se, symmetric) if weighting == "floored"
+                   else (0.0, fit_shear_zone(y, mean, half_width, se, symmetric)["chi2_per_dof"]))
+    return np.sqrt(se ** 2 + floor ** 2), {"error_floor": floor, "chi2_per_dof_noise": chi0}
+
+
+BOOT_KEYS = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wall_upper",
+             *(f"delta_{n}{w}" for n in DEFECT_LEVELS for w in ("", "_lower", "_upper")))
+
+
+def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, seed=0,
+                  weighting: str = "floored", smooth_bins: int = 5):
     """Fit the mean profile; its uncertainty from a two-level bootstrap: resample the
     seeds (independent runs), then the windows within each drawn seed.  With only two
-    seeds a seed-only bootstrap has three distinct resamples and understates the error;
-    the window level adds the time fluctuations of the profile (windows 10 d apart are
-    treated as exchangeable within a run; the trade study checks their correlation)."""
+    seeds a seed-only bootstrap has three distinct resamples and understates the error
+    (the seed-level variance of a multi-seed study covers that: chuteflow.errors); the
+    window level adds the time fluctuations of the profile (windows 10 d apart are
+    treated as exchangeable within a run; the trade study checks their correlation).
+    Every resample is fitted with the central fit's errors (`fit_errors`), so that the
+    spread is the data's, not the weights'.  beta of every other weighting is recorded
+    beside (`beta_<weighting>`): the answer must not depend on it."""
     rng = np.random.default_rng(seed)
     u_windows = np.asarray(u_windows, float)
     mean = np.nanmean(u_windows, axis=0)
     n = u_windows.shape[0]
-    se = window_se(u_windows)
+    se, chosen = fit_errors(y, u_windows, half_width, symmetric, weighting, smooth_bins)
     central = fit_shear_zone(y, mean, half_width, se, symmetric)
     central.update(defect_widths(y, mean, half_width, symmetric))
+    central.update(chosen, weighting=weighting)
+    for other in WEIGHTINGS:
+        se_o = se if other == weighting else fit_errors(y, u_windows, half_width, symmetric,
+                                                        other, smooth_bins)[0]
+        try:
+            central[f"beta_{other}"] = (central["beta"] if other == weighting else
+                                        fit_shear_zone(y, mean, half_width, se_o,
+                                                       symmetric)["beta"])
+        except FitError:
+            central[f"beta_{other}"] = math.nan
     groups = np.asarray(groups)
-    keys = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wall_upper",
-            *(f"delta_{n}{w}" for n in DEFECT_LEVELS for w in ("", "_lower", "_upper")))
-    samples = {k: [] for k in keys}
+    samples = {k: [] for k in BOOT_KEYS}
     members = [np.nonzero(groups == g)[0] for g in np.unique(groups)]
     for _ in range(n_boot if n > 1 else 0):
         pick = rng.integers(0, len(members), len(members))
@@ -105,9 +189,9 @@ def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, 
         except FitError:
             continue
         r.update(defect_widths(y, u_boot, half_width, symmetric))
-        for k in keys:
+        for k in BOOT_KEYS:
             samples[k].append(r[k])
-    for k in keys:
+    for k in BOOT_KEYS:
         s = np.array(samples[k])
         if len(s) >= 10:
             central[k + "_lo"], central[k + "_hi"] = (float(np.percentile(s, 2.5)),
@@ -123,7 +207,8 @@ def fit_profile(prof, p: dict) -> dict:
     vertical bins)."""
     return bootstrap_fit(prof["y_bin"].values, prof["u_window"].values,
                          float(prof.attrs["half_width"]), prof["seed"].values,
-                         float(prof.attrs["tilt_deg"]) == 0.0, p["n_boot"], p["bootstrap_seed"])
+                         float(prof.attrs["tilt_deg"]) == 0.0, p["n_boot"], p["bootstrap_seed"],
+                         p.get("weighting", "floored"), p.get("smooth_bins", 5))
 
 
 # --- I/O edges ------------------------------------------------------------------
@@ -145,7 +230,8 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
           f"[{res['beta_lo']:.2f}, {res['beta_hi']:.2f}], U_inf = {res['u_inf']:.3f}, "
           f"wall u = {res['u_wall_lower']:.3f}/{res['u_wall_upper']:.3f}"
           f"{' (layers merged)' if res['merged'] else ''}", file=log, flush=True)
-    units = {"beta": "d", "u_inf": "1", "us": "1/d^2", "u_wall": "1", "chi2": "1", "rms": "1"}
+    units = {"beta": "d", "u_inf": "1", "us": "1/d^2", "u_wall": "1", "chi2": "1", "rms": "1",
+             "error_floor": "1"}
     names = {
         "beta": "shear-zone thickness (mean of both walls)",
         "beta_lower": "shear-zone thickness at the wall y = -b",
@@ -155,7 +241,12 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
         "us_upper": "U_s at y = +b",
         "u_wall_lower": "fitted velocity at the wall y = -b (slip)",
         "u_wall_upper": "fitted velocity at the wall y = +b (slip)",
-        "chi2_per_dof": "reduced chi-square of the fit", "rms": "rms residual of the fit",
+        "chi2_per_dof": "reduced chi-square of the fit (with the error floor: 1)",
+        "rms": "rms residual of the fit",
+        "chi2_per_dof_noise": "reduced chi-square of the fit against the pooled noise alone",
+        "error_floor": "error floor added in quadrature to the pooled noise (chi2/dof = 1)",
+        **{f"beta_{w}": f"beta fitted with the {w} weighting (fits.WEIGHTINGS)"
+           for w in WEIGHTINGS},
     }
     for n, level in DEFECT_LEVELS.items():
         what = f"shape-free layer width: distance from the wall where (U_max - u)/(U_max - u_wall) falls to {level:.3g}"
@@ -185,6 +276,9 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
     ds = xr.Dataset(data, attrs={"title": f"shear-zone fit {prof.attrs['title']}",
                                  "half_width": b, "width": 2 * b, "tilt_deg": tilt,
                                  "variant": prof.attrs["variant"], "group": str(profile_path),
+                                 "weighting": res["weighting"],
+                                 "n_seeds": len(np.unique(prof["seed"].values)),
+                                 "n_windows": int(prof.sizes["window"]),
                                  **{k: v for k, v in prof.attrs.items()
                                     if k.startswith("precision_")}})
     ds.attrs.update(provenance("fit", cfg, time.perf_counter() - t0, profile=str(profile_path)))

@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 from scipy import special
 
-from . import dem
+from . import alongflow, dem
 from .io import open_dataset, provenance, var, write_dataset
 
 # Combined profiles number windows WINDOW_STRIDE x (run index) + (window of that run):
@@ -272,11 +272,13 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
                            "sxy", "kxx", "kyy", "kxy", "mu_lower", "mu_upper",
                            "fl_std", "fl_mean", "fl_sy_std", "fl_hist", "fl_col_std",
                            "fl_loc_std", "yield_fraction")}
+    used = []
     for w in windows:
         s_in = np.nonzero(w_of_s == w)[0]
         ns = len(s_in)
         if ns == 0:
             continue
+        used.append(w)
         g, c = _select(grains, s_in), _select(contacts, s_in)
         u, cnt = velocity_bins(g, band)
         wgt = contact_weights(c, band)
@@ -289,10 +291,16 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
         for key, values in out.items():
             values.append(fields[key])
     A = {k: np.array(v) for k, v in out.items()}
-    return _profile_dataset(A, band, windows, scales, float(run.attrs.get("gravity_scale", 1.0)))
+    column = alongflow.window_fields(run, np.array(used)) if alongflow.has_column(run) else None
+    ds = _profile_dataset(A, band, np.array(used), scales,
+                          float(run.attrs.get("gravity_scale", 1.0)), column)
+    ds.attrs.update(band_h_lo=band["h_lo"], band_h_hi=band["h_hi"],
+                    column_height=float(run.attrs.get("column_height", math.nan)))
+    return ds
 
 
-def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float) -> xr.Dataset:
+def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float,
+                     column=None) -> xr.Dataset:
     """Wall (Shepard) correction, units of rho_bulk g d, and the per-window dataset."""
     b, yg, yc = band["half_width"], band["yg"], band["yc"]
     kind, kw = band["kind"], band["kw"]
@@ -368,6 +376,9 @@ def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float) -> xr
         },
         attrs={"rho_bulk_sim": rho_bulk, "half_width": b, "tilt_deg": band["tilt"]},
     )
+    if column is not None:  # the column along x and the band's budget (chuteflow.alongflow)
+        data, coords = alongflow.to_variables(*column[:1], unit, *column[1:])
+        ds = ds.assign_coords(coords).assign(data)
     return ds
 
 
@@ -404,6 +415,7 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
              "flux": "flux_window", "tau_fluct_column_std": "tau_fluct_column_std_window",
              "tau_fluct_local_std": "tau_fluct_local_std_window",
              "yield_fraction": "yield_fraction_window"}
+    names.update({k: k + "_window" for k in alongflow.VARIABLES if k + "_window" in ds})
     for short, full in names.items():
         m, se = _mean_se(ds[full], seed_w)
         attrs = dict(ds[full].attrs)
@@ -451,6 +463,8 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
         "variant": run_attrs[0]["variant"], "column": run_attrs[0]["column"],
         "inertial_number": float(np.nanmean([a["inertial_number"] for a in run_attrs])),
         "rho_bulk_sim": float(np.mean([d.attrs["rho_bulk_sim"] for d in per_run])),
+        **{k: float(np.mean([d.attrs[k] for d in per_run]))
+           for k in ("band_h_lo", "band_h_hi", "column_height")},
     })
     # a precision target (simulate.precision): what each seed's run reached
     if all("precision_met" in a for a in run_attrs):
