@@ -86,6 +86,7 @@ fit:
   bootstrap_seed: 0
   weighting: floored              # pooled noise + the misfit floor (chi2/dof = 1)
   smooth_bins: 5
+  seed_variance: null              # the widths campaign's, once it exists
 
 model:
   calibration_width: 16

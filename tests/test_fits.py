@@ -109,3 +109,51 @@ def test_bootstrap_reports_shape_free_width_with_error():
     exact = fits.defect_widths(y, truth, b)["delta_10"]
     assert r["delta_10_se"] > 0
     assert abs(r["delta_10"] - exact) < 4 * r["delta_10_se"] + 0.05
+
+
+def _exponential_layers(rng, n_seeds=2, n_windows=4, b=14.0):
+    """Wall layers that are exponential (eq. 4-like), not parabolic, with noise five times
+    larger at the walls than in the plug and a seed-level offset: a profile the
+    plug-parabola cannot fit exactly."""
+    y = np.arange(-b + 0.5, b, 1.0)
+    dist = b - np.abs(y)
+    true = 1.1 - 0.6 * np.exp(-dist / 3.0)
+    sig = 0.01 + 0.05 * np.exp(-dist / 2.0)
+    rows = []
+    for _ in range(n_seeds):
+        off = rng.normal(0, 0.5) * sig
+        rows.append(true + off + rng.normal(0, 1, (n_windows, len(y))) * sig)
+    return y, np.vstack(rows), b
+
+
+def test_floored_fit_does_not_follow_its_weights_on_a_profile_it_cannot_fit():
+    rng = np.random.default_rng(1)
+    betas, variants, old, se, chi = [], [], [], [], []
+    for r in range(20):
+        y, U, b = _exponential_layers(rng)
+        # the bootstrap error of a quarter of the replicas is enough (cost)
+        f = fits.bootstrap_fit(y, U, b, np.repeat([1, 2], 4), True, 30 if r % 4 == 0 else 0, r)
+        betas.append(f["beta"])
+        if r % 4 == 0:
+            se.append(f["beta_se"])
+        chi.append(f["chi2_per_dof"])
+        old.append(f["beta_window"])
+        mean = U.mean(axis=0)
+        # the same estimator with the noise estimated otherwise: smoothing 3 or 9 bins,
+        # or each bin's own window scatter under the floor
+        row = []
+        for k in (3, 9):
+            e, _ = fits.fit_errors(y, U, b, True, "floored", k)
+            row.append(fits.fit_shear_zone(y, mean, b, e, True)["beta"])
+        e, _ = fits.fit_errors(y, U, b, True, "window")
+        floor, _ = fits.misfit_floor(y, mean, b, e, True)
+        row.append(fits.fit_shear_zone(y, mean, b, np.hypot(e, floor), True)["beta"])
+        variants.append(row)
+    betas, variants = np.array(betas), np.array(variants)
+    assert f["chi2_per_dof_noise"] > 2 and np.allclose(chi, 1.0, atol=0.02)
+    # the answer stays put whichever way the noise is estimated ...
+    assert np.max(np.abs(variants - betas[:, None]).mean(axis=0)) < 0.5 * np.mean(se)
+    # ... while the old per-bin weights follow the noise: larger scatter between replicas
+    assert np.std(old) > 1.3 * np.std(betas)
+    # and the bootstrap error covers the replica-to-replica scatter
+    assert 0.6 < np.std(betas) / np.mean(se) < 1.6

@@ -241,6 +241,8 @@ properties:
                   description: "errors the plug-parabola fit is weighted by: floored = pooled noise (window variance folded about y = 0, smoothed over smooth_bins) plus the error floor that makes chi2/dof = 1 (default); pooled = the pooled noise alone; window = each bin's own window scatter (follows the noise of its weights); none = unweighted"}
       smooth_bins: {type: integer, minimum: 1, maximum: 21,
                     description: "bins the pooled noise variance is averaged over"}
+      seed_variance: {type: [string, "null"],
+                      description: "a seed-level variance file (python -m chuteflow seed-variance; the widths campaign's is studies/widths/seed_variance.nc): runs of few seeds report the error it implies where it exceeds the bootstrap's; null: bootstrap (and, with >= 6 seeds, between-seed) errors only"}
   model:
     type: object
     additionalProperties: false

@@ -57,6 +57,31 @@ def presets_table(args):
     return 0
 
 
+def realisation(args):
+    import yaml
+
+    from . import errors
+
+    try:
+        p_fit = yaml.safe_load(open(args.config))["fit"]
+        if args.cmd == "seed-variance":
+            ds = errors.write_seed_variance(args.profiles, p_fit, args.out)
+            print(f"wrote {args.out}: widths {list(ds['width'].values)}, "
+                  f"seeds {list(ds['n_seeds'].values)}")
+            return 0
+        halves = [[int(x) for x in h.split(",")] for h in args.halves.split("/")]
+        if len(halves) != 2 or set(halves[0]) & set(halves[1]):
+            raise ValueError(f"--halves {args.halves!r}: expected two disjoint seed lists "
+                             "such as 1,2,3,4/5,6,7,8")
+        text, ok = errors.realisation_check(args.profiles, halves, p_fit, args.seed_variance,
+                                            args.preset_fits)
+    except (ResultFileError, ValueError, OSError, KeyError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(text, end="")
+    return 0 if ok else 1
+
+
 def _name_value(arg: str) -> tuple[str, str]:
     from .presets import PresetError
 
@@ -85,7 +110,21 @@ def main(argv=None):
     pt.add_argument("--project", nargs="*", default=[], metavar="NAME=OVERLAY.yaml",
                     help="presets projected from the first real one's runs")
     pt.add_argument("--base-config", default="config/config.yaml")
+    sv = sub.add_parser("seed-variance", help="seed-level variance per width from the "
+                        "profiles of a multi-seed study (the file fit.seed_variance reads)")
+    sv.add_argument("profiles", nargs="+")
+    sv.add_argument("--out", required=True)
+    sv.add_argument("--config", default="config/config.yaml", help="for its fit section")
+    rc = sub.add_parser("realisation-check", help="split-half agreement of a multi-seed "
+                        "study, and a few-seed preset against it; exit 1 if any differ")
+    rc.add_argument("profiles", nargs="+")
+    rc.add_argument("--halves", required=True, metavar="1,2,3,4/5,6,7,8")
+    rc.add_argument("--seed-variance")
+    rc.add_argument("--preset-fits", help="beta_vs_width.nc of a few-seed preset")
+    rc.add_argument("--config", default="config/config.yaml", help="for its fit section")
     args = ap.parse_args(argv)
+    if args.cmd in ("seed-variance", "realisation-check"):
+        return realisation(args)
     if args.cmd == "presets-table":
         return presets_table(args)
     if args.cmd == "config-doc":

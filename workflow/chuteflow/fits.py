@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from . import lsq
-from .shearzone import FitError, fit_shear_zone, plug_parabola  # noqa: F401 (the stage's API)
+from .shearzone import FitError, fit_shear_zone, plug_parabola
 
 DEFECT_LEVELS = {"10": 0.1, "e": math.exp(-1.0)}
 
@@ -108,22 +108,34 @@ def pooled_se(u_windows, symmetric: bool, smooth_bins: int = 5):
     return np.sqrt(var / n)
 
 
-def misfit_floor(y, u, half_width, se, symmetric: bool) -> tuple[float, float]:
+def misfit_floor(y, u, half_width, se, symmetric: bool, iterations: int = 4
+                 ) -> tuple[float, float]:
     """The error floor f that, added in quadrature to the noise `se`, makes the plug-
     parabola's chi2/dof = 1 (0 if it is already <= 1), and chi2/dof with the noise alone.
     The DEM profile is not exactly a plug and two parabolas (the plug creeps); without a
-    floor the fit follows whichever bins have the smallest noise."""
+    floor the fit follows whichever bins have the smallest noise.  Fixed point: solve
+    sum r_i^2 / (se_i^2 + f^2) = dof for the current residuals r, refit, repeat."""
     from scipy.optimize import brentq
 
-    def chi2(f):
-        return fit_shear_zone(y, u, half_width, np.sqrt(se ** 2 + f ** 2),
-                              symmetric)["chi2_per_dof"]
-
-    chi0 = chi2(0.0)
+    y, u, se = (np.asarray(a, float) for a in (y, u, se))
+    ok = np.isfinite(u) & np.isfinite(se)
+    n_par = 3 if symmetric else 5
+    dof = max(1, int(ok.sum()) - n_par)
+    fit0 = fit_shear_zone(y, u, half_width, se, symmetric)
+    chi0, fit, floor = fit0["chi2_per_dof"], fit0, 0.0
     if chi0 <= 1.0:
         return 0.0, chi0
-    hi = float(np.nanmax(np.abs(u))) + 1.0
-    return float(brentq(lambda f: chi2(f) - 1.0, 0.0, hi, xtol=1e-6)), chi0
+    for _ in range(iterations):
+        model = plug_parabola(y, half_width, fit["u_inf"], fit["us_lower"], fit["beta_lower"],
+                              fit["us_upper"], fit["beta_upper"])
+        r2 = ((model - u) ** 2)[ok]
+        s2 = (se ** 2)[ok]
+        g = lambda f: float(np.sum(r2 / (s2 + f * f))) - dof  # noqa: E731
+        if g(0.0) <= 0:
+            break
+        floor = float(brentq(g, 0.0, float(np.sqrt(r2.sum())) + 1e-9, xtol=1e-7))
+        fit = fit_shear_zone(y, u, half_width, np.sqrt(se ** 2 + floor ** 2), symmetric)
+    return floor, chi0
 
 
 def fit_errors(y, u_windows, half_width, symmetric: bool, weighting: str = "floored",
@@ -267,13 +279,17 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
         data[flag] = ((), int(res[flag]), {"units": "flag", "long_name": {
             "merged": "1: the two layers merge (beta_lower + beta_upper > 1.8 b), no plug",
             "at_bound": "1: a fitted parameter sits on its bound"}[flag]})
+    data.update(_error_model_variables(prof, res, p))
     steady = int(prof["flux_check"])
     if not steady:
         print(f"[fit] WARNING {profile_path} is flagged unsteady (flux {float(prof['flux']):.3f});"
               " the fit is recorded but flagged", file=log, flush=True)
     data["profile_steady"] = ((), steady, {"units": "flag", "long_name":
                               "1: the profile passed the flux condition eq. 1 (else unsteady)"})
-    ds = xr.Dataset(data, attrs={"title": f"shear-zone fit {prof.attrs['title']}",
+    seeds = data.pop("_seeds")
+    ds = xr.Dataset(data, coords={"seed": ("seed", seeds, {"units": "1", "long_name":
+                                                            "seed of the run"})},
+                    attrs={"title": f"shear-zone fit {prof.attrs['title']}",
                                  "half_width": b, "width": 2 * b, "tilt_deg": tilt,
                                  "variant": prof.attrs["variant"], "group": str(profile_path),
                                  "weighting": res["weighting"],
@@ -283,6 +299,59 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
                                     if k.startswith("precision_")}})
     ds.attrs.update(provenance("fit", cfg, time.perf_counter() - t0, profile=str(profile_path)))
     write_dataset(ds, out_path)
+
+
+# Quantities whose reported error covers another realisation (chuteflow.errors)
+ERROR_QUANTITIES = ("beta", "delta_10", "delta_e", "u_wall", "u_inf", "momentum_balance")
+MIN_SEEDS_FOR_SEED_SE = 6   # fewer seeds: the between-seed scatter itself is too uncertain
+
+
+def _error_model_variables(prof, res: dict, p: dict) -> dict:
+    """Per-seed values, and for every quantity of ERROR_QUANTITIES its errors: the
+    bootstrap's, the between-seed standard error (>= 6 seeds), the seed-level variance
+    model's (fit.seed_variance, for runs of few seeds) and the reported one, the largest."""
+    from . import errors
+    from .io import open_dataset
+
+    b = float(prof.attrs["half_width"])
+    vals = errors.per_seed_values(prof, p, float(prof.attrs.get("wall_exclusion", 2.0)))
+    n = len(vals["seed"])
+    m = prof.sizes["window"] / n
+    var_ds = (open_dataset(p["seed_variance"], require=("width",))
+              if p.get("seed_variance") else None)
+    res = dict(res, u_wall=0.5 * (res["u_wall_lower"] + res["u_wall_upper"]),
+               u_wall_se=0.5 * math.hypot(res["u_wall_lower_se"], res["u_wall_upper_se"]),
+               momentum_balance=float(prof["momentum_balance"]),
+               momentum_balance_se=float(prof["momentum_balance_se"]))
+    unit = {"u_wall": "1", "u_inf": "1", "momentum_balance": "1"}
+    out = {"_seeds": np.array(vals["seed"], np.int32)}
+    for q in ERROR_QUANTITIES:
+        u = unit.get(q, "d")
+        per = np.array(vals[q], float)
+        se_seeds = (float(np.nanstd(per, ddof=1) / math.sqrt(np.isfinite(per).sum()))
+                    if n >= MIN_SEEDS_FOR_SEED_SE else math.nan)
+        se_model = errors.model_se_for(var_ds, 2 * b, q, n, m)
+        err = float(np.nanmax([res[q + "_se"], se_seeds, se_model]))
+        out[f"{q}_per_seed"] = (("seed",), per, {"units": u, "long_name":
+                                f"{q} of each seed's own window-mean profile"})
+        out[f"{q}_se_seeds"] = ((), se_seeds, {"units": u, "long_name": f"between-seed "
+                                f"standard error of {q} (>= {MIN_SEEDS_FOR_SEED_SE} seeds)"})
+        out[f"{q}_se_model"] = ((), se_model, {"units": u, "long_name": f"standard error of "
+                                f"{q} implied by the seed-level variance (fit.seed_variance)"})
+        out[f"{q}_err"] = ((), err, {"units": u, "long_name": f"reported standard error of "
+                           f"{q}: the largest of bootstrap, between-seed and variance model"})
+        if q == "momentum_balance":
+            out[q] = ((), res[q], {"units": u, "long_name": "signed momentum balance "
+                                   "(d tau/dy)/cos theta - 1 (from the profile)"})
+            out[q + "_se"] = ((), res[q + "_se"], {"units": u, "long_name":
+                                                   "standard error of momentum_balance (profile)"})
+    for key in ("budget_wall", "budget_closure", "budget_upper", "budget_lower"):
+        if key in prof:
+            out[key] = ((), float(prof[key]), {"units": "1",
+                        "long_name": prof[key].attrs["long_name"]})
+            out[key + "_se"] = ((), float(prof[key + "_se"]), {"units": "1",
+                                "long_name": "standard error of " + key})
+    return out
 
 
 def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
@@ -315,6 +384,27 @@ def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
                           "wall slip velocity over plate speed"),
             "u_wall_se": var(0.5 * np.hypot(get("u_wall_lower_se"), get("u_wall_upper_se")),
                              ("width",), "1", "bootstrap sd of u_wall (walls independent)"),
+            **{f"{q}_{k}": var(get(f"{q}_{k}"), ("width",), "1" if q in
+                               ("u_wall", "u_inf", "momentum_balance") else "d", f"{q}: {what}")
+               for q in ERROR_QUANTITIES for k, what in (
+                   ("err", "reported standard error (largest of bootstrap, seeds, model)"),
+                   ("se_seeds", "between-seed standard error (>= 6 seeds)"),
+                   ("se_model", "standard error from the seed-level variance model"))},
+            "momentum_balance": var(get("momentum_balance"), ("width",), "1",
+                                    "signed momentum balance (d tau/dy)/cos theta - 1"),
+            "budget_wall": var(get("budget_wall") if all("budget_wall" in f for f in fits)
+                               else np.full(len(fits), np.nan), ("width",), "1",
+                               "band budget: wall force over the band's weight (-1: uniform)"),
+            "chi2_per_dof_noise": var(get("chi2_per_dof_noise"), ("width",), "1",
+                                      "chi2/dof of the plug-parabola against the pooled noise"),
+            "error_floor": var(get("error_floor"), ("width",), "1",
+                               "error floor of the fit (chi2/dof = 1)"),
+            **{f"beta_{w}": var(get(f"beta_{w}"), ("width",), "d",
+                                f"beta with the {w} weighting") for w in WEIGHTINGS},
+            "n_seeds": var(np.array([f.attrs["n_seeds"] for f in fits], np.int32), ("width",),
+                           "1", "seeds of the fit"),
+            "n_windows": var(np.array([f.attrs["n_windows"] for f in fits], np.int32),
+                             ("width",), "1", "measured windows of all seeds"),
             "merged": var(get("merged").astype(int), ("width",), "flag", "1: layers merge"),
             "steady": var(get("profile_steady").astype(int), ("width",), "flag",
                           "1: the profile passed the flux condition (else unsteady)"),

@@ -1,7 +1,9 @@
 rule fit_scene:
     """Plug-plus-parabola fit (section III): beta, U_inf, U_s per wall, bootstrap CI."""
     input:
-        "results/profiles/{group}.nc",
+        profile="results/profiles/{group}.nc",
+        # a seed-level variance study (fit.seed_variance): errors of few-seed runs
+        seed_variance=config["fit"]["seed_variance"] or [],
     output:
         "results/fits/{group}.nc",
     log:

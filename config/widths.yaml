@@ -1,0 +1,14 @@
+# The widths campaign: the headline beta(2b) at the four vertical widths, 8 seeds x 4
+# measured windows (an overlay on config/config.yaml; no tilts, no rotation-blocked variant),
+#   snakemake --cores N --configfile config/widths.yaml
+# Its profiles give the seed-level variance (python -m chuteflow seed-variance) that the
+# few-seed presets' errors rest on, and its two seed halves the split-half check
+# (python -m chuteflow realisation-check).  Cost: README "Presets"; its small outputs are
+# committed under studies/widths/.
+scenes:
+  widths: [10, 16, 28, 44]
+  tilts: []
+  seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+  blocked_widths: []
+simulate:
+  measure_windows: 4
