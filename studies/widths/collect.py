@@ -1,0 +1,130 @@
+"""The widths campaign's small files, from its DEM runs as they land.
+
+    python studies/widths/collect.py RESULTS [--config config/config.yaml --overlay config/widths.yaml]
+
+For every finished run RESULTS/runs/w*_t0_lid_free_s*.nc without one yet, the per-window
+coarse-grained profile of that run (the profile stage's `coarse_grain_run`, current code)
+goes to studies/widths/windows/{scene}.nc with the run's attributes and its cost (the
+simulate rule's benchmark), so that a stopped machine loses no finished scene (raw runs are
+never committed).  Then, from every windows file there is: the group profiles
+(`profile.combine`, as the profile stage), the fits and beta_vs_width (the fit stage, without
+a seed-variance model: a campaign's errors are its own), the seed-level variance
+(seed_variance.nc, for groups of >= 3 seeds) and the split-half check (realisation.md).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+import yaml
+from chuteflow import errors, fits, profile
+from chuteflow.io import open_dataset, provenance, write_dataset
+
+HERE = Path(__file__).resolve().parent
+
+
+def load_config(base: Path, overlay: Path | None) -> dict:
+    cfg = yaml.safe_load(base.read_text())
+    if overlay:
+        for sec, vals in (yaml.safe_load(overlay.read_text()) or {}).items():
+            cfg[sec] = {**cfg.get(sec, {}), **vals}
+    return cfg
+
+
+def collect_runs(results: Path, cfg: dict, out: Path) -> list[str]:
+    """Per-window profiles of the finished runs not collected yet."""
+    (out / "windows").mkdir(parents=True, exist_ok=True)
+    new = []
+    for run_path in sorted((results / "runs").glob("w*_t0_lid_free_s*.nc")):
+        scene = run_path.stem
+        dest = out / "windows" / f"{scene}.nc"
+        if dest.exists():
+            continue
+        run = open_dataset(run_path, stage="simulate", require=profile.RUN_VARS)
+        if not run.attrs.get("steady", 0):
+            print(f"{scene}: not steady, skipped", file=sys.stderr)
+            continue
+        ds = profile.coarse_grain_run(run, cfg["profile"])
+        bench = results / "benchmarks" / "simulate" / f"{scene}.tsv"
+        cost = {}
+        if bench.exists():
+            row = list(csv.DictReader(bench.open(), delimiter="\t"))[-1]
+            cost = {"benchmark_s": float(row["s"]), "benchmark_cpu_time": float(row["cpu_time"])}
+        keep = {k: v for k, v in run.attrs.items() if not k.endswith("_json")}
+        ds.attrs.update(run_attrs_json=json.dumps(keep, default=str),
+                        run_scene_json=run.attrs.get("scene_json", ""),
+                        run_params_json=run.attrs.get("params_json", ""),
+                        run_git_commit=run.attrs.get("git_commit", ""),
+                        **{f"cost_{k}": v for k, v in cost.items()})
+        ds.attrs.update(provenance("profile", {"profile": cfg["profile"]}, 0.0,
+                                   run=str(run_path)))
+        write_dataset(ds, dest)
+        new.append(scene)
+        print(f"{scene}: {ds.sizes['window']} windows collected", file=sys.stderr)
+    return new
+
+
+def assemble(cfg: dict, out: Path) -> dict:
+    """Group profiles, fits, beta_vs_width, seed variance and the split-half check."""
+    groups: dict[str, list[Path]] = {}
+    for f in sorted((out / "windows").glob("*.nc")):
+        groups.setdefault(f.stem.rsplit("_s", 1)[0], []).append(f)
+    for sub in ("profiles", "fits"):
+        (out / sub).mkdir(exist_ok=True)
+    p_fit = {**cfg["fit"], "seed_variance": None}
+    fit_paths, prof_paths, seeds_of = [], [], {}
+    for g, files in sorted(groups.items()):
+        # bounds are remade by write_dataset
+        per = [(d := open_dataset(f)).drop_vars([v for v in d.variables
+                                                 if str(v).endswith("_bounds")])
+               for f in files]
+        attrs = [json.loads(d.attrs["run_attrs_json"]) for d in per]
+        seeds = [int(a["seed"]) for a in attrs]
+        ds = profile.combine(per, seeds, attrs, cfg["profile"])
+        ds.attrs["seeds_excluded"] = "none"
+        ds.attrs.update(provenance("profile", {"profile": cfg["profile"]}, 0.0,
+                                   windows=[str(f) for f in files],
+                                   dem_cpu_seconds=float(sum(d.attrs.get(
+                                       "cost_benchmark_cpu_time", np.nan) for d in per))))
+        pp = out / "profiles" / f"{g}.nc"
+        write_dataset(ds, pp)
+        fp = out / "fits" / f"{g}.nc"
+        fits.run_scene(str(pp), {"fit": p_fit}, str(fp), log=sys.stderr)
+        prof_paths.append(str(pp))
+        fit_paths.append(str(fp))
+        seeds_of[g] = seeds
+    if fit_paths:
+        fits.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
+    many = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 3]
+    if many:
+        errors.write_seed_variance(many, p_fit, str(out / "seed_variance.nc"))
+    full = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 8]
+    if full:
+        text, ok = errors.realisation_check(full, [[1, 2, 3, 4], [5, 6, 7, 8]], p_fit,
+                                            str(out / "seed_variance.nc"))
+        (out / "realisation.md").write_text(text)
+    return seeds_of
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("results", type=Path)
+    ap.add_argument("--config", type=Path, default=Path("config/config.yaml"))
+    ap.add_argument("--overlay", type=Path, default=Path("config/widths.yaml"))
+    ap.add_argument("--out", type=Path, default=HERE)
+    a = ap.parse_args(argv)
+    cfg = load_config(a.config, a.overlay)
+    new = collect_runs(a.results, cfg, a.out)
+    seeds = assemble(cfg, a.out)
+    print(f"collected {len(new)} new runs; groups: "
+          + ", ".join(f"{g} ({len(s)} seeds)" for g, s in seeds.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
