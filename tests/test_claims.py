@@ -55,11 +55,30 @@ def fit(width, tilt=0.0, variant="free", uw=0.6, beta_lo=4.0, beta_up=4.0, stead
                                                 "variant": variant})
 
 
-def test_verdict_agrees_within_tolerance_or_two_errors():
+def test_verdict_agrees_differs_or_says_it_is_undecided():
     assert claims.verdict(5.5, 0.1, "beta").startswith("agrees")       # within 20% of 5
     assert claims.verdict(7.0, 0.1, "beta").startswith("differs by +2")
-    assert claims.verdict(7.0, 1.1, "beta").startswith("agrees")       # within 2 se
+    # 7.0 +- 2 x 1.1 reaches into the tolerance and beyond it: not a verdict yet, and the
+    # seeds that would decide it: the interval must shrink to the edge at 6.0 (x 4.84)
+    v = claims.verdict(7.0, 1.1, "beta", n_seeds=2)
+    assert v.startswith("undecided at 2 seeds") and "≈ 10 seeds would decide" in v
+    assert claims.verdict(5.1, 0.2, "alpha") .startswith("differs")
     assert claims.verdict(math.nan, 0.1, "beta") == "not measured"
+
+
+def test_a_verdict_the_seed_halves_do_not_share_is_undecided():
+    import xarray as xr
+
+    def fit(per_seed, err=0.1):
+        per = np.asarray(per_seed, float)
+        return xr.Dataset({"beta": ((), per.mean()), "beta_err": ((), err),
+                           "beta_per_seed": (("seed",), per)}, attrs={"n_seeds": len(per)})
+
+    # first half near the paper's 5 d, second half far above: the whole says "differs"
+    split = claims.split_verdict(fit([5.0, 5.2, 5.1, 5.1, 7.9, 8.1, 8.0, 8.0]), "beta", "beta")
+    assert split.startswith("undecided at 8 seeds") and "halves: agrees / differs" in split
+    same = claims.split_verdict(fit([8.0, 8.2, 7.9, 8.1, 8.0, 8.1, 7.9, 8.2]), "beta", "beta")
+    assert same.startswith("differs") and same.endswith("both seed halves agree")
 
 
 def test_width_trend_flags_growth_and_accepts_a_flat_width_dependence():
@@ -120,7 +139,7 @@ def test_stage_code_versions_follow_the_imports():
     # simulate fits single windows for a precision target (shearzone, lsq), never the fit
     # stage's own module: editing fits.py reruns fits, not the DEM
     assert set(STAGE_MODULES["simulate"]) == {"dem.py", "scene.py", "simulate.py",
-                                              "shearzone.py", "lsq.py"}
+                                              "shearzone.py", "lsq.py", "column.py"}
     assert "fits.py" not in STAGE_MODULES["simulate"]
 
 

@@ -47,7 +47,7 @@ def test_newton_holds_grain_by_grain_with_contact_persistence_1(run, smoke_confi
 
 
 def test_column_fields_hold_every_grain_and_the_whole_wall_force(run):
-    ds, pk = run
+    ds, _ = run
     total_mass = float(ds["mass"].sum())
     col_mass = ds["column_mass"].sum(("h_slice", "y_cell")).values
     assert np.allclose(col_mass, total_mass, rtol=1e-12)     # mass conservation

@@ -1,4 +1,5 @@
 """A DEM run killed with SIGKILL resumes from its last window-end checkpoint."""
+import io
 import json
 import os
 import signal
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 from chuteflow import pack, simulate
-from chuteflow.io import provenance, write_dataset
+from chuteflow.io import open_dataset, provenance, write_dataset
 from chuteflow.scene import Scene
 
 SCENE = "w8_t0_lid_free_s1"
@@ -88,3 +89,17 @@ def test_a_checkpoint_from_other_settings_is_never_used(setup, tmp_path):
         assert b.load(quiet) is None and not b.path.exists()
         a.path.write_bytes(b"\x80garbage")
         assert a.load(quiet) is None and not a.path.exists()
+
+
+def test_a_checkpoint_from_other_code_is_discarded(setup, tmp_path, monkeypatch):
+    d, cfg, _ = setup
+    out = tmp_path / f"{SCENE}.nc"
+    packing = open_dataset(d / "packing.nc")
+    old = simulate.checkpoint_for(out, Scene.parse(SCENE), cfg, packing)
+    old.save({"state of": "the old code"})
+    monkeypatch.setattr(simulate, "code_version", lambda stage: "edited-code")
+    new = simulate.checkpoint_for(out, Scene.parse(SCENE), cfg, packing)
+    assert new.path == old.path and new.fingerprint != old.fingerprint
+    log = io.StringIO()
+    assert new.load(log) is None and not new.path.exists()
+    assert "written with other settings" in log.getvalue()

@@ -109,12 +109,29 @@ def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
     src = smoke_run / "workflow" / "chuteflow" / "fits.py"
     original = src.read_text()
     try:
-        src.write_text(original + "\n# a change to the fit stage's code\n")
+        src.write_text(original + "\n_A_CHANGE_TO_THE_FIT_STAGE = 1\n")
         jobs = dry_run_jobs(smoke_run, *SMOKE)
     finally:
         src.write_text(original)
     assert "fit_scene" in jobs
     assert not UPSTREAM & set(jobs)
+
+
+def test_prose_edits_in_the_dem_engine_rerun_nothing(smoke_run):
+    """The code hash is taken over the syntax tree without docstrings: fixing a docstring
+    or a comment in dem.py must not rerun a single DEM run."""
+    src = smoke_run / "workflow" / "chuteflow" / "dem.py"
+    original = src.read_text()
+    edited = original.replace('"""The pymunk engine shared by the pack and simulate stages.',
+                              '"""The pymunk engine (docstring edited) shared by pack and simulate.',
+                              1).replace("# Codes for non-grain partners", "# Codes (edited)", 1)
+    assert edited != original
+    try:
+        src.write_text(edited)
+        jobs = dry_run_jobs(smoke_run, *SMOKE)
+    finally:
+        src.write_text(original)
+    assert not jobs, jobs
 
 
 def test_tradeoff_analysis_points_share_the_dem_run(smoke_run):

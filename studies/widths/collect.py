@@ -20,7 +20,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 import yaml
 from chuteflow import errors, fits, profile
 from chuteflow.io import open_dataset, provenance, write_dataset
@@ -105,7 +104,7 @@ def assemble(cfg: dict, out: Path) -> dict:
         errors.write_seed_variance(many, p_fit, str(out / "seed_variance.nc"))
     full = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 8]
     if full:
-        text, ok = errors.realisation_check(full, [[1, 2, 3, 4], [5, 6, 7, 8]], p_fit,
+        text, _ = errors.realisation_check(full, [[1, 2, 3, 4], [5, 6, 7, 8]], p_fit,
                                             str(out / "seed_variance.nc"))
         (out / "realisation.md").write_text(text)
     return seeds_of

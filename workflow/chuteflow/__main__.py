@@ -63,7 +63,8 @@ def realisation(args):
     from . import errors
 
     try:
-        p_fit = yaml.safe_load(open(args.config))["fit"]
+        with open(args.config) as fh:
+            p_fit = yaml.safe_load(fh)["fit"]
         if args.cmd == "seed-variance":
             ds = errors.write_seed_variance(args.profiles, p_fit, args.out)
             print(f"wrote {args.out}: widths {list(ds['width'].values)}, "

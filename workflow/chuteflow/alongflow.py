@@ -100,8 +100,8 @@ VARIABLES = {
                          "fraction of the slice's weight carried by the walls (1: saturated)"),
     **{f"budget_{t}": ((), "1", f"band force budget: {t} over the band's weight")
        for t in BUDGET_TERMS},
-    "budget_closure": ((), "1", "band force budget: weight + wall + cuts + plate/lid - "
-                       "inertia, over the weight (Newton: 0)"),
+    "budget_closure": ((), "1", ("band force budget: weight + wall + cuts + plate/lid - "
+                                 "inertia, over the weight (Newton: 0)")),
     "cut_sigma_x_upper_y": (("y_cell",), "rho g d",
                             "sigma_xx across the band's upper cut (lid side), from its contacts"),
     "cut_sigma_x_lower_y": (("y_cell",), "rho g d",

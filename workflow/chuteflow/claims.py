@@ -43,15 +43,55 @@ class Claim:
     verdict: str
 
 
-def verdict(ours: float, se: float, key: str) -> str:
-    """'agrees (+diff)' within 2 se or the claim's tolerance of PAPER[key], else 'differs'."""
+def verdict(ours: float, se: float, key: str, n_seeds: int | None = None) -> str:
+    """Against PAPER[key]: 'agrees' when ours +- 2 se lies within the claim's tolerance
+    (or 2 se) of the paper's value, 'differs' when it lies wholly outside, else
+    'undecided at n seeds' with the seeds that would decide it (the interval shrinking as
+    1/sqrt(n) until it clears the tolerance's edge)."""
     paper, tol_rel = PAPER[key]
     if not np.isfinite(ours):
         return "not measured"
     diff = ours - paper
-    if abs(diff) <= max(2 * (se if np.isfinite(se) else 0), tol_rel * abs(paper)):
+    tol = (tol_rel or 0.0) * abs(paper)
+    se = se if np.isfinite(se) else 0.0
+    if abs(diff) + 2 * se <= max(tol, 2 * se) and (tol > 0 or abs(diff) <= 2 * se):
         return f"agrees ({diff:+.2g})"
-    return f"differs by {diff:+.2g} ({100 * diff / paper:+.0f}%)"
+    if abs(diff) - 2 * se > tol:
+        return f"differs by {diff:+.2g} ({100 * diff / paper:+.0f}%)"
+    return undecided(diff, se, tol, n_seeds)
+
+
+def undecided(diff: float, se: float, tol: float, n_seeds: int | None) -> str:
+    edge = abs(abs(diff) - tol)
+    at = f" at {n_seeds} seeds" if n_seeds else ""
+    if n_seeds and edge > 0 and se > 0:
+        need = int(math.ceil(n_seeds * (2 * se / edge) ** 2))
+        return f"undecided{at} ({diff:+.2g}; ≈ {need} seeds would decide)"
+    return f"undecided{at} ({diff:+.2g})"
+
+
+def split_verdict(f, q: str, key: str, transform=None) -> str:
+    """The verdict on the fit's two seed halves (first and second half of its seeds, each
+    with the standard error of its per-seed values, or the whole's scaled by sqrt(n/n_half)),
+    and on the whole: a verdict the halves do not share is undecided."""
+    n = int(f.attrs.get("n_seeds", 1))
+    err = float(f[q + "_err"]) if q + "_err" in f else float(f[q + "_se"])
+    whole = float(f[q]) if transform is None else transform(f)
+    v = verdict(whole, err, key, n)
+    per = f[q + "_per_seed"].values if q + "_per_seed" in f else None
+    if per is None or n < 2 or v.startswith("undecided"):
+        return v
+    halves = [per[: n // 2], per[n // 2:]]
+    word = []
+    for h in halves:
+        se_h = (float(np.std(h, ddof=1) / math.sqrt(len(h))) if len(h) >= 3
+                else err * math.sqrt(n / len(h)))
+        word.append(verdict(float(np.mean(h)), se_h, key, len(h)).split()[0])
+    if len(set(word)) > 1 or word[0] != v.split()[0]:
+        paper, tol_rel = PAPER[key]
+        return (undecided(whole - paper, err, (tol_rel or 0) * abs(paper), n)
+                + f"; halves: {word[0]} / {word[1]}")
+    return v + "; both seed halves agree"
 
 
 def width_slope(width, value, se):
@@ -94,18 +134,59 @@ def beta_mean(beta) -> Claim:
                  else verdict(bm, bm_se, "beta"))
 
 
-def width_trend(beta, key: str, what: str) -> Claim | None:
-    """Change of `key` across the widths from a weighted linear fit, with its error."""
+def _trend_word(span: float, span_se: float) -> str:
+    return "agrees" if abs(span) <= 2 * span_se else "differs"
+
+
+def width_trend(beta, key: str, what: str, fitsd: list | None = None) -> Claim | None:
+    """Change of `key` across the widths from a weighted linear fit, with its error (the
+    reported errors, which cover another realisation); the same on the two seed halves of
+    the vertical fits, and undecided where the halves disagree."""
     w = beta["width"].values
     if len(w) < 2 or key not in beta:
         return None
-    slope, slope_se = width_slope(w, beta[key].values, beta[f"{key}_se"].values)
-    span, span_se = slope * (w.max() - w.min()), slope_se * (w.max() - w.min())
+    err = beta[f"{key}_err"].values if f"{key}_err" in beta else beta[f"{key}_se"].values
+    slope, slope_se = width_slope(w, beta[key].values, err)
+    scale = w.max() - w.min()
+    span, span_se = slope * scale, slope_se * scale
+    word = _trend_word(span, span_se)
+    values = ", ".join(f"{x:g}: {v:.2f}" for x, v in zip(w, beta[key].values))
+    text = ("agrees (width-independent)" if word == "agrees"
+            else f"differs: grows by {span:+.1f} ± {span_se:.1f} d ({values})")
+    halves = _trend_halves(key, w, fitsd) if fitsd else None
+    if halves is not None:
+        words = [_trend_word(*h) for h in halves]
+        detail = "; halves: " + " / ".join(f"{a:+.1f} ± {b:.1f}" for a, b in halves)
+        text = (text + "; both seed halves agree" + detail if set(words) == {word}
+                else f"undecided ({span:+.1f} ± {span_se:.1f} d){detail}")
     return Claim(f"change of {what} from 2b = {w.min():g} to {w.max():g} (d; weighted "
-                 "linear fit)", "≈ 0 (independent of 2b)", span, span_se,
-                 "agrees (width-independent)" if abs(span) <= 2 * span_se
-                 else f"differs: grows by {span:+.1f} ± {span_se:.1f} d ("
-                 + ", ".join(f"{x:g}: {v:.2f}" for x, v in zip(w, beta[key].values)) + ")")
+                 "linear fit)", "≈ 0 (independent of 2b)", span, span_se, text)
+
+
+def _trend_halves(key: str, widths, fitsd: list):
+    """(span, span_se) of each seed half from the vertical free fits' per-seed values."""
+    vert = {float(f.attrs["width"]): f for f in fitsd
+            if float(f.attrs["tilt_deg"]) == 0 and f.attrs["variant"] == "free"
+            and f"{key}_per_seed" in f}
+    if not all(float(x) in vert for x in widths):
+        return None
+    out = []
+    for half in (0, 1):
+        vals, ses = [], []
+        for x in widths:
+            per = vert[float(x)][f"{key}_per_seed"].values
+            n = len(per)
+            if n < 2:
+                return None
+            h = per[: n // 2] if half == 0 else per[n // 2:]
+            err = float(vert[float(x)][f"{key}_err"])
+            vals.append(float(np.mean(h)))
+            ses.append(float(np.std(h, ddof=1) / math.sqrt(len(h))) if len(h) >= 3
+                       else err * math.sqrt(n / len(h)))
+        slope, slope_se = width_slope(widths, vals, ses)
+        scale = max(widths) - min(widths)
+        out.append((slope * scale, slope_se * scale))
+    return out
 
 
 # --- the model's parameters and predictions -------------------------------------------
@@ -177,8 +258,9 @@ def ngf_comparison(ng) -> list[Claim]:
         better = "NGF" if n_ < e else "Eyring"
         out.append(Claim(f"which theory predicts the {what} better: mean rms error",
                          "(not in the paper)", n_, math.nan,
-                         f"{better} by {abs(e - n_):.3f} (Eyring {e:.3f} with 2 parameters, "
-                         f"NGF {n_:.3f} with 3)"))
+                         f"smaller rms: {better}, by {abs(e - n_):.3f} (Eyring {e:.3f} with 2 "
+                         f"parameters, NGF {n_:.3f} with 3; no error estimate, so not a "
+                         "verdict: two realisations have ranked them differently)"))
     return out
 
 
@@ -237,19 +319,24 @@ def wall_slip(fby: dict, width: float, variant: str) -> Claim:
         return Claim(f"wall slip velocity, {variant} rotation", f"≈ {paper}", math.nan,
                      math.nan, "not simulated")
     uw = 0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"]))
-    se = 0.5 * math.hypot(float(f["u_wall_lower_se"]), float(f["u_wall_upper_se"]))
+    se = (float(f["u_wall_err"]) if "u_wall_err" in f
+          else 0.5 * math.hypot(float(f["u_wall_lower_se"]), float(f["u_wall_upper_se"])))
+    vd = (split_verdict(f, "u_wall", key, lambda g: uw) if "u_wall_per_seed" in f
+          else verdict(uw, se, key))
     return Claim(f"wall slip velocity at 2b = {width:g}, {variant} rotation",
                  f"≈ {paper} (MD, 15 d bin)", uw, se,
-                 verdict(uw, se, key) if _valid(f) else "unsteady profile: not a valid measurement")
+                 vd if _valid(f) else "unsteady profile: not a valid measurement")
 
 
 def beta_blocked(fby: dict, width: float) -> Claim | None:
     fb = fby.get((width, 0.0, "blocked"))
     if fb is None:
         return None
-    b, se = float(fb["beta"]), float(fb["beta_se"])
+    b = float(fb["beta"])
+    se = float(fb["beta_err"]) if "beta_err" in fb else float(fb["beta_se"])
+    vd = split_verdict(fb, "beta", "beta") if "beta_per_seed" in fb else verdict(b, se, "beta")
     return Claim(f"beta with rotation blocked, 2b = {width:g} (d)", "≈ 5", b, se,
-                 verdict(b, se, "beta") if _valid(fb) else "unsteady profile: not a valid measurement")
+                 vd if _valid(fb) else "unsteady profile: not a valid measurement")
 
 
 def concentration_layer(d) -> float:
@@ -413,9 +500,9 @@ def table(beta, par, pred, profs: list, fitsd: list, ng=None) -> list[Claim]:
     ref_w = reference_width(profs)
     cal = [p for p in profs if p.attrs["variant"] == "free" and float(p.attrs["tilt_deg"]) == 0]
     rows = [beta_mean(beta),
-            width_trend(beta, "beta", "plug-parabola beta"),
-            width_trend(beta, "delta_10", "shape-free delta_10"),
-            width_trend(beta, "delta_e", "shape-free delta_e"),
+            width_trend(beta, "beta", "plug-parabola beta", fitsd),
+            width_trend(beta, "delta_10", "shape-free delta_10", fitsd),
+            width_trend(beta, "delta_e", "shape-free delta_e", fitsd),
             model_parameter(par, "alpha", "alpha (fit at calibration scene)"),
             model_parameter(par, "dtau", "dtau (rho g d, fit at calibration scene)"),
             wall_slip(fby, ref_w, "free"), wall_slip(fby, ref_w, "blocked"),

@@ -34,6 +34,8 @@ def package_imports(module: str) -> set[str]:
         if name in seen:
             continue
         seen.add(name)
+        if name in PLUMBING and name != module:
+            continue  # plumbing reruns nothing, and neither does what it imports
         for node in ast.walk(ast.parse((_HERE / name).read_text())):
             if isinstance(node, ast.ImportFrom) and node.level == 1:
                 targets = ([node.module] if node.module

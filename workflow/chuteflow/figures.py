@@ -470,7 +470,51 @@ def fig_tradeoff(inp, outputs, cfg):
     _save(fig, outputs, cfg["dpi"])
 
 
+def fig_column(inp, outputs, cfg):
+    """The column along its length: sigma_x(h) plate to lid against the lid's load and the
+    saturated Janssen value, and the share of each slice's weight the walls carry."""
+    profs = [d for d in sorted(_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
+             if "col_sigma_x" in d]
+    n = max(len(profs), 1)
+    fig, axes = plt.subplots(2, n, figsize=(2.6 * n, 4.6), squeeze=False, sharex="col")
+    for j, d in enumerate(profs):
+        h = d["h"].values
+        top, low = axes[0, j], axes[1, j]
+        for key, style, lab in (("col_sigma_x", "k-", "full width"),
+                                ("col_sigma_x_core", "C0--", "core |y| ≤ b/2"),
+                                ("col_sigma_x_outer", "C3:", "outer |y| > b/2")):
+            v, se = d[key].values, d[key + "_se"].values
+            top.plot(h, v, style, lw=1, label=lab)
+            if key == "col_sigma_x":
+                top.fill_between(h, v - 2 * se, v + 2 * se, color="0.8", lw=0)
+        lid = float(d["lid_sigma_x"])
+        f_band = -float(d["budget_wall"])
+        inband = (h >= d.attrs["band_h_lo"]) & (h <= d.attrs["band_h_hi"])
+        sat = float(np.nanmean(d["col_sigma_x"].values[inband])) / f_band
+        if lid > 0:
+            top.axhline(lid, color="C2", lw=0.8, ls="-.", label="lid load / 2b")
+        top.axhline(sat, color="C1", lw=0.8, ls=(0, (1, 1)),
+                    label="saturated Janssen ρgb/(Kμ_w) of the band")
+        f, fse = d["col_wall_carried"].values, d["col_wall_carried_se"].values
+        low.fill_between(h, f - 2 * fse, f + 2 * fse, color="0.85", lw=0)
+        low.plot(h, f, "k-", lw=0.8)
+        low.axhline(1.0, color="C1", lw=0.8)
+        for ax in (top, low):
+            ax.axvspan(d.attrs["band_h_lo"], d.attrs["band_h_hi"], color="C0", alpha=0.12, lw=0)
+        top.set_title(f"{claims.label(d)}: band walls carry {f_band:.3f} "
+                      f"± {float(d['budget_wall_se']):.3f}", fontsize=8)
+        low.set_xlabel("height above the plate h (d)")
+        low.set_ylim(0, 2)
+    axes[0, 0].set_ylabel("σ_x (ρ g d)")
+    axes[1, 0].set_ylabel("walls' share of\nthe slice's weight")
+    axes[0, 0].legend(fontsize=6, loc="lower left")
+    fig.suptitle("The column from plate (h = 0) to lid (blue: the measured band; grey: ±2 se)",
+                 fontsize=8)
+    _save(fig, outputs, cfg["dpi"])
+
+
 FIGURES = {
+    "fig_column": fig_column,
     "fig05_velocity": fig_velocity, "fig06_beta": fig_beta,
     "fig07_concentration": fig_concentration, "fig08_14_stress_theory": fig_stress_theory,
     "fig09_force_network": fig_force_network, "fig10_stress_profiles": fig_stress_profiles,

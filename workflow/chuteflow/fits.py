@@ -108,6 +108,10 @@ def pooled_se(u_windows, symmetric: bool, smooth_bins: int = 5):
     return np.sqrt(var / n)
 
 
+def _chi2_excess(floor, r2, s2, dof):
+    return float(np.sum(r2 / (s2 + floor * floor))) - dof
+
+
 def misfit_floor(y, u, half_width, se, symmetric: bool, iterations: int = 4
                  ) -> tuple[float, float]:
     """The error floor f that, added in quadrature to the noise `se`, makes the plug-
@@ -129,11 +133,10 @@ def misfit_floor(y, u, half_width, se, symmetric: bool, iterations: int = 4
         model = plug_parabola(y, half_width, fit["u_inf"], fit["us_lower"], fit["beta_lower"],
                               fit["us_upper"], fit["beta_upper"])
         r2 = ((model - u) ** 2)[ok]
-        s2 = (se ** 2)[ok]
-        g = lambda f: float(np.sum(r2 / (s2 + f * f))) - dof  # noqa: E731
-        if g(0.0) <= 0:
+        if _chi2_excess(0.0, r2, (se ** 2)[ok], dof) <= 0:
             break
-        floor = float(brentq(g, 0.0, float(np.sqrt(r2.sum())) + 1e-9, xtol=1e-7))
+        floor = float(brentq(_chi2_excess, 0.0, float(np.sqrt(r2.sum())) + 1e-9,
+                             args=(r2, (se ** 2)[ok], dof), xtol=1e-7))
         fit = fit_shear_zone(y, u, half_width, np.sqrt(se ** 2 + floor ** 2), symmetric)
     return floor, chi0
 

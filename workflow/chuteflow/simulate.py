@@ -859,16 +859,21 @@ def add_column_variables(ds: xr.Dataset, acc: "column.ColumnAccumulator",
     return ds
 
 
+def checkpoint_for(out_path, scene: Scene, cfg: dict, packing: xr.Dataset) -> Checkpoint:
+    """The run's checkpoint, fingerprinted by scene, settings, packing and the simulate
+    stage's code version: a run killed, then resumed after a code edit, must not continue
+    state made by other code."""
+    return Checkpoint.for_output(out_path, scene.id, cfg["physics"], cfg["simulate"],
+                                 packing.attrs.get("title"), int(packing.sizes["grain"]),
+                                 code_version("simulate"))
+
+
 def run(scene_id: str, packing_path: str, cfg: dict, out_path: str, log=sys.stderr) -> None:
     """I/O edge of the simulate stage."""
     t0 = time.perf_counter()
     scene = Scene.parse(scene_id)
     packing = open_dataset(packing_path, stage="pack", require=("radius", "x", "y"))
-    # the code version too: a run killed, then resumed after a code edit, must not
-    # continue state made by other code
-    ckpt = Checkpoint.for_output(out_path, scene.id, cfg["physics"], cfg["simulate"],
-                                 packing.attrs.get("title"), int(packing.sizes["grain"]),
-                                 code_version("simulate"))
+    ckpt = checkpoint_for(out_path, scene, cfg, packing)
     ds = run_scene(scene, packing, cfg["physics"], cfg["simulate"], log, checkpoint=ckpt)
     ds.attrs.update(provenance("simulate", cfg, time.perf_counter() - t0,
                                scene=scene.as_dict(), packing=str(packing_path)))

@@ -107,6 +107,7 @@ FIGURE_INPUTS = {
     ),
     "fig_dtau": dict(dtau="results/model/dtau_laws.nc"),
     "fig_yield": dict(profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]),
+    "fig_column": dict(profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]),
 }
 ALL_FIGURES = [
     f"results/figures/{n}.{ext}" for n in FIGURE_INPUTS for ext in ("png", "pdf")
