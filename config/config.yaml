@@ -25,7 +25,9 @@ pack:
   margin_min: 8                 # band-to-lid and band-to-plate distance: max(margin_min,
   margin_widths: 1.0            #   margin_widths * 2b); 2b fixes momentum balance (trade study)
   margin_max: 1.0e+6            # cap on the margin (d): none
-  full_height: 480              # the experiment's column, for column: full
+  full_height: 480              # the experiment's column, for column: full with no Janssen sizing
+  full_janssen_lengths: 4       # column: full = band + 4 Janssen lengths b/(K mu) above it
+  full_k_mu: 0.28               #   (K mu measured by the lid servo at 2b = 28 and 44)
   check_interval: 0.5
   max_settle_time: 400
   ke_tol: 1.0e-7
@@ -48,6 +50,8 @@ simulate:
   # dt 0.01; the plate at 0.1 keeps the inertial number of 2b = 16 at 0.05 (3.3e-3 vs 3.1e-3)
   # and gives the dt-0.01 reference's beta at half its cost (trade study, README)
   wide_numerics: {min_width: 40, dt: 0.01, plate_speed: 0.1}
+  # a free-surface column at dt 0.02 trips the 3% overlap guard at its start (2b = 28)
+  full_numerics: {dt: 0.01}
   sample_travel: 0.25           # plate travel between samples (d)
   window_travel: 10.0           # plate travel per measurement window (d)
   min_travel: 20.0              # the paper's 5 cm before steady state can be declared
@@ -126,7 +130,7 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
     - {name: V_0.2, width: 16, seeds: [1, 2], overrides: {simulate.plate_speed: 0.2}}
     - {name: margins_b, width: 16, seeds: [1, 2], overrides: {pack.margin_widths: 0.5}}
     # column: a tall free-surface column (no lid; Janssen-saturated by its own weight)
-    - {name: tall_free_surface, width: 16, seeds: [1, 2], column: full, overrides: {pack.full_height: 160}}
+    - {name: tall_free_surface, width: 16, seeds: [1, 2], column: full, overrides: {pack.full_height: 160, pack.full_janssen_lengths: null}}
     # stability at the extremes: each must be stopped by a guard or flagged
     - {name: extreme_dt_0.05, width: 16, overrides: {simulate.numerics.dt: 0.05, simulate.overlap_max: 0.1}}
     - {name: extreme_iter_2, width: 16, overrides: {simulate.numerics.iterations: 2}}

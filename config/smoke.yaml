@@ -24,6 +24,8 @@ pack:
   margin_widths: 0.5
   margin_max: 1.0e+6
   full_height: 480
+  full_janssen_lengths: null
+  full_k_mu: 0.28
   check_interval: 0.5
   max_settle_time: 200
   ke_tol: 1.0e-6

@@ -157,8 +157,8 @@ def test_tradeoff_study_records_errors_costs_and_failures(smoke_run):
     bad = names.index("extreme_dt_0.1")
     assert int(d["failed"][bad]) == 1
     assert "DEMError" in d.attrs["failures_json"]
-    # the default (cheaper) point costs less than the reference
-    assert float(d["dem_seconds"][names.index("default")]) < float(d["dem_seconds"][ref])
+    # (which point costs less in wall time is a benchmark's question, not a test's: under
+    # load, and with steady onsets that differ, the dt-0.005 reference can finish first)
     # analysis-only points: same run, so the same cost; fewer windows cost less
     i_def, i_k, i_w = (names.index(n) for n in ("default", "kernel_1.0", "windows_1"))
     assert float(d["dem_seconds"][i_k]) == float(d["dem_seconds"][i_def])

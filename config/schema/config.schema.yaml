@@ -114,7 +114,11 @@ properties:
       margin_max: {type: number, exclusiveMinimum: 0,
                    description: "cap on that margin (d); 1e6 means no cap (the study shows where a cap costs no accuracy)"}
       full_height: {type: number, exclusiveMinimum: 0,
-                    description: "column height (d) of column: full (the experiment's 480 d)"}
+                    description: "column height (d) of column: full where full_janssen_lengths is null (the experiment's 480 d)"}
+      full_janssen_lengths: {type: [number, "null"], exclusiveMinimum: 0,
+                             description: "column: full is sized to this many Janssen lengths b/(K mu) above the band (4: saturated to 98%), the band at the lid scene's distance from the plate; null: full_height"}
+      full_k_mu: {type: number, exclusiveMinimum: 0, maximum: 2,
+                  description: "K tan(delta_eff) of the Janssen length that sizes a full column (0.27-0.28 measured by the lid servo at 2b = 28-44)"}
       check_interval: {type: number, exclusiveMinimum: 0,
                        description: "time (sqrt(d/g)) between checks that the packing has come to rest"}
       max_settle_time: {type: number, exclusiveMinimum: 0,
@@ -148,6 +152,13 @@ properties:
           dt: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "time step (sqrt(d/g)) in wide bins"}
           iterations: {type: integer, minimum: 1, maximum: 1000, description: "solver iterations in wide bins"}
           plate_speed: {type: number, exclusiveMinimum: 0, maximum: 10, description: "plate speed (sqrt(g d)) in wide bins"}
+      full_numerics:
+        type: object
+        additionalProperties: false
+        description: "numerics overrides for free-surface columns (column: full), over wide_numerics"
+        properties:
+          dt: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "time step (sqrt(d/g)) of a full column"}
+          iterations: {type: integer, minimum: 1, maximum: 1000, description: "solver iterations of a full column"}
       sample_travel: {type: number, exclusiveMinimum: 0,
                       description: "plate travel (d) between samples of the grain records; smaller: more records, bigger files"}
       window_travel: {type: number, exclusiveMinimum: 0,

@@ -104,10 +104,48 @@ def assemble(cfg: dict, out: Path) -> dict:
         errors.write_seed_variance(many, p_fit, str(out / "seed_variance.nc"))
     full = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 8]
     if full:
+        default_fits = default_preset(cfg, out, full)
         text, _ = errors.realisation_check(full, [[1, 2, 3, 4], [5, 6, 7, 8]], p_fit,
-                                            str(out / "seed_variance.nc"))
+                                            str(out / "seed_variance.nc"), default_fits)
         (out / "realisation.md").write_text(text)
     return seeds_of
+
+
+def default_preset(cfg: dict, out: Path, profile_paths: list[str]) -> str:
+    """The default preset's vertical bins as a user's `snakemake --cores 2` makes them:
+    seeds 1 and 2, 3 measured windows each.  Runs are deterministic and stop once their
+    windows are measured, so the default's runs are the first 3 windows of the campaign's
+    seeds 1 and 2 (same packings, numerics and onset).  Fitted as the fit stage does with
+    the campaign's seed-level variance (fit.seed_variance); returns its beta_vs_width."""
+    sub = out / "default_equivalent"
+    sub.mkdir(exist_ok=True)
+    p_fit = {**cfg["fit"], "seed_variance": str(out / "seed_variance.nc")}
+    fit_paths = []
+    for pp in profile_paths:
+        prof = open_dataset(pp)
+        w = prof["window"].values
+        keep = np.isin(prof["seed"].values, [1, 2]) & (w % profile.WINDOW_STRIDE < 3)
+        d = prof.isel(window=np.nonzero(keep)[0])
+        d = d.drop_vars([v for v in d.variables if str(v).endswith("_bounds")])
+        name = Path(pp).name
+        # the profile's summary variables are of all seeds: recombine from the windows
+        per = [d.isel(window=np.nonzero(d["seed"].values == s)[0]) for s in (1, 2)]
+        per = [x.drop_vars([v for v in x.data_vars if not str(v).endswith("_window")
+                            and v != "seed"]) for x in per]
+        attrs = [json.loads(open_dataset(out / "windows" / f"{Path(pp).stem}_s{s}.nc")
+                            .attrs["run_attrs_json"]) for s in (1, 2)]
+        comb = profile.combine([x.drop_vars("seed") for x in per], [1, 2], attrs,
+                               cfg["profile"])
+        comb.attrs["seeds_excluded"] = "none"
+        comb.attrs.update(provenance("profile", {"profile": cfg["profile"]}, 0.0,
+                                     note="seeds 1-2, first 3 windows of the campaign's runs"))
+        write_dataset(comb, sub / name)
+        fp = sub / f"fit_{name}"
+        fits.run_scene(str(sub / name), {"fit": p_fit}, str(fp), log=sys.stderr)
+        fit_paths.append(str(fp))
+    bvw = sub / "beta_vs_width.nc"
+    fits.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(bvw))
+    return str(bvw)
 
 
 def main(argv=None):

@@ -30,7 +30,7 @@ PAPER = {
     "validity_deg": (59.0, None),        # model predicts u < 0 at the lower wall above it
     "flow_limit_deg": (69.0, None),      # 90 deg - delta, delta = 21 deg
 }
-MOMENTUM_TOL = 0.05       # |d tau/dy / cos theta - 1| we accept as free of end effects
+MOMENTUM_TOL = 0.03       # |d tau/dy / cos theta - 1| we accept as free of end effects
 ASYMMETRY_SLACK = 0.5     # d: a smaller dip between consecutive tilts still counts as growth
 
 
@@ -399,6 +399,25 @@ def momentum_vertical(profs) -> Claim:
                      f"±{float(p['momentum_balance_se']):.3f}" for p in vert))
 
 
+def band_budget(profs) -> Claim | None:
+    """The band's force budget in the vertical bins, from its contacts: the share of its
+    weight the walls carry (1: uniform band), the cut that carries the rest, the closure."""
+    vert = sorted((p for p in profs if float(p.attrs["tilt_deg"]) == 0 and "budget_wall" in p),
+                  key=lambda q: (q.attrs["width"], q.attrs["variant"]))
+    if not vert:
+        return None
+    parts, worst = [], 0.0
+    for p in vert:
+        f, se = -float(p["budget_wall"]), float(p["budget_wall_se"])
+        worst = max(worst, abs(f - 1.0))
+        cut = float(p["cut_sigma_x_lower"]) - float(p["cut_sigma_x_upper"])
+        parts.append(f"{label(p)}: {f:.3f} ± {se:.3f} (lower − upper cut σ_x {cut:+.2f} ρgd)")
+    closure = max(abs(float(p["budget_closure"])) for p in vert)
+    return Claim("band force budget, vertical bins: share of the band's weight the walls carry",
+                 "1 (saturated column, eq. 2)", worst, math.nan,
+                 "; ".join(parts) + f"; budget closes to {closure:.1e} of the weight")
+
+
 def momentum_tilted(profs) -> Claim | None:
     tilted = [p for p in profs if float(p.attrs["tilt_deg"]) > 0]
     if not tilted:
@@ -507,7 +526,8 @@ def table(beta, par, pred, profs: list, fitsd: list, ng=None) -> list[Claim]:
             model_parameter(par, "dtau", "dtau (rho g d, fit at calibration scene)"),
             wall_slip(fby, ref_w, "free"), wall_slip(fby, ref_w, "blocked"),
             beta_blocked(fby, ref_w), concentration(by), wall_friction(profs),
-            asymmetry(fby, ref_w), momentum_vertical(profs), momentum_tilted(profs),
+            asymmetry(fby, ref_w), momentum_vertical(profs), band_budget(profs),
+            momentum_tilted(profs),
             excluded_runs(profs), unsteady_profiles(profs), validity_limit(par, pred),
             flow_limit(), fluctuation_size(cal, par), fluctuation_scaling(cal),
             fluctuation_split(cal), yield_picture(cal), model_rms(pred),

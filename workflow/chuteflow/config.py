@@ -140,3 +140,22 @@ def groups(config: dict) -> dict[str, list[Scene]]:
     for s in scenes_from_config(config["scenes"]):
         out.setdefault(scene_group(s), []).append(s)
     return out
+
+
+# grain-steps per second of one core, a conservative floor of the measured 0.26-0.9 M
+# (README, benchmarks): what a cluster job's runtime is sized from
+RUNTIME_GRAIN_STEPS_PER_S = 2.0e5
+
+
+def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
+    """A cluster runtime (minutes) for one DEM run: its grains (column height x 2b at the
+    packed fraction) times the steps of a run that becomes steady late (min_travel plus
+    measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S, twice over; at least 30."""
+    from .pack import column_height, grain_count
+
+    pk, ph = config["pack"], config["physics"]
+    n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
+                    ph["grain_diameters"], ph["fraction_small"])
+    travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
+    steps = travel / (sim["plate_speed"] * sim["numerics"]["dt"])
+    return max(30, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))

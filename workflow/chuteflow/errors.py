@@ -6,7 +6,8 @@ resamples) cannot see the seed level at all.  From a study of many seeds per wid
 widths campaign) this module measures, per quantity q and width,
 
     V_b     the variance between the per-seed values q_s (each from that seed's m windows)
-    sigma_w the scatter of single-window values within a seed (pooled over seeds)
+    sigma_w the window level: sqrt(m) x the jackknife standard error of q_s over the seed's
+            own windows, pooled over seeds (fits of single noisy windows would overstate it)
     sigma_s the seed level: sigma_s^2 = max(0, V_b - sigma_w^2 / m)
 
 with their degrees of freedom, and gives any run of n seeds x m windows the standard error
@@ -67,14 +68,17 @@ def per_seed_values(prof: xr.Dataset, p_fit: dict, wall_exclusion: float) -> dic
     for s in np.unique(seeds):
         rows = np.nonzero(seeds == s)[0]
         vals = _fit_values(y, np.nanmean(U[rows], axis=0), b, se, symmetric)
-        win = [_fit_values(y, U[r], b, se, symmetric) for r in rows]
+        # delete-one means of the seed's windows (the jackknife of seed_variance)
+        win = [_fit_values(y, np.nanmean(U[np.delete(rows, i)], axis=0), b, se, symmetric)
+               for i in range(len(rows))] if len(rows) >= 2 else []
         out["seed"].append(int(s))
         out["n_windows"].append(len(rows))
         for q in FIT_QUANTITIES:
             out[q].append(vals[q])
             out[q + "_windows"].append([w[q] for w in win])
         out["momentum_balance"].append(float(np.mean(mb[rows])))
-        out["momentum_balance_windows"].append(list(mb[rows]))
+        out["momentum_balance_windows"].append([float(np.mean(np.delete(mb[rows], i)))
+                                                for i in range(len(rows))])
     return out
 
 
@@ -87,11 +91,14 @@ def seed_variance(values: dict) -> dict:
         per_seed = np.array(values[q], float)
         ok = np.isfinite(per_seed)
         vb = float(np.var(per_seed[ok], ddof=1)) if ok.sum() >= 2 else math.nan
+        # jackknife variance of each seed's value from its delete-one means, times m:
+        # the variance of one window's contribution (pooled over seeds)
         within = [np.array(w, float) for w in values[q + "_windows"]]
         within = [w[np.isfinite(w)] for w in within]
-        dof_w = int(sum(max(len(w) - 1, 0) for w in within))
-        sw2 = (float(sum(np.sum((w - w.mean()) ** 2) for w in within if len(w) > 1) / dof_w)
-               if dof_w > 0 else math.nan)
+        within = [w for w in within if len(w) >= 2]
+        dof_w = int(sum(len(w) - 1 for w in within))
+        jk = [(len(w) - 1) / len(w) * np.sum((w - w.mean()) ** 2) * len(w) for w in within]
+        sw2 = float(np.mean(jk)) if jk else math.nan
         ss2 = max(0.0, vb - sw2 / m) if np.isfinite(vb) and np.isfinite(sw2) else math.nan
         res[q] = {"mean": float(np.nanmean(per_seed)), "between_var": vb,
                   "sigma_s": math.sqrt(ss2) if np.isfinite(ss2) else math.nan,

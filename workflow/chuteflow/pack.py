@@ -27,10 +27,17 @@ def grain_count(width: float, height: float, area_fraction: float, diameters, fr
 
 
 def column_height(scene: Scene, p: dict) -> float:
-    """Packed column height: the experiment's full height, or measured band + margins."""
+    """Packed column height: band + margins under a lid; for a free-surface column either
+    `full_janssen_lengths` Janssen lengths b/(K mu) above the band (whose plate-side margin
+    is the lid scene's, so the two differ only at the top: saturated to 1 - exp(-n)), or a
+    fixed `full_height` (the experiment's 480 d) where that is null."""
+    margin = measurement_margin(scene.width, p)
     if scene.column == "full":
-        return float(p["full_height"])
-    return float(p["measure_height"] + 2 * measurement_margin(scene.width, p))
+        n = p.get("full_janssen_lengths")
+        if n is None:
+            return float(p["full_height"])
+        return float(margin + p["measure_height"] + n * 0.5 * scene.width / p["full_k_mu"])
+    return float(p["measure_height"] + 2 * margin)
 
 
 def measurement_margin(width: float, p: dict) -> float:

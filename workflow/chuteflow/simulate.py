@@ -168,19 +168,24 @@ class PrecisionTarget:
 WIDE_TOP_LEVEL = ("plate_speed",)
 
 
-def scene_params(sim: dict, width: float, n_seeds: int = 1) -> dict:
+def scene_params(sim: dict, width: float, n_seeds: int = 1, column: str = "lid") -> dict:
     """The simulate section one scene runs with: wide bins (2b >= wide_numerics.min_width)
     take `wide_numerics` over `numerics` (the lid stress grows with b, so contacts need a
     smaller dt, and the same inertial number allows a faster plate); `plate_speed` there
-    replaces the section's.  The `wide_numerics` key itself is dropped, so a change to it
-    reruns only the scenes it applies to."""
-    out = {k: v for k, v in sim.items() if k != "wide_numerics"}
+    replaces the section's.  Free-surface columns then take `full_numerics` (their start,
+    the whole column set moving at once, overlaps more).  The `wide_numerics` and
+    `full_numerics` keys themselves are dropped, so a change to one reruns only the scenes
+    it applies to."""
+    out = {k: v for k, v in sim.items() if k not in ("wide_numerics", "full_numerics")}
     wide = sim.get("wide_numerics")
     if wide and width >= wide["min_width"]:
         out["numerics"] = {**out["numerics"],
                            **{k: v for k, v in wide.items()
                               if k != "min_width" and k not in WIDE_TOP_LEVEL}}
         out.update({k: wide[k] for k in WIDE_TOP_LEVEL if k in wide})
+    full = sim.get("full_numerics")
+    if full and column == "full":
+        out["numerics"] = {**out["numerics"], **full}
     prec = out.get("precision")
     if prec and (prec.get("beta_se", 0) > 0 or prec.get("u_se", 0) > 0):
         # each of n independent seeds needs sqrt(n) x the combined standard error
@@ -657,9 +662,8 @@ def _setup(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict) -> dict:
     margin = float(packing.attrs["measure_margin"])
     if scene.column == "lid":
         h_lo, h_hi = margin, column_h - margin
-    else:
-        mid, half = 0.5 * column_h, 0.5 * float(packing.attrs["measure_height"])
-        h_lo, h_hi = mid - half, mid + half
+    else:  # free surface: the band at the lid scene's distance from the plate
+        h_lo, h_hi = margin, margin + float(packing.attrs["measure_height"])
     top = float(np.min(x0 - radius))
     # gravity_scale g: every stress scales with g; for rigid grains at the same inertial
     # number (V ~ sqrt(g)) u(y) must not change, so a shift is numerical (issue 13)

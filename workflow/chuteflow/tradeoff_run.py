@@ -68,7 +68,8 @@ def dem_config(point: dict, cfg: dict) -> dict:
     take `simulate.wide_numerics`), then the point's overrides on top."""
     base = {k: copy.deepcopy(cfg[k]) for k in DEM_SECTIONS}
     base["simulate"] = simulate.scene_params(base["simulate"], float(point["width"]),
-                                             n_seeds=len(point_seeds(point)))
+                                             n_seeds=len(point_seeds(point)),
+                                             column=point.get("column", "lid"))
     return apply_overrides(base, point.get("overrides", {}), DEM_SECTIONS)
 
 

@@ -1,7 +1,14 @@
 # Shared helpers: the scene lists implied by the config, checked before any job runs, and
 # every function the rules call (no function is defined between rule definitions).
 from chuteflow import tradeoff as _tradeoff
-from chuteflow.config import check, groups, calibration_group, code_version, scene_group
+from chuteflow.config import (
+    check,
+    groups,
+    calibration_group,
+    code_version,
+    scene_group,
+    simulate_runtime_minutes,
+)
 from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
 from chuteflow.simulate import scene_params
 
@@ -63,10 +70,21 @@ def simulate_params(wildcards):
     scene = Scene.parse(wildcards.scene)
     return {
         "simulate": scene_params(
-            config["simulate"], scene.width, n_seeds=len(config["scenes"]["seeds"])
+            config["simulate"],
+            scene.width,
+            n_seeds=len(config["scenes"]["seeds"]),
+            column=scene.column,
         ),
         "physics": config["physics"],
     }
+
+
+def simulate_runtime(wildcards, attempt):
+    """Minutes a cluster gives one DEM run: from its size (a full column is ~10x a lid
+    scene), growing with the attempt."""
+    scene = Scene.parse(wildcards.scene)
+    sim = simulate_params(wildcards)["simulate"]
+    return attempt * simulate_runtime_minutes(config, scene, sim)
 
 
 # --- figures --------------------------------------------------------------------------

@@ -11,8 +11,9 @@ rule simulate:
     # Chipmunk's threaded solver (simulate.numerics.threads: 2) uses a second core
     threads: config["simulate"]["numerics"]["threads"]
     resources:
-        # longest production run 12 min (2b = 44), largest RSS 0.2 GB (README, Benchmarks)
-        runtime=per_attempt(30),
+        # sized from the run's grains and steps (config.simulate_runtime_minutes): lid
+        # scenes get the 30-min floor, a full column at 2b = 28-44 a few hours
+        runtime=simulate_runtime,
         mem_mb=per_attempt(1000),
     params:
         cfg=simulate_params,

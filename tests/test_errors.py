@@ -1,0 +1,68 @@
+"""The seed-level variance and the split-half check (chuteflow.errors), on synthetic
+profiles with a known seed-level scatter."""
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from chuteflow import errors, fits
+from chuteflow.__main__ import main
+
+FIT = {"n_boot": 30, "bootstrap_seed": 0, "weighting": "floored", "smooth_bins": 5}
+
+
+def synthetic_profile(sigma_s, n_seeds=8, n_windows=4, b=8.0, noise=0.02, seed=0):
+    """Plug-parabola profiles whose beta varies from seed to seed by sigma_s (a seed-level
+    structure), with independent window noise; tau = y (balance 0) plus noise."""
+    rng = np.random.default_rng(seed)
+    y = np.arange(-b + 0.5, b, 1.0)
+    yg = np.linspace(-b, b, 65)
+    rows, taus, seeds = [], [], []
+    for s in range(1, n_seeds + 1):
+        beta = 4.0 + rng.normal(0, sigma_s)
+        base = fits.plug_parabola(y, b, 1.1, 0.6 / beta ** 2, beta)
+        for _ in range(n_windows):
+            rows.append(base + rng.normal(0, noise, len(y)))
+            taus.append(yg * (1 + rng.normal(0, 0.05)))
+            seeds.append(s)
+    return xr.Dataset({"u_window": (("window", "y_bin"), np.array(rows)),
+                       "tau_window": (("window", "y"), np.array(taus)),
+                       "seed": (("window",), np.array(seeds))},
+                      coords={"y_bin": y, "y": yg},
+                      attrs={"half_width": b, "width": 2 * b, "tilt_deg": 0.0,
+                             "title": "synthetic"})
+
+
+def test_the_seed_level_scatter_is_recovered_and_absent_where_there_is_none():
+    with_s = errors.seed_variance(errors.per_seed_values(synthetic_profile(0.6), FIT, 1.0))
+    without = errors.seed_variance(errors.per_seed_values(synthetic_profile(0.0), FIT, 1.0))
+    assert with_s["n_seeds"] == 8 and with_s["beta"]["dof_between"] == 7
+    assert 0.25 < with_s["beta"]["sigma_s"] < 1.2          # 0.6 drawn; 7 degrees of freedom
+    assert without["beta"]["sigma_s"] < 0.25
+    # the window level is the same in both (same noise)
+    assert with_s["beta"]["sigma_w"] == pytest.approx(without["beta"]["sigma_w"], rel=0.6)
+
+
+def test_implied_error_falls_as_one_over_root_n():
+    se2 = errors.implied_se(0.4, 0.8, 2, 3)
+    se8 = errors.implied_se(0.4, 0.8, 8, 3)
+    assert se2 == pytest.approx(math.sqrt((0.16 + 0.64 / 3) / 2))
+    assert se8 == pytest.approx(se2 / 2)
+    assert math.isnan(errors.implied_se(math.nan, 0.8, 2, 3))
+
+
+def test_split_halves_agree_on_one_realisation_process():
+    res = errors.split_half(synthetic_profile(0.3, seed=3), [[1, 2, 3, 4], [5, 6, 7, 8]],
+                            FIT, 1.0, None)
+    assert res["a"]["n_seeds"] == 4 and res["b"]["n_windows"] == 16
+    assert all(abs(z) <= 2 for z in res["z"].values())
+    assert res["agree"]
+
+
+def test_unknown_seeds_and_bad_halves_are_refused(tmp_path, capsys):
+    with pytest.raises(ValueError, match=r"none of seeds \[9\]"):
+        errors.select_seeds(synthetic_profile(0.0), [9])
+    assert main(["realisation-check", str(tmp_path / "x.nc"), "--halves", "1,2/2,3"]) == 2
+    assert "two disjoint seed lists" in capsys.readouterr().err
+    assert main(["realisation-check", str(tmp_path / "missing.nc"), "--halves", "1/2"]) == 2
+    assert "missing.nc" in capsys.readouterr().err
