@@ -216,9 +216,19 @@ def test_full_column_mode_runs_with_a_free_surface(cfg):
     assert pk.attrs["column"] == "full" and pk.attrs["column_height"] > 20
     ds = simulate.run_scene(sc, pk, cfg["physics"], cfg["simulate"])
     assert np.all(np.isnan(ds["lid_x"].values))   # no lid: a free surface
-    mid = 0.5 * pk.attrs["column_height"]
-    assert ds.attrs["band_h_lo"] < mid < ds.attrs["band_h_hi"]
+    # the band at the lid scene's distance from the plate, the free surface far above it
+    assert ds.attrs["band_h_lo"] == pytest.approx(pk.attrs["measure_margin"])
+    assert pk.attrs["column_height"] - ds.attrs["band_h_hi"] > 2 * pk.attrs["measure_margin"]
     assert ds.attrs["steady"] == 1
+
+
+def test_a_full_column_is_sized_in_janssen_lengths_above_the_band(cfg):
+    p = {**cfg["pack"], "full_janssen_lengths": 4, "full_k_mu": 0.28}
+    h = pack.column_height(Scene(28, 0, 1, "free", "full"), p)
+    margin = pack.measurement_margin(28, p)
+    assert h == pytest.approx(margin + p["measure_height"] + 4 * 14 / 0.28)
+    assert pack.column_height(Scene(28, 0, 1, "free", "full"),
+                              {**p, "full_janssen_lengths": None}) == p["full_height"]
 
 
 def test_lid_servo_converges_to_a_janssen_fixed_point():

@@ -27,11 +27,18 @@ from chuteflow.io import open_dataset, provenance, write_dataset
 HERE = Path(__file__).resolve().parent
 
 
-def load_config(base: Path, overlay: Path | None) -> dict:
+def _merge(base: dict, over: dict) -> dict:
+    """Snakemake's --configfile merge: nested dictionaries update key by key."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def load_config(base: Path, *overlays: Path) -> dict:
     cfg = yaml.safe_load(base.read_text())
-    if overlay:
-        for sec, vals in (yaml.safe_load(overlay.read_text()) or {}).items():
-            cfg[sec] = {**cfg.get(sec, {}), **vals}
+    for overlay in overlays:
+        cfg = _merge(cfg, yaml.safe_load(overlay.read_text()) or {})
     return cfg
 
 
@@ -152,10 +159,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("results", type=Path)
     ap.add_argument("--config", type=Path, default=Path("config/config.yaml"))
-    ap.add_argument("--overlay", type=Path, default=Path("config/widths.yaml"))
+    ap.add_argument("--overlay", type=Path, nargs="*", default=[Path("config/widths.yaml")])
     ap.add_argument("--out", type=Path, default=HERE)
     a = ap.parse_args(argv)
-    cfg = load_config(a.config, a.overlay)
+    cfg = load_config(a.config, *a.overlay)
     new = collect_runs(a.results, cfg, a.out)
     seeds = assemble(cfg, a.out)
     print(f"collected {len(new)} new runs; groups: "

@@ -123,7 +123,19 @@ def main(argv=None):
     rc.add_argument("--seed-variance")
     rc.add_argument("--preset-fits", help="beta_vs_width.nc of a few-seed preset")
     rc.add_argument("--config", default="config/config.yaml", help="for its fit section")
+    wt = sub.add_parser("widths-table", help="the README's beta(2b) table from a folder with "
+                        "fits/beta_vs_width.nc (results/ or studies/widths/)")
+    wt.add_argument("folder")
     args = ap.parse_args(argv)
+    if args.cmd == "widths-table":
+        from .tables import widths_table
+
+        try:
+            print(widths_table(args.folder), end="")
+        except ResultFileError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        return 0
     if args.cmd in ("seed-variance", "realisation-check"):
         return realisation(args)
     if args.cmd == "presets-table":

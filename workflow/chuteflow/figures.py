@@ -79,22 +79,36 @@ def fig_velocity(inp, outputs, cfg):
 
 
 def fig_beta(inp, outputs, cfg):
-    """Fig. 6: shear-zone thickness against bin width."""
+    """Fig. 6: shear-zone thickness against bin width; both series with the same kind of
+    interval (±2 reported standard errors, which cover another realisation), the full
+    column beside the lid scene where it was run, and the rotation-blocked point."""
     d = open_dataset(inp["beta"], stage="fit")
     w = d["width"].values
     beta = d["beta"].values
-    lo, hi = d["beta_lo"].values, d["beta_hi"].values
-    yerr = np.vstack([np.nan_to_num(beta - lo), np.nan_to_num(hi - beta)])
-    fig, ax = plt.subplots(figsize=(3.6, 2.8))
-    ax.errorbar(w, beta, yerr=yerr, fmt="o", color="k", mfc="none", capsize=3,
-                label="β, plug-parabola fit (95% CI)")
-    # shape-free layer widths (no profile shape assumed; issue 13): a parabolic layer of
-    # thickness β has δ_10 = 0.68 β, so δ_10 / 0.68 is on β's scale
+    err = d["beta_err"].values if "beta_err" in d else d["beta_se"].values
+    fig, ax = plt.subplots(figsize=(4.2, 3.1))
+    n = d["n_seeds"].values if "n_seeds" in d else np.full(len(w), np.nan)
+    ax.errorbar(w, beta, yerr=2 * err, fmt="o", color="k", mfc="none", capsize=3,
+                label=f"β, plug-parabola fit, lid scene ({int(np.nanmin(n))} seeds)"
+                if np.isfinite(n).all() else "β, plug-parabola fit, lid scene")
+    # shape-free layer widths (no profile shape assumed): a parabolic layer of thickness
+    # beta has delta_10 = 0.68 beta, so delta_10 / 0.68 is on beta's scale
     if "delta_10" in d:
         scale = 1.0 - math.sqrt(0.1)
-        ax.errorbar(w + 0.8, d["delta_10"].values / scale, yerr=2 * d["delta_10_se"].values / scale,
+        e10 = d["delta_10_err"].values if "delta_10_err" in d else d["delta_10_se"].values
+        ax.errorbar(w + 0.8, d["delta_10"].values / scale, yerr=2 * e10 / scale,
                     fmt="s", color="C3", mfc="none", ms=4, capsize=2,
-                    label="δ₁₀ / 0.68, shape-free (±2 se)")
+                    label="δ₁₀ / 0.68, shape-free")
+    for extra, style, lab in ((inp.get("full"), dict(fmt="D", color="C2", ms=5),
+                               "β, free-surface column"),
+                              (inp.get("blocked"), dict(fmt="^", color="C4", ms=5),
+                               "β, rotation blocked")):
+        for path in ([extra] if isinstance(extra, str) else (extra or [])):
+            f = open_dataset(path, stage="fit")
+            e = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
+            ax.errorbar(float(f.attrs["width"]) - 0.8, float(f["beta"]), yerr=2 * e,
+                        mfc="none", capsize=2, label=lab, **style)
+            lab = None
     for i in np.nonzero(d["merged"].values)[0]:
         ax.annotate("layers merge", (w[i], beta[i]), textcoords="offset points",
                     xytext=(5, 8), fontsize=7)
@@ -103,9 +117,10 @@ def fig_beta(inp, outputs, cfg):
     ax.set_xlabel("bin width 2b (d)")
     ax.set_ylabel("shear-zone thickness β (d)")
     ax.set_xlim(0, max(50, w.max() + 5))
-    ax.set_ylim(0, max(12, np.nanmax(hi) + 1 if np.isfinite(hi).any() else 12))
-    ax.legend()
-    ax.set_title("β against 2b (cf. paper Fig. 6)")
+    top = np.nanmax(beta + 2 * err) if np.isfinite(beta + 2 * err).any() else 10
+    ax.set_ylim(0, max(12, top + 1))
+    ax.legend(loc="lower right", fontsize=6)
+    ax.set_title("β against 2b (cf. paper Fig. 6); bars: ±2 standard errors", fontsize=8)
     _save(fig, outputs, cfg["dpi"])
 
 

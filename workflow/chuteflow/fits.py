@@ -395,9 +395,10 @@ def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
                    ("se_model", "standard error from the seed-level variance model"))},
             "momentum_balance": var(get("momentum_balance"), ("width",), "1",
                                     "signed momentum balance (d tau/dy)/cos theta - 1"),
-            "budget_wall": var(get("budget_wall") if all("budget_wall" in f for f in fits)
-                               else np.full(len(fits), np.nan), ("width",), "1",
-                               "band budget: wall force over the band's weight (-1: uniform)"),
+            **{k: var(get(k) if all(k in f for f in fits) else np.full(len(fits), np.nan),
+                      ("width",), "1", what) for k, what in (
+                ("budget_wall", "band budget: wall force over the band's weight (-1: uniform)"),
+                ("budget_wall_se", "standard error of budget_wall"))},
             "chi2_per_dof_noise": var(get("chi2_per_dof_noise"), ("width",), "1",
                                       "chi2/dof of the plug-parabola against the pooled noise"),
             "error_floor": var(get("error_floor"), ("width",), "1",

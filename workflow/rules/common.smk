@@ -99,7 +99,10 @@ FIGURE_INPUTS = {
         profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE],
         fits=[f"results/fits/{g}.nc" for g in VERTICAL_FREE],
     ),
-    "fig06_beta": dict(beta="results/fits/beta_vs_width.nc"),
+    "fig06_beta": dict(
+        beta="results/fits/beta_vs_width.nc",
+        blocked=[f"results/fits/{g}.nc" for g in GROUP_IDS if g.endswith("_blocked")],
+    ),
     "fig07_concentration": dict(
         profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]
     ),
