@@ -21,7 +21,7 @@ def test_the_preset_costs_are_those_of_the_presets_table():
     made = (ROOT / "studies" / "speed" / "presets.md").read_text()
     section = README.split("## Presets", 1)[1].split("\n## ", 1)[0]
     for row in section.splitlines():
-        if row.startswith("| `draft.yaml`") or row.startswith("| default"):
+        if row.startswith(("| `draft.yaml`", "| default")):
             for number in re.findall(r"\d+\.\d+ core-hours|\d+ min \d+ s", row):
                 value = number.split(" core-hours")[0]
                 assert value in made, f"README states {number!r}, presets.md does not"
