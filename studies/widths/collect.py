@@ -42,11 +42,12 @@ def load_config(base: Path, *overlays: Path) -> dict:
     return cfg
 
 
-def collect_runs(results: Path, cfg: dict, out: Path) -> list[str]:
+def collect_runs(results: Path, cfg: dict, out: Path,
+                 pattern: str = "w*_t0_lid_free_s*.nc") -> list[str]:
     """Per-window profiles of the finished runs not collected yet."""
     (out / "windows").mkdir(parents=True, exist_ok=True)
     new = []
-    for run_path in sorted((results / "runs").glob("w*_t0_lid_free_s*.nc")):
+    for run_path in sorted((results / "runs").glob(pattern)):
         scene = run_path.stem
         dest = out / "windows" / f"{scene}.nc"
         if dest.exists():
@@ -85,22 +86,7 @@ def assemble(cfg: dict, out: Path) -> dict:
     p_fit = {**cfg["fit"], "seed_variance": None}
     fit_paths, prof_paths, seeds_of = [], [], {}
     for g, files in sorted(groups.items()):
-        # bounds are remade by write_dataset
-        per = [(d := open_dataset(f)).drop_vars([v for v in d.variables
-                                                 if str(v).endswith("_bounds")])
-               for f in files]
-        attrs = [json.loads(d.attrs["run_attrs_json"]) for d in per]
-        seeds = [int(a["seed"]) for a in attrs]
-        ds = profile.combine(per, seeds, attrs, cfg["profile"])
-        ds.attrs["seeds_excluded"] = "none"
-        ds.attrs.update(provenance("profile", {"profile": cfg["profile"]}, 0.0,
-                                   windows=[str(f) for f in files],
-                                   dem_cpu_seconds=float(sum(d.attrs.get(
-                                       "cost_benchmark_cpu_time", np.nan) for d in per))))
-        pp = out / "profiles" / f"{g}.nc"
-        write_dataset(ds, pp)
-        fp = out / "fits" / f"{g}.nc"
-        fits.run_scene(str(pp), {"fit": p_fit}, str(fp), log=sys.stderr)
+        pp, fp, seeds = assemble_group(cfg, out, g, files, p_fit)
         prof_paths.append(str(pp))
         fit_paths.append(str(fp))
         seeds_of[g] = seeds
@@ -109,6 +95,8 @@ def assemble(cfg: dict, out: Path) -> dict:
     many = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 3]
     if many:
         errors.write_seed_variance(many, p_fit, str(out / "seed_variance.nc"))
+    (out / "weighting.md").write_text(weighting_table(prof_paths, fit_paths, p_fit))
+    (out / "cost.md").write_text(cost_table(groups))
     full = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 8]
     if full:
         default_fits = default_preset(cfg, out, full)
@@ -116,6 +104,75 @@ def assemble(cfg: dict, out: Path) -> dict:
                                             str(out / "seed_variance.nc"), default_fits)
         (out / "realisation.md").write_text(text)
     return seeds_of
+
+
+def assemble_group(cfg: dict, out: Path, g: str, files: list[Path], p_fit: dict):
+    """One group's profile (profile.combine of its per-window files, as the profile stage)
+    and fit; returns their paths and the seeds."""
+    for sub in ("profiles", "fits"):
+        (out / sub).mkdir(exist_ok=True)
+    # bounds are remade by write_dataset
+    per = [(d := open_dataset(f)).drop_vars([v for v in d.variables
+                                             if str(v).endswith("_bounds")])
+           for f in files]
+    attrs = [json.loads(d.attrs["run_attrs_json"]) for d in per]
+    seeds = [int(a["seed"]) for a in attrs]
+    ds = profile.combine(per, seeds, attrs, cfg["profile"])
+    ds.attrs["seeds_excluded"] = "none"
+    ds.attrs.update(provenance("profile", {"profile": cfg["profile"]}, 0.0,
+                               windows=[str(f) for f in files],
+                               dem_cpu_seconds=float(sum(d.attrs.get(
+                                   "cost_benchmark_cpu_time", np.nan) for d in per))))
+    pp = out / "profiles" / f"{g}.nc"
+    write_dataset(ds, pp)
+    fp = out / "fits" / f"{g}.nc"
+    fits.run_scene(str(pp), {"fit": p_fit}, str(fp), log=sys.stderr)
+    return pp, fp, seeds
+
+
+def weighting_table(prof_paths, fit_paths, p_fit: dict) -> str:
+    """beta of every production profile under other ways of estimating the fit's noise
+    (smoothing over 3 or 9 bins, each bin's own window scatter under the floor) and under the
+    other weightings, against the reported error: the noise variants must stay within half
+    of it; the unweighted fit measures the plug-parabola's own ambiguity."""
+    rows = [("| 2b | β floored (d) | ± err | smooth 3 | smooth 9 | window noise + floor | "
+            "max noise-variant change / err | pooled (no floor) | unweighted |"),
+            "|---|---|---|---|---|---|---|---|---|"]
+    for pp, fp in zip(prof_paths, fit_paths):
+        prof, f = open_dataset(pp), open_dataset(fp)
+        y, U = prof["y_bin"].values, prof["u_window"].values
+        b = float(prof.attrs["half_width"])
+        sym = float(prof.attrs["tilt_deg"]) == 0
+        mean = np.nanmean(U, axis=0)
+        variants = []
+        for k in (3, 9):
+            e, _ = fits.fit_errors(y, U, b, sym, "floored", k)
+            variants.append(fits.fit_shear_zone(y, mean, b, e, sym)["beta"])
+        e, _ = fits.fit_errors(y, U, b, sym, "window")
+        floor, _ = fits.misfit_floor(y, mean, b, e, sym)
+        variants.append(fits.fit_shear_zone(y, mean, b, np.hypot(e, floor), sym)["beta"])
+        beta, err = float(f["beta"]), float(f["beta_err"])
+        worst = max(abs(v - beta) for v in variants) / err
+        rows.append(f"| {2 * b:g} | {beta:.2f} | {err:.2f} | " + " | ".join(
+            f"{v:.2f}" for v in variants) + f" | {worst:.2f} | {float(f['beta_pooled']):.2f} | "
+            f"{float(f['beta_none']):.2f} |")
+    return ("β of the campaign's profiles under other estimates of the fit's noise (the "
+            "estimator's robustness: should stay below 0.5 of the error) and under the other "
+            "weightings (`python studies/widths/collect.py`).\n\n" + "\n".join(rows) + "\n")
+
+
+def cost_table(groups: dict) -> str:
+    """CPU time of the campaign's runs (the simulate rule's benchmark files) per width."""
+    rows = ["| group | runs | DEM CPU (core-hours) | mean per run (min) |", "|---|---|---|---|"]
+    total = 0.0
+    for g, files in sorted(groups.items()):
+        cpu = [float(open_dataset(f).attrs.get("cost_benchmark_cpu_time", np.nan)) for f in files]
+        total += float(np.nansum(cpu))
+        rows.append(f"| {g} | {len(files)} | {np.nansum(cpu) / 3600:.2f} | "
+                    f"{np.nanmean(cpu) / 60:.1f} |")
+    rows.append(f"| all | {sum(len(f) for f in groups.values())} | {total / 3600:.2f} | |")
+    return ("CPU time of the campaign's DEM runs so far (simulate benchmark files; packings "
+            "not included), on this 2-core Intel Xeon VM.\n\n" + "\n".join(rows) + "\n")
 
 
 def default_preset(cfg: dict, out: Path, profile_paths: list[str]) -> str:
