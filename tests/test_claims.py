@@ -98,8 +98,8 @@ def test_mean_beta_gives_no_verdict_across_widths():
 def test_momentum_balance_names_the_worst_bin():
     profs = [profile(16, mb=0.02), profile(44, mb=-0.12)]
     row = claims.momentum_vertical(profs)
-    assert row.ours == pytest.approx(0.12) and "exceeds 5% (worst 2b = 44)" in row.verdict
-    assert claims.momentum_vertical([profile(16, mb=0.03)]).verdict.startswith("within 5%")
+    assert row.ours == pytest.approx(0.12) and "exceeds 3% (worst 2b = 44)" in row.verdict
+    assert claims.momentum_vertical([profile(16, mb=0.03)]).verdict.startswith("within 3%")
     assert claims.momentum_tilted(profs) is None
 
 
@@ -138,8 +138,10 @@ def test_stage_code_versions_follow_the_imports():
     assert "io.py" not in STAGE_MODULES["figures"]
     # simulate fits single windows for a precision target (shearzone, lsq), never the fit
     # stage's own module: editing fits.py reruns fits, not the DEM
-    assert set(STAGE_MODULES["simulate"]) == {"dem.py", "scene.py", "simulate.py",
-                                              "shearzone.py", "lsq.py", "column.py"}
+    assert set(STAGE_MODULES["simulate"]) == {
+        "dem.py", "scene.py", "shearzone.py", "lsq.py", "column.py",
+        *(f"simulate/{m}.py" for m in ("__init__", "checkpoint", "driver", "lid", "runfile",
+                                       "sampling", "steady"))}
     assert "fits.py" not in STAGE_MODULES["simulate"]
 
 

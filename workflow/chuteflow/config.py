@@ -18,7 +18,7 @@ class ConfigError(ValueError):
 # change to one reruns that stage and everything downstream, nothing upstream.  io and
 # config are plumbing (file writing, checks) and never rerun anything.
 STAGE_ENTRY = {
-    "pack": "pack.py", "simulate": "simulate.py", "profile": "profile.py", "fit": "fits.py",
+    "pack": "pack.py", "simulate": "simulate/__init__.py", "profile": "profile.py", "fit": "fits.py",
     "model": "model.py", "ngf": "ngf.py", "figures": "figures.py",
     "tradeoff_run": "tradeoff_run.py", "tradeoff": "tradeoff.py",
 }
@@ -26,8 +26,18 @@ PLUMBING = ("io.py", "config.py", "__init__.py", "__main__.py")
 _HERE = Path(__file__).resolve().parent
 
 
+def _module_file(base: Path, dotted: str) -> str | None:
+    """The package file (relative to the package root) of `dotted` below `base`."""
+    path = base.joinpath(*dotted.split("."))
+    for cand in (path.with_suffix(".py"), path / "__init__.py"):
+        if cand.exists():
+            return cand.relative_to(_HERE).as_posix()
+    return None
+
+
 def package_imports(module: str) -> set[str]:
-    """Package modules (file names) that `module` imports, transitively, itself included."""
+    """Package modules (paths below the package root, e.g. `dem.py`, `simulate/lid.py`)
+    that `module` imports, transitively, itself included (relative imports at any level)."""
     seen, todo = set(), [module]
     while todo:
         name = todo.pop()
@@ -36,12 +46,19 @@ def package_imports(module: str) -> set[str]:
         seen.add(name)
         if name in PLUMBING and name != module:
             continue  # plumbing reruns nothing, and neither does what it imports
+        here = (_HERE / name).parent
         for node in ast.walk(ast.parse((_HERE / name).read_text())):
-            if isinstance(node, ast.ImportFrom) and node.level == 1:
-                targets = ([node.module] if node.module
-                           else [a.name for a in node.names])
-                todo += [f"{t.split('.')[0]}.py" for t in targets
-                         if (_HERE / f"{t.split('.')[0]}.py").exists()]
+            if not (isinstance(node, ast.ImportFrom) and node.level >= 1):
+                continue
+            base = here
+            for _ in range(node.level - 1):
+                base = base.parent
+            targets = ([node.module] if node.module else []) + (
+                [f"{node.module}.{a.name}" if node.module else a.name for a in node.names])
+            for t in targets:
+                f = _module_file(base, t)
+                if f is not None and f not in seen:
+                    todo.append(f)
     return seen
 
 

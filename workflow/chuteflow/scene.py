@@ -142,3 +142,35 @@ def wall_rod_positions(half_width: float, x_min: float, x_max: float,
     xs = np.arange(math.floor(x_min), math.ceil(x_max) + rod_diameter, rod_diameter)
     yc = half_width + 0.5 * rod_diameter
     return xs, yc
+
+
+# --- the simulate section one scene runs with (imported by the Snakefile: no pymunk) ---
+WIDE_TOP_LEVEL = ("plate_speed",)
+
+
+
+def scene_params(sim: dict, width: float, n_seeds: int = 1, column: str = "lid") -> dict:
+    """The simulate section one scene runs with: wide bins (2b >= wide_numerics.min_width)
+    take `wide_numerics` over `numerics` (the lid stress grows with b, so contacts need a
+    smaller dt, and the same inertial number allows a faster plate); `plate_speed` there
+    replaces the section's.  Free-surface columns then take `full_numerics` (their start,
+    the whole column set moving at once, overlaps more).  The `wide_numerics` and
+    `full_numerics` keys themselves are dropped, so a change to one reruns only the scenes
+    it applies to."""
+    out = {k: v for k, v in sim.items() if k not in ("wide_numerics", "full_numerics")}
+    wide = sim.get("wide_numerics")
+    if wide and width >= wide["min_width"]:
+        out["numerics"] = {**out["numerics"],
+                           **{k: v for k, v in wide.items()
+                              if k != "min_width" and k not in WIDE_TOP_LEVEL}}
+        out.update({k: wide[k] for k in WIDE_TOP_LEVEL if k in wide})
+    full = sim.get("full_numerics")
+    if full and column == "full":
+        out["numerics"] = {**out["numerics"], **full}
+    prec = out.get("precision")
+    if prec and (prec.get("beta_se", 0) > 0 or prec.get("u_se", 0) > 0):
+        # each of n independent seeds needs sqrt(n) x the combined standard error
+        share = math.sqrt(max(int(n_seeds), 1))
+        out["precision"] = {**prec, "run_beta_se": prec["beta_se"] * share,
+                            "run_u_se": prec["u_se"] * share, "n_seeds": int(n_seeds)}
+    return out

@@ -10,7 +10,7 @@ from chuteflow.config import (
     simulate_runtime_minutes,
 )
 from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
-from chuteflow.simulate import scene_params
+from chuteflow.scene import scene_params
 
 check(config)
 
