@@ -76,7 +76,7 @@ def test_a_verdict_the_seed_halves_do_not_share_is_undecided():
 
     # first half near the paper's 5 d, second half far above: the whole says "differs"
     split = claims.split_verdict(fit([5.0, 5.2, 5.1, 5.1, 7.9, 8.1, 8.0, 8.0]), "beta", "beta")
-    assert split.startswith("undecided at 8 seeds") and "halves: agrees / differs" in split
+    assert split.startswith("undecided at 8 seeds") and "halves read agrees / differs" in split
     same = claims.split_verdict(fit([8.0, 8.2, 7.9, 8.1, 8.0, 8.1, 7.9, 8.2]), "beta", "beta")
     assert same.startswith("differs") and same.endswith("both seed halves agree")
 

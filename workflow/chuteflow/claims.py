@@ -88,9 +88,11 @@ def split_verdict(f, q: str, key: str, transform=None) -> str:
                 else err * math.sqrt(n / len(h)))
         word.append(verdict(float(np.mean(h)), se_h, key, len(h)).split()[0])
     if len(set(word)) > 1 or word[0] != v.split()[0]:
-        paper, tol_rel = PAPER[key]
-        return (undecided(whole - paper, err, (tol_rel or 0) * abs(paper), n)
-                + f"; halves: {word[0]} / {word[1]}")
+        # the halves disagree although the whole may look decided: the margin is not yet
+        # clear of the seed-to-seed scatter; twice the seeds is the honest estimate
+        paper, _ = PAPER[key]
+        return (f"undecided at {n} seeds ({whole - paper:+.2g}; the seed halves read "
+                f"{word[0]} / {word[1]}; ≈ {2 * n} seeds would decide)")
     return v + "; both seed halves agree"
 
 

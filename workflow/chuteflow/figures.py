@@ -46,6 +46,7 @@ def _panels(n, height=2.4):
 
 
 def _grid(n):
+    n = max(n, 1)   # a preset without such scenes (e.g. no tilts) still gets a figure
     cols = min(n, 4)
     rows = int(math.ceil(n / cols))
     return rows, cols
