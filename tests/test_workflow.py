@@ -1,5 +1,7 @@
 """The smoke workflow end to end, and selective reruns read from `snakemake -n`."""
 import os
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -103,6 +105,35 @@ def test_html_report_builds(smoke_run):
     # the workflow-level page and each figure's own caption
     assert "What the pipeline does" in html and "The claims table" in html
     assert "Compare with the paper" in html and "Figs. 8 and 14" in html
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+BROWSER_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--hide-scrollbars")
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium on this machine (.ci/run installs "
+                    "Debian's chromium; apt-get install chromium)")
+def test_html_report_renders_in_a_real_browser(smoke_run, tmp_path):
+    """The report is a JavaScript page: what a reader sees is the DOM after its scripts ran.
+    Every figure of the smoke run and the claims table must be listed there, with no
+    script error page."""
+    report = smoke_run / "results" / "report.html"
+    if not report.exists():
+        run_snakemake(smoke_run, *SMOKE, "--report", "results/report.html")
+    profile = tmp_path / "chromium"
+    base = [CHROMIUM, *BROWSER_FLAGS, f"--user-data-dir={profile}",
+            "--virtual-time-budget=15000"]
+    dom = subprocess.run([*base, "--dump-dom", report.as_uri()], capture_output=True,
+                         text=True, timeout=180).stdout
+    assert "<body" in dom and len(dom) > 20_000, dom[:2000]
+    for name in ("Figures", "fig05_velocity", "fig06_beta", "fig_column", "summary.csv"):
+        assert name in dom, f"{name} not rendered in the report"
+    shot = tmp_path / "landing.png"
+    subprocess.run([*base, "--window-size=1280,900", f"--screenshot={shot}", report.as_uri()],
+                   capture_output=True, timeout=180)
+    assert shot.exists() and shot.stat().st_size > 10_000
 
 
 def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):

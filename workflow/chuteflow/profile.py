@@ -400,7 +400,8 @@ def _mean_se(da: xr.DataArray, seeds: np.ndarray):
 def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], p: dict):
     """Concatenate the windows of every seed of a scene and add means, errors, checks."""
     ds = xr.concat([d.assign_coords(window=np.arange(d.sizes["window"]) + WINDOW_STRIDE * i)
-                    for i, d in enumerate(per_run)], dim="window", combine_attrs="override")
+                    for i, d in enumerate(per_run)], dim="window", combine_attrs="override",
+                   join="outer")  # column fields: runs of one scene differ in height
     seed_w = np.concatenate([[s] * d.sizes["window"] for s, d in zip(seeds, per_run)])
     ds["seed"] = var(seed_w, ("window",), "1", "seed of the run the window comes from")
     ds["window"].attrs.update(units="1", long_name=f"window ({WINDOW_STRIDE} x run + index)")
