@@ -348,6 +348,19 @@ def _error_model_variables(prof, res: dict, p: dict) -> dict:
                                    "(d tau/dy)/cos theta - 1 (from the profile)"})
             out[q + "_se"] = ((), res[q + "_se"], {"units": u, "long_name":
                                                    "standard error of momentum_balance (profile)"})
+    if "cut_sigma_x_lower_window" in prof:
+        # uniformity of the band along the flow: sigma_x at its lower (plate-side) cut over
+        # its upper cut, minus 1 (0 in a uniform band), per window, errors from seeds
+        lo, up = prof["cut_sigma_x_lower_window"].values, prof["cut_sigma_x_upper_window"].values
+        change = lo / up - 1.0
+        seeds = prof["seed"].values
+        per = np.array([change[seeds == s].mean() for s in np.unique(seeds)])
+        se = (float(np.std(per, ddof=1) / math.sqrt(len(per))) if len(per) >= 2
+              else float(np.std(change, ddof=1) / math.sqrt(len(change))))
+        out["band_sigma_x_change"] = ((), float(change.mean()), {"units": "1", "long_name":
+                                      "sigma_x at the band's lower cut over its upper cut, - 1"})
+        out["band_sigma_x_change_se"] = ((), se, {"units": "1", "long_name":
+                                         "standard error of band_sigma_x_change (seeds)"})
     for key in ("budget_wall", "budget_closure", "budget_upper", "budget_lower"):
         if key in prof:
             out[key] = ((), float(prof[key]), {"units": "1",
@@ -398,7 +411,9 @@ def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
             **{k: var(get(k) if all(k in f for f in fits) else np.full(len(fits), np.nan),
                       ("width",), "1", what) for k, what in (
                 ("budget_wall", "band budget: wall force over the band's weight (-1: uniform)"),
-                ("budget_wall_se", "standard error of budget_wall"))},
+                ("budget_wall_se", "standard error of budget_wall"),
+                ("band_sigma_x_change", "sigma_x at the band's lower cut over its upper, - 1"),
+                ("band_sigma_x_change_se", "standard error of band_sigma_x_change"))},
             "chi2_per_dof_noise": var(get("chi2_per_dof_noise"), ("width",), "1",
                                       "chi2/dof of the plug-parabola against the pooled noise"),
             "error_floor": var(get("error_floor"), ("width",), "1",

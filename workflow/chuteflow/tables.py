@@ -28,8 +28,9 @@ def widths_table(folder: str | Path) -> str:
     d = open_dataset(Path(folder) / "fits" / "beta_vs_width.nc", stage="fit",
                      require=("beta", "beta_err"))
     rows = [("| 2b (d) | seeds × windows | β (d) | δ₁₀ (d) | wall slip u_wall | plug U∞ | "
-             "momentum balance (%) | walls carry (of the band's weight) | χ²/dof vs noise |"),
-            "|---|---|---|---|---|---|---|---|---|"]
+             "momentum balance (%) | walls carry (of the band's weight) | "
+             "σ_x lower/upper cut − 1 (%) | χ²/dof vs noise |"),
+            "|---|---|---|---|---|---|---|---|---|---|"]
     for i, w in enumerate(d["width"].values):
         def g(k, i=i):
             return float(d[k].values[i]) if k in d else math.nan
@@ -40,6 +41,7 @@ def widths_table(folder: str | Path) -> str:
             f"{_pm(g('u_inf'), g('u_inf_err'), '.3f')} | "
             f"{_pm(g('momentum_balance'), g('momentum_balance_err'), '+.1f', 100.0)} | "
             f"{_pm(-g('budget_wall'), g('budget_wall_se'), '.3f')} | "
+            f"{_pm(g('band_sigma_x_change'), g('band_sigma_x_change_se'), '+.1f', 100.0)} | "
             f"{g('chi2_per_dof_noise'):.1f} |")
     return "\n".join(rows) + "\n"
 
