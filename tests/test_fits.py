@@ -138,17 +138,9 @@ def test_floored_fit_does_not_follow_its_weights_on_a_profile_it_cannot_fit():
             se.append(f["beta_se"])
         chi.append(f["chi2_per_dof"])
         old.append(f["beta_window"])
-        mean = U.mean(axis=0)
         # the same estimator with the noise estimated otherwise: smoothing 3 or 9 bins,
         # or each bin's own window scatter under the floor
-        row = []
-        for k in (3, 9):
-            e, _ = fits.fit_errors(y, U, b, True, "floored", k)
-            row.append(fits.fit_shear_zone(y, mean, b, e, True)["beta"])
-        e, _ = fits.fit_errors(y, U, b, True, "window")
-        floor, _ = fits.misfit_floor(y, mean, b, e, True)
-        row.append(fits.fit_shear_zone(y, mean, b, np.hypot(e, floor), True)["beta"])
-        variants.append(row)
+        variants.append(fits.noise_variant_betas(y, U, b, True))
     betas, variants = np.array(betas), np.array(variants)
     assert f["chi2_per_dof_noise"] > 2 and np.allclose(chi, 1.0, atol=0.02)
     # the answer stays put whichever way the noise is estimated ...

@@ -143,14 +143,7 @@ def weighting_table(prof_paths, fit_paths, p_fit: dict) -> str:
         y, U = prof["y_bin"].values, prof["u_window"].values
         b = float(prof.attrs["half_width"])
         sym = float(prof.attrs["tilt_deg"]) == 0
-        mean = np.nanmean(U, axis=0)
-        variants = []
-        for k in (3, 9):
-            e, _ = fits.fit_errors(y, U, b, sym, "floored", k)
-            variants.append(fits.fit_shear_zone(y, mean, b, e, sym)["beta"])
-        e, _ = fits.fit_errors(y, U, b, sym, "window")
-        floor, _ = fits.misfit_floor(y, mean, b, e, sym)
-        variants.append(fits.fit_shear_zone(y, mean, b, np.hypot(e, floor), sym)["beta"])
+        variants = fits.noise_variant_betas(y, U, b, sym)
         beta, err = float(f["beta"]), float(f["beta_err"])
         worst = max(abs(v - beta) for v in variants) / err
         rows.append(f"| {2 * b:g} | {beta:.2f} | {err:.2f} | " + " | ".join(

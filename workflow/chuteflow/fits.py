@@ -160,6 +160,21 @@ def fit_errors(y, u_windows, half_width, symmetric: bool, weighting: str = "floo
     return np.sqrt(se ** 2 + floor ** 2), {"error_floor": floor, "chi2_per_dof_noise": chi0}
 
 
+def noise_variant_betas(y, u_windows, half_width, symmetric: bool) -> list[float]:
+    """beta of the floored fit with the noise estimated otherwise: smoothed over 3 and over
+    9 bins, and each bin's own window scatter under the floor.  The estimator does not
+    follow its weights when these stay within a fraction of beta's error."""
+    mean = np.nanmean(np.asarray(u_windows, float), axis=0)
+    out = []
+    for k in (3, 9):
+        e, _ = fit_errors(y, u_windows, half_width, symmetric, "floored", k)
+        out.append(fit_shear_zone(y, mean, half_width, e, symmetric)["beta"])
+    e, _ = fit_errors(y, u_windows, half_width, symmetric, "window")
+    floor, _ = misfit_floor(y, mean, half_width, e, symmetric)
+    out.append(fit_shear_zone(y, mean, half_width, np.hypot(e, floor), symmetric)["beta"])
+    return out
+
+
 BOOT_KEYS = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wall_upper",
              *(f"delta_{n}{w}" for n in DEFECT_LEVELS for w in ("", "_lower", "_upper")))
 
