@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import errors, fits, profile
+from chuteflow import errors, figures, fits, profile
 from chuteflow.io import open_dataset, provenance, write_dataset
 
 HERE = Path(__file__).resolve().parent
@@ -92,6 +92,11 @@ def assemble(cfg: dict, out: Path) -> dict:
         seeds_of[g] = seeds
     if fit_paths:
         fits.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
+        (out / "figures").mkdir(exist_ok=True)
+        figures.make("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc")},
+                     [str(out / "figures" / "fig06_beta.png")], {"dpi": 130})
+        figures.make("fig_column", {"profiles": prof_paths},
+                     [str(out / "figures" / "fig_column.png")], {"dpi": 110})
     many = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 3]
     if many:
         errors.write_seed_variance(many, p_fit, str(out / "seed_variance.nc"))
