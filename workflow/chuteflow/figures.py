@@ -53,26 +53,37 @@ def _grid(n):
 
 
 def fig_velocity(inp, outputs, cfg):
-    """Fig. 5: velocity profiles with the plug-parabola fits."""
+    """Fig. 5: velocity profiles with the plug-parabola fits: beta per wall where the fit is
+    per wall, its reported error, and the misfit (chi2/dof against the noise)."""
     profs = sorted(_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
     fitd = {float(f.attrs["width"]): f for f in (open_dataset(p, stage="fit") for p in inp["fits"])}
     fig, axes = _panels(len(profs), 2.4)
     for ax, d in zip(axes.flat, profs):
         b = float(d.attrs["half_width"])
         y = d["y_bin"].values
-        ax.errorbar(y, d["u"].values, yerr=d["u_se"].values, fmt="o", mfc="none", ms=3.5,
-                    color="k", lw=0.8, label="DEM")
+        ax.errorbar(y, d["u"].values, yerr=2 * d["u_se"].values, fmt="o", mfc="none", ms=3,
+                    color="k", lw=0.8, label="DEM (±2 se)")
         f = fitd.get(2 * b)
         if f is not None:
             yy = np.linspace(-b, b, 400)
+            err = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
+            if float(d.attrs["tilt_deg"]) == 0:
+                lab = f"fit: β = {float(f['beta']):.2f} ± {err:.2f} d"
+            else:
+                lab = (f"fit: β₋ = {float(f['beta_lower']):.1f}, β₊ = "
+                       f"{float(f['beta_upper']):.1f} d")
+            if "chi2_per_dof_noise" in f and np.isfinite(float(f["chi2_per_dof_noise"])):
+                lab += f"\nχ²/dof vs noise {float(f['chi2_per_dof_noise']):.1f}"
             ax.plot(yy, fitmod.plug_parabola(yy, b, float(f["u_inf"]), float(f["us_lower"]),
                                              float(f["beta_lower"]), float(f["us_upper"]),
-                                             float(f["beta_upper"])), "r-", lw=1,
-                    label=f"fit, β = {float(f['beta']):.1f} d")
-        ax.set_title(claims.label(d) + ("" if int(d["flux_check"]) else " UNSTEADY"))
+                                             float(f["beta_upper"])), "r-", lw=1, label=lab)
+        n = len(np.unique(d["seed"].values)) if "seed" in d else 0
+        ax.set_title(claims.label(d) + f" ({n} seeds)" + ("" if int(d["flux_check"])
+                                                          else " UNSTEADY"))
         ax.set_xlabel("y (d)")
         ax.set_xlim(-b, b)
-        ax.legend(loc="lower center")
+        ax.set_ylim(0, 1.35)
+        ax.legend(loc="lower center", fontsize=6, framealpha=0.9)
     for ax in axes[:, 0]:
         ax.set_ylabel("u = Δx/ΔX")
     _finish_grid(fig, axes, len(profs), "Velocity profiles in vertical bins (cf. paper Fig. 5)",
