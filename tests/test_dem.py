@@ -144,10 +144,16 @@ def test_lid_presses_with_the_configured_force(small_packing, cfg):
     assert np.mean(forces) == pytest.approx(f_lid, rel=0.05)
 
 
-def test_smoke_scene_reaches_steady_flux_and_is_deterministic(small_packing, cfg):
-    sc = Scene(8, 0, 1)
-    a = simulate.run_scene(sc, small_packing, cfg["physics"], cfg["simulate"])
-    b = simulate.run_scene(sc, small_packing, cfg["physics"], cfg["simulate"])
+@pytest.fixture(scope="module")
+def smoke_w8_run(small_packing, smoke_config):
+    """The smoke scene's run (default smoke settings, lid servo on), made once."""
+    return simulate.run_scene(Scene(8, 0, 1), small_packing, smoke_config["physics"],
+                              smoke_config["simulate"])
+
+
+def test_smoke_scene_reaches_steady_flux_and_is_deterministic(small_packing, cfg, smoke_w8_run):
+    a = smoke_w8_run
+    b = simulate.run_scene(Scene(8, 0, 1), small_packing, cfg["physics"], cfg["simulate"])
     assert a.attrs["steady"] == 1
     steady = a["window_steady"].values == 1
     assert abs(a["window_flux"].values[steady].mean() - 1) < cfg["simulate"]["steady_flux_tol"]
@@ -249,12 +255,12 @@ def test_lid_servo_converges_to_a_janssen_fixed_point():
     assert simulate.LidServo.from_params(None, 100.0) is None
 
 
-def test_lid_servo_balances_plate_and_lid_in_a_run(small_packing, cfg):
+def test_lid_servo_balances_plate_and_lid_in_a_run(smoke_w8_run, cfg):
     """Under the servo the measured windows see a constant lid load that the plate's
     reaction matches (the walls carry the weight), and the load actually moved."""
-    sim = copy.deepcopy(cfg["simulate"])
-    sim["lid_servo"] = {"gain": 1.0, "balance_tol": 0.06, "max_change": 0.5}
-    run = simulate.run_scene(Scene(8, 0, 1), small_packing, cfg["physics"], sim)
+    sim = cfg["simulate"]
+    assert sim["lid_servo"]["gain"] > 0   # the smoke settings run the servo
+    run = smoke_w8_run
     meas = run["window_steady"].values == 1
     lid = run["window_lid_force"].values
     ratio = run["window_plate_load"].values / lid

@@ -68,20 +68,24 @@ def test_an_unreachable_target_runs_to_the_cap_and_says_so(packing, smoke_config
     assert int(run["window_steady"].sum()) > sim["measure_windows"]
 
 
-def test_a_loose_target_stops_at_measure_windows(packing, smoke_config):
+@pytest.fixture(scope="module")
+def loose_run(packing, smoke_config):
+    """A run with a target it meets at once (made once for the two tests below)."""
     sim = copy.deepcopy(smoke_config["simulate"])
     sim.update(precision={"run_beta_se": 0.0, "run_u_se": 10.0, "beta_se": 0.0, "u_se": 10.0})
-    run = simulate.run_scene(Scene(8, 0, 1), packing, smoke_config["physics"], sim)
+    return simulate.run_scene(Scene(8, 0, 1), packing, smoke_config["physics"], sim), sim
+
+
+def test_a_loose_target_stops_at_measure_windows(loose_run):
+    run, sim = loose_run
     assert run.attrs["precision_met"] == 1 and run.attrs["precision_capped"] == 0
     assert int(run["window_steady"].sum()) == sim["measure_windows"]
     assert run.attrs["precision_u_se"] <= 10.0
 
 
-def test_the_profile_records_what_each_seed_reached(packing, smoke_config):
+def test_the_profile_records_what_each_seed_reached(loose_run, smoke_config):
     from chuteflow import profile
-    sim = copy.deepcopy(smoke_config["simulate"])
-    sim.update(precision={"run_beta_se": 0.0, "run_u_se": 10.0, "beta_se": 0.0, "u_se": 10.0})
-    run = simulate.run_scene(Scene(8, 0, 1), packing, smoke_config["physics"], sim)
+    run, _ = loose_run
     pr = profile.coarse_grain_run(run, smoke_config["profile"])
     ds = profile.combine([pr], [1], [dict(run.attrs)], smoke_config["profile"])
     assert ds.attrs["precision_met_all"] == 1
