@@ -15,20 +15,21 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import lsq
+from . import paper as the_paper
 from .io import atomic_path, open_dataset
 
 # The paper's values (section / figure) and the tolerance within which we call ours
 # "agrees" (relative, unless noted); a verdict also agrees within 2 standard errors.
 PAPER = {
-    "beta": (5.0, 0.2),                  # shear-zone thickness, d (experiment, Fig. 6)
-    "alpha": (0.43, 0.2),                # eq. 4, fitted at 2b = 16
-    "dtau": (0.9, 0.2),                  # eq. 4, rho g d
-    "slip_free": (0.6, 0.15),            # wall slip velocity, MD in a 15 d bin
-    "slip_blocked": (0.8, 0.15),         # the same with rotation blocked
-    "concentration_layer": (10.0, 0.3),  # d
-    "wall_friction_deg": (18.0, 0.1),    # effective wall friction, MD
-    "validity_deg": (59.0, None),        # model predicts u < 0 at the lower wall above it
-    "flow_limit_deg": (69.0, None),      # 90 deg - delta, delta = 21 deg
+    "beta": (the_paper.BETA, 0.2),                    # shear-zone thickness (experiment, Fig. 6)
+    "alpha": (the_paper.ALPHA, 0.2),                  # eq. 4, fitted at 2b = 16
+    "dtau": (the_paper.DTAU, 0.2),                    # eq. 4, rho g d
+    "slip_free": (the_paper.SLIP_FREE, 0.15),         # wall slip velocity, MD in a 15 d bin
+    "slip_blocked": (the_paper.SLIP_BLOCKED, 0.15),   # the same with rotation blocked
+    "concentration_layer": (the_paper.CONCENTRATION_LAYER, 0.3),
+    "wall_friction_deg": (the_paper.WALL_FRICTION_DEG, 0.1),
+    "validity_deg": (the_paper.VALIDITY_DEG, None),   # model predicts u < 0 at the lower wall above
+    "flow_limit_deg": (the_paper.FLOW_LIMIT_DEG, None),  # 90 deg - delta, delta = 21 deg
 }
 MOMENTUM_TOL = 0.03       # |d tau/dy / cos theta - 1| we accept as free of end effects
 ASYMMETRY_SLACK = 0.5     # d: a smaller dip between consecutive tilts still counts as growth
@@ -199,16 +200,17 @@ def model_parameter(par, name: str, what: str) -> Claim:
 
 def validity_limit(par, pred=None) -> Claim:
     lim = float(par["validity_limit_deg"])
-    paper = ""
+    baseline = ""
     if pred is not None and "validity_limit_paper_deg" in pred:
         b = float(par.attrs.get("calibration_half_width", math.nan))
         at = np.nonzero(np.isclose(pred["width"].values, 2 * b))[0]
         if len(at):
-            paper = (f"; {float(pred['validity_limit_paper_deg'].values[at[0]]):.1f} with the "
-                     "paper's alpha = 0.43, dtau = 0.9, phi = 18 (the baseline)")
+            baseline = (f"; {float(pred['validity_limit_paper_deg'].values[at[0]]):.1f} with "
+                        f"the paper's alpha = {the_paper.ALPHA:g}, dtau = {the_paper.DTAU:g}, phi = "
+                        f"{the_paper.PHI_DEG:g} (the baseline)")
     return Claim("tilt above which the model predicts u < 0 at the lower wall (deg)",
                  f"above ≈ {PAPER['validity_deg'][0]:g}", lim, math.nan,
-                 f"{lim:.1f} with our alpha, dtau, phi = {float(par['phi_deg']):.1f}{paper}")
+                 f"{lim:.1f} with our alpha, dtau, phi = {float(par['phi_deg']):.1f}{baseline}")
 
 
 def flow_limit() -> Claim:
@@ -451,7 +453,7 @@ def fluctuation_size(cal: list, par) -> Claim:
     p = at[0]
     fl = float(np.nanmean(p["tau_fluct_std"].values[-1]))
     return Claim(f"measured shear-stress fluctuation, cells {float(p['cell_size'][-1]):g} d, "
-                 f"2b = {float(p.attrs['width']):g} (rho g d)", "dtau = 0.9 (fitted, unmeasured)",
+                 f"2b = {float(p.attrs['width']):g} (rho g d)", f"dtau = {the_paper.DTAU:g} (fitted, unmeasured)",
                  fl, math.nan, f"{fl / float(par['dtau']):.1f} x our fitted dtau at the same width")
 
 

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
 
-from . import claims, model
+from . import claims, model, paper
 from . import fits as fitmod
 from .io import atomic_path, open_dataset
 
@@ -124,8 +124,9 @@ def fig_beta(inp, outputs, cfg):
     for i in np.nonzero(d["merged"].values)[0]:
         ax.annotate("layers merge", (w[i], beta[i]), textcoords="offset points",
                     xytext=(5, 8), fontsize=7)
-    ax.axhline(5, color="C0", ls="--", lw=1, label="paper, experiment: ≈ 5 d")
-    ax.axhline(10, color="C1", ls=":", lw=1, label="Nedderman & Laohakul: ≈ 10 d")
+    ax.axhline(paper.BETA, color="C0", ls="--", lw=1, label=f"paper, experiment: ≈ {paper.BETA:g} d")
+    ax.axhline(paper.BETA_NEDDERMAN, color="C1", ls=":", lw=1,
+               label=f"Nedderman & Laohakul: ≈ {paper.BETA_NEDDERMAN:g} d")
     ax.set_xlabel("bin width 2b (d)")
     ax.set_ylabel("shear-zone thickness β (d)")
     ax.set_xlim(0, max(50, w.max() + 5))
@@ -315,7 +316,7 @@ def fig_dtau(inp, outputs, cfg):
         if (~vert).any():
             ax.errorbar(x[~vert], dt[~vert], yerr=2 * se[~vert], fmt="^", color="C3",
                         mfc="none", capsize=3, label="tilted bins")
-        ax.axhline(0.9, color="0.5", ls=":", lw=1, label="paper: Δτ = 0.9")
+        ax.axhline(paper.DTAU, color="0.5", ls=":", lw=1, label=f"paper: Δτ = {paper.DTAU:g}")
         ax.axhline(float(d["const_dtau"]), color="C0", ls="--", lw=1,
                    label=f"one Δτ = {float(d['const_dtau']):.2f}: χ²/dof "
                    f"{float(d['const_chi2_per_dof']):.1f}")

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from scipy import integrate, optimize
 
-from . import lsq
+from . import lsq, paper
 
 
 class ModelError(ValueError):
@@ -73,7 +73,7 @@ def slopes(tilt_deg, dtau, phi_deg):
     return s_p, s_m
 
 
-def velocity_profile(y, half_width, tilt_deg=0.0, alpha=0.43, dtau=0.9, phi_deg=18.0):
+def velocity_profile(y, half_width, tilt_deg=0.0, alpha=paper.ALPHA, dtau=paper.DTAU, phi_deg=paper.PHI_DEG):
     """u(y) from the closed forms (eq. 6 for theta = 0, eq. 9-10 otherwise)."""
     check_domain(half_width, tilt_deg, alpha, dtau, phi_deg)
     y = np.asarray(y, float)
@@ -90,7 +90,7 @@ def velocity_profile(y, half_width, tilt_deg=0.0, alpha=0.43, dtau=0.9, phi_deg=
     return np.where(left, u_left, u_right)
 
 
-def stresses(y, half_width, tilt_deg=0.0, phi_deg=18.0):
+def stresses(y, half_width, tilt_deg=0.0, phi_deg=paper.PHI_DEG):
     """Mean shear stress tau and yield stress tau_s across the bin (eq. 3 and 8)."""
     th, ph = math.radians(tilt_deg), math.radians(phi_deg)
     y = np.asarray(y, float)
@@ -144,7 +144,7 @@ def lower_wall_velocity(half_width, tilt_deg, alpha, dtau, phi_deg):
                                   phi_deg)[0])
 
 
-def validity_limit_deg(half_width, alpha=0.43, dtau=0.9, phi_deg=18.0):
+def validity_limit_deg(half_width, alpha=paper.ALPHA, dtau=paper.DTAU, phi_deg=paper.PHI_DEG):
     """Smallest tilt at which the model predicts u < 0 at the lower wall (NaN if none)."""
     limit = 90.0 - phi_deg
     f = lambda th: lower_wall_velocity(half_width, th, alpha, dtau, phi_deg)  # noqa: E731
@@ -163,7 +163,7 @@ def binned_profile(y_centres, bin_width, half_width, tilt_deg, alpha, dtau, phi_
     return velocity_profile(pts, half_width, tilt_deg, alpha, dtau, phi_deg).mean(axis=1)
 
 
-def fit_alpha_dtau(profiles, phi_deg=18.0, x0=(0.5, 1.0), bounds=((1e-4, 20.0), (1e-3, 50.0))):
+def fit_alpha_dtau(profiles, phi_deg=paper.PHI_DEG, x0=(0.5, 1.0), bounds=((1e-4, 20.0), (1e-3, 50.0))):
     """Least-squares fit of (alpha, dtau) to one or more measured profiles.
 
     `profiles`: list of dicts with y, u, u_se, half_width, tilt_deg (and optionally
@@ -320,7 +320,7 @@ def dtau_laws(profiles: list[dict], phi_deg: float) -> dict:
 
 # The paper's own parameters (section V, fitted at 2b = 16; phi from the tilted bins): every
 # verdict on the model states this baseline beside ours.
-PAPER_PARAMETERS = {"alpha": 0.43, "dtau": 0.9, "phi_deg": 18.0}
+PAPER_PARAMETERS = paper.PARAMETERS
 
 
 def negative_barrier_fraction(tau, tau_s) -> float:
