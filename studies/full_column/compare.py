@@ -39,9 +39,14 @@ def band_sigma_x(prof) -> tuple[float, float]:
 def compare(full_fit, lid_fit, full_prof, lid_prof) -> tuple[str, bool]:
     rows = ["| quantity | lid scene | free-surface column | z |", "|---|---|---|---|"]
     equal = True
+    def value(f, q):
+        if q == "u_wall":
+            return 0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"]))
+        return float(f[q])
+
     for q, _ in QUANTITIES:
-        a, ea = float(lid_fit[q]), float(lid_fit[q + "_err"])
-        b, eb = float(full_fit[q]), float(full_fit[q + "_err"])
+        a, ea = value(lid_fit, q), float(lid_fit[q + "_err"])
+        b, eb = value(full_fit, q), float(full_fit[q + "_err"])
         z = (b - a) / math.hypot(ea, eb)
         equal &= abs(z) <= 2
         rows.append(f"| {q} | {a:.3f} ± {ea:.3f} | {b:.3f} ± {eb:.3f} | {z:+.2f} |")
