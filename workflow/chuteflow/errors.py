@@ -52,9 +52,11 @@ def _fit_values(y, u, b, se, symmetric) -> dict:
     return {k: float(r[k]) for k in FIT_QUANTITIES}
 
 
-def per_seed_values(prof: xr.Dataset, p_fit: dict, wall_exclusion: float) -> dict:
-    """Per seed: the quantities of its own window-mean profile, and of every single window
-    (all fitted with the group's pooled errors, so that seeds differ by data only)."""
+def per_seed_values(prof: xr.Dataset, p_fit: dict, wall_exclusion: float,
+                    jackknife: bool = True) -> dict:
+    """Per seed: the quantities of its own window-mean profile and, with `jackknife`, of its
+    delete-one window means (all fitted with the group's pooled errors, so that seeds differ
+    by data only); the fit stage needs only the former."""
     y = prof["y_bin"].values
     b = float(prof.attrs["half_width"])
     symmetric = float(prof.attrs["tilt_deg"]) == 0.0
@@ -70,7 +72,7 @@ def per_seed_values(prof: xr.Dataset, p_fit: dict, wall_exclusion: float) -> dic
         vals = _fit_values(y, np.nanmean(U[rows], axis=0), b, se, symmetric)
         # delete-one means of the seed's windows (the jackknife of seed_variance)
         win = [_fit_values(y, np.nanmean(U[np.delete(rows, i)], axis=0), b, se, symmetric)
-               for i in range(len(rows))] if len(rows) >= 2 else []
+               for i in range(len(rows))] if jackknife and len(rows) >= 2 else []
         out["seed"].append(int(s))
         out["n_windows"].append(len(rows))
         for q in FIT_QUANTITIES:

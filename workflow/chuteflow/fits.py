@@ -332,7 +332,8 @@ def _error_model_variables(prof, res: dict, p: dict) -> dict:
     from .io import open_dataset
 
     b = float(prof.attrs["half_width"])
-    vals = errors.per_seed_values(prof, p, float(prof.attrs.get("wall_exclusion", 2.0)))
+    vals = errors.per_seed_values(prof, p, float(prof.attrs.get("wall_exclusion", 2.0)),
+                                  jackknife=False)
     n = len(vals["seed"])
     m = prof.sizes["window"] / n
     var_ds = (open_dataset(p["seed_variance"], require=("width",))
