@@ -31,8 +31,7 @@ def test_the_band_budget_closes_window_by_window(run):
 def test_newton_holds_grain_by_grain_with_contact_persistence_1(run, smoke_config):
     _, pk = run
     p = simulate.scene_params(smoke_config["simulate"], 10)
-    setup = simulate._setup(Scene(10, 0, 1), pk, smoke_config["physics"], p)
-    ch = setup["chute"]
+    setup, ch, _ = simulate.make_chute(Scene(10, 0, 1), pk, smoke_config["physics"], p)
     assert ch.space.collision_persistence == 1
     worst = 0.0
     for _ in range(60):
@@ -41,7 +40,7 @@ def test_newton_holds_grain_by_grain_with_contact_persistence_1(run, smoke_confi
         f = np.bincount(ct["a"], weights=ct["fx"], minlength=ch.n)
         g = ct["partner"] >= 0
         f -= np.bincount(ct["partner"][g], weights=ct["fx"][g], minlength=ch.n)
-        resid = ch.mass * (st["vx"] - vx0) / ch.numerics.dt - ch.mass * setup["gx"] - f
+        resid = ch.mass * (st["vx"] - vx0) / ch.numerics.dt - ch.mass * setup.gx - f
         worst = max(worst, float(np.abs(resid).max() / ch.mass.min()))
     assert worst < 1e-6
 

@@ -19,8 +19,8 @@ statistics, `SteadyMonitor`, `PrecisionTarget`), `sampling` (`Schedule`, `Window
 `Recorder`, contact geometry), `checkpoint` (`Checkpoint`, `RunState`: saved atomically at
 window ends so a killed run resumes; fingerprinted by settings and code), `runfile` (the
 run-file contract: `RUN_VARIABLES`, `COLUMN_VARIABLES`, `build_dataset`, the run's attributes)
-and `driver` (the chute from a packing, the loop of samples and windows, guards, progress, the
-stage's I/O edge `run`).  `scene_params` (the section one scene runs with) lives in
+and `driver` (`SceneRun`: prepare the chute from a packing or a checkpoint, sample, end a
+window, conclude into the run file; the stage's I/O edge `run`).  `scene_params` (the section one scene runs with) lives in
 chuteflow.scene, importable without pymunk.  Reads a packing, writes results/runs/{scene}.nc;
 config sections physics and simulate.
 """
@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from ..scene import WIDE_TOP_LEVEL, scene_params
 from .checkpoint import Checkpoint, RunState, checkpoint_for
-from .driver import _setup, run, run_scene
+from .driver import SceneRun, Setup, make_chute, run, run_scene
 from .lid import LidServo, lid_force
 from .runfile import (
                       COLUMN_VARIABLES,
@@ -46,6 +46,6 @@ from .steady import PrecisionTarget, SteadyMonitor, Verdict, WindowStats, window
 __all__ = ["COLUMN_VARIABLES", "DIAG_KEYS", "GRAIN_DENSITY_G_CM3", "GRAIN_DIAMETER_MM",
            "RUN_VARIABLES", "WIDE_TOP_LEVEL", "WINDOW_KEYS", "Checkpoint", "LidServo",
            "PrecisionTarget", "Recorder", "RunState", "Schedule", "SteadyMonitor", "Verdict",
-           "WindowAccumulator", "WindowStats", "_setup", "add_column_variables",
-           "build_dataset", "checkpoint_for", "contact_geometry", "lid_force", "run",
+           "SceneRun", "Setup", "WindowAccumulator", "WindowStats", "add_column_variables",
+           "build_dataset", "checkpoint_for", "contact_geometry", "lid_force", "make_chute", "run",
            "run_scene", "scene_params", "window_profile"]

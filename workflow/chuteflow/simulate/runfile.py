@@ -18,11 +18,12 @@ GRAIN_DIAMETER_MM = 2.5
 
 
 
-def _run_attrs(scene, setup, sched, monitor, win, win_profiles, p, chute, t) -> dict:
-    """The run's global attributes: scene, numerics, steady-state outcome, lid, cost."""
-    servo, b, V = setup["servo"], scene.half_width, setup["V"]
+def _run_attrs(scene, setup, servo, sched, monitor, win, win_profiles, p, chute, t) -> dict:
+    """The run's global attributes: scene, numerics, steady-state outcome, lid, cost
+    (`setup`: the driver's Setup)."""
+    b, V = scene.half_width, setup.V
     inertial, pressure = _inertial_number(win, win_profiles, p["steady_bin_width"], V)
-    f_lid = servo.force if servo is not None else setup["f_lid"]
+    f_lid = servo.force if servo is not None else setup.f_lid
     travel, steps, t_step, wall = t["travel"], t["steps"], t["t_step"], t["wall"]
     return {
         "title": f"chuteflow DEM run {scene.id}",
@@ -31,13 +32,13 @@ def _run_attrs(scene, setup, sched, monitor, win, win_profiles, p, chute, t) -> 
         "n_grains": chute.n, "plate_speed": V, "dt": chute.numerics.dt,
         "steps_per_sample": sched.steps_per_sample,
         "sample_interval_travel": sched.sample_travel,
-        "window_travel": sched.window_travel, "band_h_lo": setup["h_lo"],
-        "band_h_hi": setup["h_hi"],
-        "column_height": setup["column_h"], "area_fraction_packed": setup["area_fraction"],
-        "lid_force": f_lid, "lid_force_initial": setup["f_lid"],
+        "window_travel": sched.window_travel, "band_h_lo": setup.h_lo,
+        "band_h_hi": setup.h_hi,
+        "column_height": setup.column_h, "area_fraction_packed": setup.area_fraction,
+        "lid_force": f_lid, "lid_force_initial": setup.f_lid,
         "lid_servo_gain": servo.gain if servo is not None else 0.0,
-        "lid_k_mu_eff": (p["janssen_k_mu"] * setup["f_lid"] / f_lid if f_lid > 0 else math.nan),
-        "gravity_scale": setup["g_scale"],
+        "lid_k_mu_eff": (p["janssen_k_mu"] * setup.f_lid / f_lid if f_lid > 0 else math.nan),
+        "gravity_scale": setup.g_scale,
         "steady": int(monitor.steady and not monitor.jammed),
         "steady_travel": monitor.onset,
         "n_steady_resets": monitor.n_resets, "jammed": int(monitor.jammed),
