@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pymunk
 
+from ..scene import shape_friction
 from . import geometry
 from .export import BatchExport
-from ..scene import shape_friction
 from .params import HASH_CELL, HASH_CELLS_PER_GRAIN, Numerics, Physics
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pymunk
 
-from ..scene import shape_friction, wall_rod_positions
+from ..scene import wall_rod_positions
 
 CAT_GRAIN, CAT_WALL, CAT_PLATE, CAT_LID = 0b0001, 0b0010, 0b0100, 0b1000
 
