@@ -4,8 +4,9 @@ import io
 
 import numpy as np
 import pytest
-from chuteflow import alongflow, column, pack, profile, simulate
+from chuteflow import alongflow, column, pack, simulate
 from chuteflow.scene import Scene
+from chuteflow.stages import profile
 
 
 @pytest.fixture(scope="module")

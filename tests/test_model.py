@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from chuteflow import model
+from chuteflow import adapters, model
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
@@ -172,10 +172,10 @@ def test_fit_weights_come_from_at_least_four_windows():
     rng = np.random.default_rng(0)
     uw = 1.0 + rng.normal(0, 0.05, (6, 10))
     ds = xr.Dataset({"u_window": (("window", "y_bin"), uw), "u_se": ("y_bin", np.full(10, 9.9))})
-    se = model.fit_weights_se(ds)
+    se = adapters.fit_weights_se(ds)
     assert se == pytest.approx(uw.std(axis=0, ddof=1) / np.sqrt(6))
     few = ds.isel(window=slice(0, 3))
-    assert np.all(model.fit_weights_se(few) == 9.9)  # too few windows: the profile's own
+    assert np.all(adapters.fit_weights_se(few) == 9.9)  # too few windows: the profile's own
 
 
 def test_two_sample_weights_inflate_the_scatter_of_fitted_dtau():
@@ -193,7 +193,7 @@ def test_two_sample_weights_inflate_the_scatter_of_fitted_dtau():
         seed_means = uw.reshape(2, 4, -1).mean(axis=1)
         ds = xr.Dataset({"u_window": (("window", "y_bin"), uw),
                          "u_se": ("y_bin", seed_means.std(0, ddof=1) / np.sqrt(2))})
-        for kind, se in (("seeds", ds["u_se"].values), ("windows", model.fit_weights_se(ds))):
+        for kind, se in (("seeds", ds["u_se"].values), ("windows", adapters.fit_weights_se(ds))):
             prof = {"y": y, "u": uw.mean(0), "u_se": se, "half_width": b, "tilt_deg": 0.0,
                     "bin_width": 1.0}
             fitted[kind].append(model.fit_alpha_dtau([prof], 17.0)["dtau"])

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import io, profile
+from chuteflow import io, kernels, profile
 from chuteflow.io import var
 from scipy import integrate
 
@@ -53,9 +53,9 @@ def synthetic_run(y, dx, b=5.0, contacts=None, n_samples=4, L=10.0, vx=None, rad
 @pytest.mark.parametrize("kind", ["gaussian", "lucy"])
 def test_kernel_integrates_to_one_and_cdf_matches(kind):
     s = np.linspace(-5, 5, 20001)
-    assert integrate.simpson(profile.kernel_pdf(s, kind, 0.7), x=s) == pytest.approx(1, abs=1e-8)
-    cdf = profile.kernel_cdf(s, kind, 0.7)
-    num = integrate.cumulative_simpson(profile.kernel_pdf(s, kind, 0.7), x=s, initial=0)
+    assert integrate.simpson(kernels.kernel_pdf(s, kind, 0.7), x=s) == pytest.approx(1, abs=1e-8)
+    cdf = kernels.kernel_cdf(s, kind, 0.7)
+    num = integrate.cumulative_simpson(kernels.kernel_pdf(s, kind, 0.7), x=s, initial=0)
     assert np.max(np.abs(cdf - num)) < 1e-6
 
 
@@ -96,8 +96,8 @@ def test_single_contact_stress_integrates_to_f_times_l():
 
 def test_disk_strip_area():
     r = np.array([0.5])
-    assert profile.disk_strip_area(np.array([0.0]), r, -1, 1)[0] == pytest.approx(math.pi / 4)
-    assert profile.disk_strip_area(np.array([0.0]), r, 0, 1)[0] == pytest.approx(math.pi / 8)
+    assert kernels.disk_strip_area(np.array([0.0]), r, -1, 1)[0] == pytest.approx(math.pi / 4)
+    assert kernels.disk_strip_area(np.array([0.0]), r, 0, 1)[0] == pytest.approx(math.pi / 8)
 
 
 def test_unsteady_run_is_refused():
@@ -162,6 +162,7 @@ def test_stress_profile_is_insensitive_to_kernel_width_on_a_plateau(tmp_path, sm
 
 def test_unsteady_profile_is_flagged_and_model_refuses_to_calibrate_on_it(tmp_path):
     from chuteflow import model
+    from chuteflow.stages import model as model_stage
 
     y = np.linspace(-4.4, 4.4, 45)
     d = profile.coarse_grain_run(synthetic_run(y, np.full(45, 0.25 * 0.8)), P)  # flux 0.8
@@ -172,7 +173,7 @@ def test_unsteady_profile_is_flagged_and_model_refuses_to_calibrate_on_it(tmp_pa
     path = tmp_path / "cal.nc"
     io.write_dataset(c, path)
     with pytest.raises(model.ModelError, match="cal.nc: the calibration profile is flagged unsteady"):
-        model.run_fit(str(path), [], {"model": {"phi_source": "config", "phi_deg": 18.0,
+        model_stage.run_fit(str(path), [], {"model": {"phi_source": "config", "phi_deg": 18.0,
                                                 "global_fit": False}}, str(tmp_path / "p.nc"))
     assert not (tmp_path / "p.nc").exists()
 

@@ -23,6 +23,7 @@ import numpy as np
 import yaml
 from chuteflow import errors, figures, fits, profile
 from chuteflow.io import open_dataset, provenance, write_dataset
+from chuteflow.stages import fit as fit_stage
 
 HERE = Path(__file__).resolve().parent
 
@@ -91,7 +92,7 @@ def assemble(cfg: dict, out: Path) -> dict:
         fit_paths.append(str(fp))
         seeds_of[g] = seeds
     if fit_paths:
-        fits.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
+        fit_stage.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
         (out / "figures").mkdir(exist_ok=True)
         figures.make("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc")},
                      [str(out / "figures" / "fig06_beta.png")], {"dpi": 130})
@@ -131,7 +132,7 @@ def assemble_group(cfg: dict, out: Path, g: str, files: list[Path], p_fit: dict)
     pp = out / "profiles" / f"{g}.nc"
     write_dataset(ds, pp)
     fp = out / "fits" / f"{g}.nc"
-    fits.run_scene(str(pp), {"fit": p_fit}, str(fp), log=sys.stderr)
+    fit_stage.run_scene(str(pp), {"fit": p_fit}, str(fp), log=sys.stderr)
     return pp, fp, seeds
 
 
@@ -203,10 +204,10 @@ def default_preset(cfg: dict, out: Path, profile_paths: list[str]) -> str:
                                      note="seeds 1-2, first 3 windows of the campaign's runs"))
         write_dataset(comb, sub / name)
         fp = sub / f"fit_{name}"
-        fits.run_scene(str(sub / name), {"fit": p_fit}, str(fp), log=sys.stderr)
+        fit_stage.run_scene(str(sub / name), {"fit": p_fit}, str(fp), log=sys.stderr)
         fit_paths.append(str(fp))
     bvw = sub / "beta_vs_width.nc"
-    fits.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(bvw))
+    fit_stage.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(bvw))
     return str(bvw)
 
 

@@ -15,8 +15,10 @@ import sys
 from pathlib import Path
 
 import yaml
-from chuteflow import claims, figures, fits, model, ngf, profile
+from chuteflow import claims, figures
 from chuteflow.config import calibration_group, groups
+from chuteflow.stages import fit as fits
+from chuteflow.stages import model, ngf, profile
 
 
 def main(argv=None):

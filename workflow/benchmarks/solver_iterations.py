@@ -19,7 +19,9 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import fits, profile
+from chuteflow import fits
+from chuteflow.profile import ProfileError
+from chuteflow.stages import profile
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -28,7 +30,7 @@ def analyse(paths: list[str], cfg: dict) -> dict:
     try:
         with open(os.devnull, "w") as quiet:
             ds, attrs = profile.profile_of_runs(paths, cfg["profile"], log=quiet, stage=None)
-    except profile.ProfileError:
+    except ProfileError:
         return {"seeds": 0, "unsteady": len(paths)}
     b = float(ds.attrs["half_width"])
     core = np.abs(ds["y"].values) <= b - 1.0   # one diameter off the wall rods

@@ -13,14 +13,16 @@ class ConfigError(ValueError):
     pass
 
 
-# The module each stage runs; its results depend on that module and every package
-# module it imports, directly or not (STAGE_MODULES, derived from the imports), so a
-# change to one reruns that stage and everything downstream, nothing upstream.  io and
-# config are plumbing (file writing, checks) and never rerun anything.
+# The module each stage runs (its scripts call it); its results depend on that module and
+# every package module it imports, directly or not (STAGE_MODULES, derived from the
+# imports), so a change to one reruns that stage and everything downstream, nothing
+# upstream.  The profile, fit, model and ngf entries are their I/O edges in stages/, which
+# import the science module and stages/_edge.py.  io and config are plumbing (file
+# writing, checks) and never rerun anything.
 STAGE_ENTRY = {
-    "pack": "pack.py", "simulate": "simulate/__init__.py", "profile": "profile.py", "fit": "fits.py",
-    "model": "model.py", "ngf": "ngf.py", "figures": "figures.py",
-    "tradeoff_run": "tradeoff_run.py", "tradeoff": "tradeoff.py",
+    "pack": "pack.py", "simulate": "simulate/__init__.py", "profile": "stages/profile.py",
+    "fit": "stages/fit.py", "model": "stages/model.py", "ngf": "stages/ngf.py",
+    "figures": "figures.py", "tradeoff_run": "tradeoff_run.py", "tradeoff": "tradeoff.py",
 }
 PLUMBING = ("io.py", "config.py", "__init__.py", "__main__.py")
 _HERE = Path(__file__).resolve().parent

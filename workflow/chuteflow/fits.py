@@ -12,8 +12,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import xarray as xr
 
 from . import lsq
+from .io import var
 from .shearzone import FitError, fit_shear_zone, plug_parabola
 
 DEFECT_LEVELS = {"10": 0.1, "e": math.exp(-1.0)}
@@ -241,82 +243,78 @@ def fit_profile(prof, p: dict) -> dict:
                          p.get("weighting", "floored"), p.get("smooth_bins", 5))
 
 
-# --- I/O edges ------------------------------------------------------------------
-def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
-    import sys
-    import time
-
-    import xarray as xr
-
-    from .io import open_dataset, provenance, write_dataset
-
-    log = log or sys.stderr
-    t0 = time.perf_counter()
-    p = cfg["fit"]
-    prof = open_dataset(profile_path, stage="profile", require=("u_window", "seed"))
-    res = fit_profile(prof, p)
-    b, tilt = float(prof.attrs["half_width"]), float(prof.attrs["tilt_deg"])
-    print(f"[fit] {profile_path}: beta = {res['beta']:.2f} d "
-          f"[{res['beta_lo']:.2f}, {res['beta_hi']:.2f}], U_inf = {res['u_inf']:.3f}, "
-          f"wall u = {res['u_wall_lower']:.3f}/{res['u_wall_upper']:.3f}"
-          f"{' (layers merged)' if res['merged'] else ''}", file=log, flush=True)
-    units = {"beta": "d", "u_inf": "1", "us": "1/d^2", "u_wall": "1", "chi2": "1", "rms": "1",
-             "error_floor": "1"}
-    names = {
-        "beta": "shear-zone thickness (mean of both walls)",
-        "beta_lower": "shear-zone thickness at the wall y = -b",
-        "beta_upper": "shear-zone thickness at the wall y = +b",
-        "u_inf": "plug velocity U_inf over plate speed",
-        "us": "curvature U_s of the parabolic layer", "us_lower": "U_s at y = -b",
-        "us_upper": "U_s at y = +b",
-        "u_wall_lower": "fitted velocity at the wall y = -b (slip)",
-        "u_wall_upper": "fitted velocity at the wall y = +b (slip)",
-        "chi2_per_dof": "reduced chi-square of the fit (with the error floor: 1)",
-        "rms": "rms residual of the fit",
-        "chi2_per_dof_noise": "reduced chi-square of the fit against the pooled noise alone",
-        "error_floor": "error floor added in quadrature to the pooled noise (chi2/dof = 1)",
-        **{f"beta_{w}": f"beta fitted with the {w} weighting (fits.WEIGHTINGS)"
-           for w in WEIGHTINGS},
-    }
+# --- the fit dataset --------------------------------------------------------------
+def _defect_names() -> dict:
+    """long_names of the shape-free widths delta_<level> (both walls, each wall)."""
+    out = {}
     for n, level in DEFECT_LEVELS.items():
-        what = f"shape-free layer width: distance from the wall where (U_max - u)/(U_max - u_wall) falls to {level:.3g}"
-        names[f"delta_{n}"] = what + " (mean of both walls)"
-        names[f"delta_{n}_lower"] = what + " (wall y = -b)"
-        names[f"delta_{n}_upper"] = what + " (wall y = +b)"
-        units[f"delta_{n}"] = "d"
+        what = ("shape-free layer width: distance from the wall where (U_max - u)/(U_max - "
+                f"u_wall) falls to {level:.3g}")
+        out.update({f"delta_{n}": what + " (mean of both walls)",
+                    f"delta_{n}_lower": what + " (wall y = -b)",
+                    f"delta_{n}_upper": what + " (wall y = +b)"})
+    return out
+
+
+FIT_UNITS = {"beta": "d", "u_inf": "1", "us": "1/d^2", "u_wall": "1", "chi2": "1", "rms": "1",
+             "error_floor": "1", **{f"delta_{n}": "d" for n in DEFECT_LEVELS}}
+FIT_NAMES = {
+    "beta": "shear-zone thickness (mean of both walls)",
+    "beta_lower": "shear-zone thickness at the wall y = -b",
+    "beta_upper": "shear-zone thickness at the wall y = +b",
+    "u_inf": "plug velocity U_inf over plate speed",
+    "us": "curvature U_s of the parabolic layer", "us_lower": "U_s at y = -b",
+    "us_upper": "U_s at y = +b",
+    "u_wall_lower": "fitted velocity at the wall y = -b (slip)",
+    "u_wall_upper": "fitted velocity at the wall y = +b (slip)",
+    "chi2_per_dof": "reduced chi-square of the fit (with the error floor: 1)",
+    "rms": "rms residual of the fit",
+    "chi2_per_dof_noise": "reduced chi-square of the fit against the pooled noise alone",
+    "error_floor": "error floor added in quadrature to the pooled noise (chi2/dof = 1)",
+    **{f"beta_{w}": f"beta fitted with the {w} weighting (fits.WEIGHTINGS)" for w in WEIGHTINGS},
+    **_defect_names(),
+}
+_BOOT_SUFFIX = {"lo": " (2.5% bootstrap)", "hi": " (97.5% bootstrap)", "se": " (bootstrap sd)"}
+
+
+def fit_variables(res: dict) -> dict:
+    """The scalar variables of a fit result (fit_profile): every named value, its
+    bootstrap bounds and sd, and the flags."""
     data = {}
     for k, v in res.items():
         base = k.rsplit("_", 1)[0] if k.endswith(("_lo", "_hi", "_se")) else k
-        if base not in names:
+        if base not in FIT_NAMES:
             continue
-        suffix = {"lo": " (2.5% bootstrap)", "hi": " (97.5% bootstrap)", "se": " (bootstrap sd)"}
-        extra = suffix.get(k.rsplit("_", 1)[1], "") if base != k else ""
-        unit = next((u for key, u in units.items() if base.startswith(key)), "1")
-        data[k] = ((), float(v), {"units": unit, "long_name": names[base] + extra})
+        extra = _BOOT_SUFFIX.get(k.rsplit("_", 1)[1], "") if base != k else ""
+        unit = next((u for key, u in FIT_UNITS.items() if base.startswith(key)), "1")
+        data[k] = ((), float(v), {"units": unit, "long_name": FIT_NAMES[base] + extra})
     for flag in ("merged", "at_bound"):
         data[flag] = ((), int(res[flag]), {"units": "flag", "long_name": {
             "merged": "1: the two layers merge (beta_lower + beta_upper > 1.8 b), no plug",
             "at_bound": "1: a fitted parameter sits on its bound"}[flag]})
-    data.update(_error_model_variables(prof, res, p))
-    steady = int(prof["flux_check"])
-    if not steady:
-        print(f"[fit] WARNING {profile_path} is flagged unsteady (flux {float(prof['flux']):.3f});"
-              " the fit is recorded but flagged", file=log, flush=True)
-    data["profile_steady"] = ((), steady, {"units": "flag", "long_name":
+    return data
+
+
+def fit_dataset(prof, res: dict, p: dict, seed_variance=None, group: str = "") -> xr.Dataset:
+    """A scene's fit (results/fits/{group}.nc): the fit result `res` of its profile
+    `prof`, the errors of every quantity (_error_model_variables, with the seed-level
+    variance dataset `seed_variance` if any) and whether the profile was steady."""
+    b, tilt = float(prof.attrs["half_width"]), float(prof.attrs["tilt_deg"])
+    data = fit_variables(res)
+    data.update(_error_model_variables(prof, res, p, seed_variance))
+    data["profile_steady"] = ((), int(prof["flux_check"]), {"units": "flag", "long_name":
                               "1: the profile passed the flux condition eq. 1 (else unsteady)"})
     seeds = data.pop("_seeds")
-    ds = xr.Dataset(data, coords={"seed": ("seed", seeds, {"units": "1", "long_name":
-                                                            "seed of the run"})},
-                    attrs={"title": f"shear-zone fit {prof.attrs['title']}",
-                                 "half_width": b, "width": 2 * b, "tilt_deg": tilt,
-                                 "variant": prof.attrs["variant"], "group": str(profile_path),
-                                 "weighting": res["weighting"],
-                                 "n_seeds": len(np.unique(prof["seed"].values)),
-                                 "n_windows": int(prof.sizes["window"]),
-                                 **{k: v for k, v in prof.attrs.items()
-                                    if k.startswith("precision_")}})
-    ds.attrs.update(provenance("fit", cfg, time.perf_counter() - t0, profile=str(profile_path)))
-    write_dataset(ds, out_path)
+    return xr.Dataset(data, coords={"seed": ("seed", seeds, {"units": "1", "long_name":
+                                                             "seed of the run"})},
+                      attrs={"title": f"shear-zone fit {prof.attrs['title']}",
+                             "half_width": b, "width": 2 * b, "tilt_deg": tilt,
+                             "variant": prof.attrs["variant"], "group": group,
+                             "weighting": res["weighting"],
+                             "n_seeds": len(np.unique(prof["seed"].values)),
+                             "n_windows": int(prof.sizes["window"]),
+                             **{k: v for k, v in prof.attrs.items()
+                                if k.startswith("precision_")}})
 
 
 # Quantities whose reported error covers another realisation (chuteflow.errors)
@@ -324,20 +322,18 @@ ERROR_QUANTITIES = ("beta", "delta_10", "delta_e", "u_wall", "u_inf", "momentum_
 MIN_SEEDS_FOR_SEED_SE = 6   # fewer seeds: the between-seed scatter itself is too uncertain
 
 
-def _error_model_variables(prof, res: dict, p: dict) -> dict:
+def _error_model_variables(prof, res: dict, p: dict, var_ds=None) -> dict:
     """Per-seed values, and for every quantity of ERROR_QUANTITIES its errors: the
     bootstrap's, the between-seed standard error (>= 6 seeds), the seed-level variance
-    model's (fit.seed_variance, for runs of few seeds) and the reported one, the largest."""
+    model's (`var_ds`, the dataset of fit.seed_variance, for runs of few seeds) and the
+    reported one, the largest."""
     from . import errors
-    from .io import open_dataset
 
     b = float(prof.attrs["half_width"])
     vals = errors.per_seed_values(prof, p, float(prof.attrs.get("wall_exclusion", 2.0)),
                                   jackknife=False)
     n = len(vals["seed"])
     m = prof.sizes["window"] / n
-    var_ds = (open_dataset(p["seed_variance"], require=("width",))
-              if p.get("seed_variance") else None)
     res = dict(res, u_wall=0.5 * (res["u_wall_lower"] + res["u_wall_upper"]),
                u_wall_se=0.5 * math.hypot(res["u_wall_lower_se"], res["u_wall_upper_se"]),
                momentum_balance=float(prof["momentum_balance"]),
@@ -386,19 +382,12 @@ def _error_model_variables(prof, res: dict, p: dict) -> dict:
     return out
 
 
-def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
-    import time
-
-    import xarray as xr
-
-    from .io import open_dataset, provenance, var, write_dataset
-
-    t0 = time.perf_counter()
-    fits = sorted((open_dataset(f, stage="fit", require=("beta",)) for f in fit_paths),
-                  key=lambda d: d.attrs["width"])
+def beta_vs_width(fits: list[xr.Dataset]) -> xr.Dataset:
+    """The scenes' fits side by side against the bin width 2b (paper Fig. 6)."""
+    fits = sorted(fits, key=lambda d: d.attrs["width"])
     widths = np.array([f.attrs["width"] for f in fits])
     get = lambda k: np.array([float(f[k]) for f in fits])  # noqa: E731
-    ds = xr.Dataset(
+    return xr.Dataset(
         {
             "beta": var(get("beta"), ("width",), "d", "shear-zone thickness"),
             "beta_lo": var(get("beta_lo"), ("width",), "d", "2.5% bootstrap bound of beta"),
@@ -447,6 +436,3 @@ def run_beta_vs_width(fit_paths: list[str], cfg: dict, out_path: str) -> None:
         coords={"width": var(widths, ("width",), "d", "bin width 2b")},
         attrs={"title": "shear-zone thickness against bin width (paper Fig. 6)"},
     )
-    ds.attrs.update(provenance("fit", cfg, time.perf_counter() - t0,
-                               fits=[str(f) for f in fit_paths]))
-    write_dataset(ds, out_path)

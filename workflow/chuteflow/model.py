@@ -20,12 +20,14 @@ continuous as s_m -> 0 (theta -> 90 deg - phi), beyond which no flow is possible
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
+import xarray as xr
 from scipy import integrate, optimize
 
 from . import lsq, paper
+from .adapters import profile_dict, usable
+from .io import scalar, var
 
 
 class ModelError(ValueError):
@@ -204,79 +206,42 @@ def fit_alpha_dtau(profiles, phi_deg=paper.PHI_DEG, x0=(0.5, 1.0), bounds=((1e-4
             "at_bound": at_bound, "n_points": int(len(best.fun))}
 
 
-# --- I/O edges ------------------------------------------------------------------
-MIN_WEIGHT_SAMPLES = 4  # fit weights from fewer independent samples scatter too much
+# --- the model stage's datasets (reading and writing: chuteflow.stages.model) ----------
+def calibration_phi(cal, p: dict) -> float:
+    """phi of eq. 8: the calibration scene's measured wall friction angle, or model.phi_deg."""
+    return (float(cal["wall_friction_angle_deg"]) if p["phi_source"] == "measured"
+            else float(p["phi_deg"]))
 
 
-def fit_weights_se(ds) -> np.ndarray:
-    """Standard error of u(y) used to weight the model and NGF fits: from the windows
-    (10 d apart, uncorrelated: lag-1 0.02 in the trade study) when there are at least
-    MIN_WEIGHT_SAMPLES of them, never from the profile's seed-level error alone, which
-    with 2 seeds rests on 2 samples (issue 18: it triples the scatter of fitted values)."""
-    if "u_window" in ds and ds.sizes.get("window", 0) >= MIN_WEIGHT_SAMPLES:
-        uw = ds["u_window"].values
-        return np.nanstd(uw, axis=0, ddof=1) / math.sqrt(uw.shape[0])
-    return ds["u_se"].values
-
-
-def profile_dict(ds, with_stresses: bool = False) -> dict:
-    """The fields of a profile dataset that the model and NGF fits use (one adapter for
-    both): binned u and its error, geometry, and optionally tau and P = (sigma_x+sigma_y)/2."""
-    yb = ds["y_bin"].values
-    out = {"y": yb, "u": ds["u"].values, "u_se": fit_weights_se(ds),
-           "half_width": float(ds.attrs["half_width"]), "tilt_deg": float(ds.attrs["tilt_deg"]),
-           "bin_width": float(yb[1] - yb[0]) if len(yb) > 1 else 1.0}
-    if with_stresses:
-        out.update(y_stress=ds["y"].values, tau=ds["tau"].values,
-                   P=0.5 * (ds["sigma_x"].values + ds["sigma_y"].values))
-    return out
-
-
-def run_fit(calibration_path, profile_paths, cfg, out_path, log=None):
-    import sys
-    import time
-
-    import xarray as xr
-
-    from .io import open_dataset, provenance, write_dataset
-    from .io import scalar as scal
-
-    log = log or sys.stderr
-    t0 = time.perf_counter()
-    p = cfg["model"]
-    cal = open_dataset(calibration_path, stage="profile", require=("u", "u_se"))
+def check_calibration(cal, name: str) -> None:
+    """Refuse to calibrate on a profile that failed the flux condition eq. 1."""
     if not int(cal["flux_check"]):
-        raise ModelError(f"{calibration_path}: the calibration profile is flagged unsteady "
+        raise ModelError(f"{name}: the calibration profile is flagged unsteady "
                          f"(flux {float(cal['flux']):.3f}); refusing to calibrate the model on it")
-    phi = (float(cal["wall_friction_angle_deg"]) if p["phi_source"] == "measured"
-           else float(p["phi_deg"]))
-    sources = ([open_dataset(f, stage="profile", require=("u", "u_se")) for f in profile_paths]
-               if p["global_fit"] else [cal])
-    profs = [profile_dict(d) for d in sources
-             if d.attrs["variant"] == "free" and int(d["flux_check"])]
-    res = fit_alpha_dtau(profs, phi_deg=phi)
+
+
+def parameters_dataset(cal, sources: list, p: dict, calibration: str = "") -> xr.Dataset:
+    """alpha, dtau of eq. 4 fitted to the usable profiles of `sources` (the calibration
+    profile `cal` alone unless model.global_fit), with phi and the validity limit at the
+    calibration width (results/model/params.nc)."""
+    phi = calibration_phi(cal, p)
+    res = fit_alpha_dtau([profile_dict(d) for d in sources if usable(d)], phi_deg=phi)
     b = float(cal.attrs["half_width"])
     limit = validity_limit_deg(b, res["alpha"], res["dtau"], phi)
-    print(f"[model] alpha = {res['alpha']:.3f} +- {res['alpha_se']:.3f}, dtau = "
-          f"{res['dtau']:.3f} +- {res['dtau_se']:.3f} (phi = {phi:g} deg, chi2/dof = "
-          f"{res['chi2_per_dof']:.2f}); u < 0 at the lower wall from {limit:.1f} deg",
-          file=log, flush=True)
-    ds = xr.Dataset({
-        "alpha": scal(res["alpha"], "1", "alpha of eq. 4 (velocity gradient at the wall)"),
-        "alpha_se": scal(res["alpha_se"], "1", "standard error of alpha"),
-        "dtau": scal(res["dtau"], "rho g d", "stress fluctuation dtau of eq. 4"),
-        "dtau_se": scal(res["dtau_se"], "rho g d", "standard error of dtau"),
-        "phi_deg": scal(phi, "degree", "internal friction angle used in eq. 8"),
-        "chi2_per_dof": scal(res["chi2_per_dof"], "1", "reduced chi-square of the fit"),
-        "validity_limit_deg": scal(limit, "degree",
-                                   "smallest tilt with u < 0 at the lower wall (at the "
-                                   "calibration width)"),
-        "at_bound": scal(int(res["at_bound"]), "flag", "1: a parameter sits on its bound"),
+    return xr.Dataset({
+        "alpha": scalar(res["alpha"], "1", "alpha of eq. 4 (velocity gradient at the wall)"),
+        "alpha_se": scalar(res["alpha_se"], "1", "standard error of alpha"),
+        "dtau": scalar(res["dtau"], "rho g d", "stress fluctuation dtau of eq. 4"),
+        "dtau_se": scalar(res["dtau_se"], "rho g d", "standard error of dtau"),
+        "phi_deg": scalar(phi, "degree", "internal friction angle used in eq. 8"),
+        "chi2_per_dof": scalar(res["chi2_per_dof"], "1", "reduced chi-square of the fit"),
+        "validity_limit_deg": scalar(limit, "degree",
+                                     "smallest tilt with u < 0 at the lower wall (at the "
+                                     "calibration width)"),
+        "at_bound": scalar(int(res["at_bound"]), "flag", "1: a parameter sits on its bound"),
     }, attrs={"title": "stress-fluctuation model parameters (eq. 4)",
-              "calibration": str(calibration_path), "global_fit": int(p["global_fit"]),
+              "calibration": calibration, "global_fit": int(p["global_fit"]),
               "calibration_half_width": b})
-    ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
-    write_dataset(ds, out_path)
 
 
 def mean_stress(ds, wall_exclusion: float = 1.0) -> float:
@@ -366,46 +331,32 @@ def predict_scene(d, alpha: float, dtau: float, phi: float, log) -> dict:
     return out
 
 
-def run_predict(params_path, profile_paths, cfg, out_path, log=None):
-    import sys
-    import time
+def _padded(res: list[dict], key: str) -> np.ndarray:
+    """Per-scene profiles `key` in one table, padded to the widest bin with NaN."""
+    out = np.full((len(res), max(len(r["y"]) for r in res)), np.nan)
+    for i, r in enumerate(res):
+        out[i, :len(r[key])] = r[key]
+    return out
 
-    import xarray as xr
 
-    from .io import open_dataset, provenance, var, write_dataset
-
-    log = log or sys.stderr
-    t0 = time.perf_counter()
-    par = open_dataset(params_path, stage="model", require=("alpha", "dtau", "phi_deg"))
-    a, dtau, phi = float(par["alpha"]), float(par["dtau"]), float(par["phi_deg"])
-    profs = [open_dataset(f, stage="profile", require=("u", "tau", "sigma_y")) for f in profile_paths]
-    res = [predict_scene(d, a, dtau, phi, log) for d in profs]
-    labels = [str(Path(p).stem) for p in profile_paths]
-    for name, r in zip(labels, res):
-        print(f"[model] {name}: rms error closed form {r['rms']:.3f} (paper's parameters "
-              f"{r['rms_paper']:.3f}), with measured stresses {r['rms_measured']:.3f}"
-              f"{'  (beyond validity limit: u<0 at lower wall)' if r['beyond'] else ''}",
-              file=log, flush=True)
+def predictions_dataset(profs: list, labels: list[str], res: list[dict], alpha: float,
+                        dtau: float, phi: float) -> xr.Dataset:
+    """Every scene's predict_scene result `res` (profiles `profs`, scene names `labels`)
+    in one dataset (results/model/predictions.nc)."""
     nmax = max(len(r["y"]) for r in res)
-
-    def table(key):  # per-scene profiles padded to the widest bin with NaN
-        out = np.full((len(res), nmax), np.nan)
-        for i, r in enumerate(res):
-            out[i, :len(r[key])] = r[key]
-        return out
+    sk = ("scene", "k")
 
     def col(key):
         return np.array([r[key] for r in res], float)
 
-    sk = ("scene", "k")
-    ds = xr.Dataset({
-        "y_bin": var(table("y"), sk, "d", "bin centre across the channel"),
-        "u_dem": var(table("u"), sk, "1", "DEM velocity profile (relative displacement)"),
-        "u_dem_se": var(table("u_se"), sk, "1", "standard error of the DEM profile"),
-        "u_model": var(table("u_model"), sk, "1", "model prediction, closed forms eq. 6/9"),
-        "u_model_paper": var(table("u_model_paper"), sk, "1",
+    return xr.Dataset({
+        "y_bin": var(_padded(res, "y"), sk, "d", "bin centre across the channel"),
+        "u_dem": var(_padded(res, "u"), sk, "1", "DEM velocity profile (relative displacement)"),
+        "u_dem_se": var(_padded(res, "u_se"), sk, "1", "standard error of the DEM profile"),
+        "u_model": var(_padded(res, "u_model"), sk, "1", "model prediction, closed forms eq. 6/9"),
+        "u_model_paper": var(_padded(res, "u_model_paper"), sk, "1",
                              "closed forms eq. 6/9 with the paper's alpha, dtau, phi"),
-        "u_model_measured_stress": var(table("u_measured"), sk, "1",
+        "u_model_measured_stress": var(_padded(res, "u_measured"), sk, "1",
                                        "model prediction, eq. 4 with the DEM's measured stresses"),
         "rms_error": var(col("rms"), ("scene",), "1", "rms error of the closed-form prediction"),
         "rms_error_paper": var(col("rms_paper"), ("scene",), "1",
@@ -427,46 +378,31 @@ def run_predict(params_path, profile_paths, cfg, out_path, log=None):
                                          "sigma_y (barrier clipped to 0)"),
         "width": var([float(d.attrs["width"]) for d in profs], ("scene",), "d", "bin width 2b"),
         "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], ("scene",), "degree", "tilt"),
-        "u_model_lower_wall": var(table("u_model")[:, 0], ("scene",), "1",
+        "u_model_lower_wall": var(_padded(res, "u_model")[:, 0], ("scene",), "1",
                                   "predicted u in the bin at y = -b"),
         "profile_steady": var([int(d["flux_check"]) for d in profs], ("scene",), "flag",
                               "1: the DEM profile passed the flux check"),
     }, coords={"scene": var(labels, ("scene",), "1", "scene group"),
                "k": var(np.arange(nmax), ("k",), "1", "bin index from the lower wall")},
-       attrs={"title": "stress-fluctuation model predictions", "alpha": a, "dtau": dtau,
+       attrs={"title": "stress-fluctuation model predictions", "alpha": alpha, "dtau": dtau,
               "phi_deg": phi, **{f"paper_{k}": v for k, v in PAPER_PARAMETERS.items()}})
-    ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
-    write_dataset(ds, out_path)
 
 
-def run_dtau_laws(profile_paths, cfg, out_path, log=None):
-    """I/O edge: dtau per scene and the two global laws (results/model/dtau_laws.nc)."""
-    import sys
-    import time
+def dtau_phi(profs: list, p: dict) -> float:
+    """One phi for every scene of the dtau laws, as in the calibration: the mean of the
+    scenes' measured wall friction angles, or model.phi_deg."""
+    return float(np.mean([float(d["wall_friction_angle_deg"]) if p["phi_source"] == "measured"
+                          else float(p["phi_deg"]) for d in profs]))
 
-    import xarray as xr
 
-    from .io import open_dataset, provenance, scalar, var, write_dataset
-
-    log = log or sys.stderr
-    t0 = time.perf_counter()
-    p = cfg["model"]
-    pairs = [(Path(f).stem, open_dataset(f, stage="profile", require=("u", "u_se", "sigma_y")))
-             for f in profile_paths]
-    pairs = [(n, d) for n, d in pairs if d.attrs["variant"] == "free" and int(d["flux_check"])]
-    names, profs = [n for n, _ in pairs], [d for _, d in pairs]
-    phis = [float(d["wall_friction_angle_deg"]) if p["phi_source"] == "measured"
-            else float(p["phi_deg"]) for d in profs]
-    phi = float(np.mean(phis))  # one phi for every scene, as in the calibration
+def dtau_laws_dataset(names: list[str], profs: list, p: dict) -> xr.Dataset:
+    """dtau per scene and the two global laws (dtau_laws) of the usable profiles `profs`
+    (scene names `names`): results/model/dtau_laws.nc."""
+    phi = dtau_phi(profs, p)
     dicts = [{**profile_dict(d), "sigma_mean": mean_stress(d)} for d in profs]
     r = dtau_laws(dicts, phi)
-    for d, dt, se in zip(profs, r["dtau"], r["dtau_se"]):
-        print(f"[dtau] {d.attrs['title']}: dtau = {dt:.3f} +- {se:.3f}, sigma_mean = "
-              f"{mean_stress(d):.2f}", file=log, flush=True)
-    print(f"[dtau] constant: chi2/dof {r['const']['chi2_per_dof']:.2f}; proportional: "
-          f"{r['prop']['chi2_per_dof']:.2f}", file=log, flush=True)
     sc = ("scene",)
-    ds = xr.Dataset({
+    return xr.Dataset({
         "width": var([float(d.attrs["width"]) for d in profs], sc, "d", "bin width 2b"),
         "tilt_deg": var([float(d.attrs["tilt_deg"]) for d in profs], sc, "degree", "tilt"),
         "sigma_mean": var([x["sigma_mean"] for x in dicts], sc, "rho g d",
@@ -488,5 +424,3 @@ def run_dtau_laws(profile_paths, cfg, out_path, log=None):
     }, coords={"scene": var(names, sc, "1", "scene group")},
        attrs={"title": "dtau against the mean stress (is dtau independent of 2b?)",
               "phi_deg": phi})
-    ds.attrs.update(provenance("model", cfg, time.perf_counter() - t0))
-    write_dataset(ds, out_path)

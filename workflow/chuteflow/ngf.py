@@ -30,10 +30,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import xarray as xr
 from scipy import integrate, linalg
 
 from . import lsq
-from .model import ModelError, profile_dict, stresses
+from .adapters import profile_dict
+from .io import scalar, var
+from .model import ModelError, stresses
 
 
 def closed_form_mu_p(y, half_width, tilt_deg, phi_deg):
@@ -140,80 +143,58 @@ def fit(profiles, phi_deg=18.0, n=801, stresses_from="closed_form"):
             "at_bound": at_bound, "n_params": 3}
 
 
-# --- I/O edges ------------------------------------------------------------------
-def run_fit(calibration_path, cfg, out_path, log=None):
-    import sys
-    import time
-
-    import xarray as xr
-
-    from .io import open_dataset, provenance, write_dataset
-    from .io import scalar as sc
-
-    log = log or sys.stderr
-    t0 = time.perf_counter()
-    p = cfg["ngf"]
-    cal = open_dataset(calibration_path, stage="profile", require=("u", "u_se", "tau"))
+# --- the NGF stage's datasets (reading and writing: chuteflow.stages.ngf) --------------
+def parameters_dataset(cal, p: dict, calibration: str = "") -> xr.Dataset:
+    """A, mu_s and the wall fluidity c fitted at the calibration profile `cal`
+    (results/model/ngf_params.nc)."""
     res = fit([profile_dict(cal, with_stresses=True)], p["phi_deg"], p["grid_points"], p["stresses"])
-    print(f"[ngf] A = {res['A']:.3f}, mu_s = {res['mu_s']:.4f} (mu at the wall "
-          f"{res['mu_max']:.4f}), c = {res['c']:.3f}, chi2/dof = {res['chi2_per_dof']:.2f}",
-          file=log, flush=True)
-    ds = xr.Dataset({
-        "A": sc(res["A"], "1", "nonlocal amplitude A (xi = A d / sqrt|mu - mu_s|)"),
-        "mu_s": sc(res["mu_s"], "1", "static friction coefficient mu_s"),
-        "c": sc(res["c"], "1", "wall fluidity g_w in units of V/d (quasi-static limit)"),
-        "chi2_per_dof": sc(res["chi2_per_dof"], "1", "reduced chi-square of the fit"),
-        "mu_max": sc(res["mu_max"], "1", "largest stress ratio |tau|/P in the calibration bin"),
-        "xi_wall": sc(res["A"] / math.sqrt(max(res["mu_s"] - res["mu_max"], 1e-6)), "d",
-                      "cooperativity length at the wall, A d / sqrt(mu_s - mu_wall): the "
-                      "combination the data identify when A and mu_s run off together"),
-        "n_params": sc(3, "1", "number of fitted parameters"),
-        "at_bound": sc(int(res["at_bound"]), "flag", "1: a parameter sits on a bound"),
+    return xr.Dataset({
+        "A": scalar(res["A"], "1", "nonlocal amplitude A (xi = A d / sqrt|mu - mu_s|)"),
+        "mu_s": scalar(res["mu_s"], "1", "static friction coefficient mu_s"),
+        "c": scalar(res["c"], "1", "wall fluidity g_w in units of V/d (quasi-static limit)"),
+        "chi2_per_dof": scalar(res["chi2_per_dof"], "1", "reduced chi-square of the fit"),
+        "mu_max": scalar(res["mu_max"], "1", "largest stress ratio |tau|/P in the calibration bin"),
+        "xi_wall": scalar(res["A"] / math.sqrt(max(res["mu_s"] - res["mu_max"], 1e-6)), "d",
+                          "cooperativity length at the wall, A d / sqrt(mu_s - mu_wall): the "
+                          "combination the data identify when A and mu_s run off together"),
+        "n_params": scalar(3, "1", "number of fitted parameters"),
+        "at_bound": scalar(int(res["at_bound"]), "flag", "1: a parameter sits on a bound"),
     }, attrs={"title": "nonlocal granular fluidity parameters", "phi_deg": p["phi_deg"],
-              "stresses": p["stresses"], "calibration": str(calibration_path)})
-    ds.attrs.update(provenance("ngf", cfg, time.perf_counter() - t0))
-    write_dataset(ds, out_path)
+              "stresses": p["stresses"], "calibration": calibration})
 
 
-def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None):
-    import sys
-    import time
+def predict_scene(d, A: float, mu_s: float, c: float, p: dict) -> tuple[np.ndarray, float]:
+    """The NGF profile of one scene (bin-averaged, with the stresses of ngf.stresses) and
+    its rms error against the DEM's."""
+    pr = profile_dict(d, with_stresses=True)
+    b = pr["half_width"]
+    grid = np.linspace(-b, b, p["grid_points"])
+    if p["stresses"] == "measured":
+        t = np.interp(grid, pr["y_stress"], pr["tau"])
+        P = np.interp(grid, pr["y_stress"], pr["P"])
+    else:
+        t, P = closed_form_mu_p(grid, b, pr["tilt_deg"], p["phi_deg"])
+    u = 1.0 + c * _binned(pr["y"], pr["bin_width"], b, shape_profile(grid, t, P, A, mu_s), grid)
+    ok = np.isfinite(pr["u"])
+    return u, float(np.sqrt(np.mean((u - pr["u"])[ok] ** 2)))
 
-    import xarray as xr
 
-    from .io import open_dataset, provenance, var, write_dataset
-
-    log = log or sys.stderr
-    t0 = time.perf_counter()
-    p = cfg["ngf"]
-    par = open_dataset(params_path, stage="ngf", require=("A", "mu_s", "c"))
-    eyr = open_dataset(eyring_path, stage="model", require=("rms_error", "u_model"))
+def predictions_dataset(par, eyr, profs: list, labels: list[str], p: dict) -> xr.Dataset:
+    """NGF predictions of every scene (profiles `profs`, names `labels`) with the
+    parameters `par`, their rms errors beside the Eyring model's `eyr`
+    (results/model/ngf_predictions.nc)."""
     A, mu_s, c = float(par["A"]), float(par["mu_s"]), float(par["c"])
-    profs = [open_dataset(f, stage="profile") for f in profile_paths]
     nmax = max(d.sizes["y_bin"] for d in profs)
     U = np.full((len(profs), nmax), np.nan)
-    rms, rms_e, labels = [], [], []
+    rms, rms_e = [], []
     eyr_names = [str(s) for s in eyr["scene"].values]
-    for i, d in enumerate(profs):
-        pr = profile_dict(d, with_stresses=True)
-        b, n = pr["half_width"], len(pr["y"])
-        grid = np.linspace(-b, b, p["grid_points"])
-        if p["stresses"] == "measured":
-            t = np.interp(grid, pr["y_stress"], pr["tau"])
-            P = np.interp(grid, pr["y_stress"], pr["P"])
-        else:
-            t, P = closed_form_mu_p(grid, b, pr["tilt_deg"], p["phi_deg"])
-        S = shape_profile(grid, t, P, A, mu_s)
-        U[i, :n] = 1.0 + c * _binned(pr["y"], pr["bin_width"], b, S, grid)
-        ok = np.isfinite(pr["u"])
-        rms.append(float(np.sqrt(np.mean((U[i, :n] - pr["u"])[ok] ** 2))))
-        name = str(profile_paths[i]).rsplit("/", 1)[-1][:-3]
-        labels.append(name)
+    for i, (d, name) in enumerate(zip(profs, labels)):
+        u, err = predict_scene(d, A, mu_s, c, p)
+        U[i, :len(u)] = u
+        rms.append(err)
         rms_e.append(float(eyr["rms_error"].values[eyr_names.index(name)])
                      if name in eyr_names else math.nan)
-        print(f"[ngf] {name}: rms error NGF {rms[-1]:.3f} vs Eyring {rms_e[-1]:.3f}",
-              file=log, flush=True)
-    ds = xr.Dataset({
+    return xr.Dataset({
         "u_ngf": var(U, ("scene", "k"), "1", "NGF prediction (bin-averaged)"),
         "rms_error_ngf": var(rms, ("scene",), "1", "rms error of the NGF prediction"),
         "rms_error_eyring": var(rms_e, ("scene",), "1", "rms error of the Eyring (eq. 4) prediction"),
@@ -224,5 +205,3 @@ def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None
        attrs={"title": "NGF predictions beside the stress-fluctuation model", "A": A,
               "mu_s": mu_s, "c": c, "n_params_ngf": 3, "n_params_eyring": 2,
               "calibration": str(par.attrs["calibration"]).rsplit("/", 1)[-1][:-3]})
-    ds.attrs.update(provenance("ngf", cfg, time.perf_counter() - t0))
-    write_dataset(ds, out_path)

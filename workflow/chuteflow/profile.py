@@ -15,15 +15,13 @@ grains over the plate displacement (section II).
 from __future__ import annotations
 
 import math
-import sys
-import time
 
 import numpy as np
 import xarray as xr
-from scipy import special
 
 from . import alongflow, dem
-from .io import open_dataset, provenance, var, write_dataset
+from .io import var
+from .kernels import disk_strip_area, kernel_cdf, kernel_pdf, line_kernel
 
 # Combined profiles number windows WINDOW_STRIDE x (run index) + (window of that run):
 # unique as long as no run measures more windows (max_travel / window_travel < 1000).
@@ -32,46 +30,6 @@ WINDOW_STRIDE = 1000
 
 class ProfileError(RuntimeError):
     pass
-
-
-# --- kernels -------------------------------------------------------------------
-def kernel_pdf(s, kind: str, width: float):
-    s = np.asarray(s, float)
-    if kind == "gaussian":
-        return np.exp(-0.5 * (s / width) ** 2) / (math.sqrt(2 * math.pi) * width)
-    if kind == "lucy":
-        x = np.minimum(np.abs(s) / width, 1.0)
-        return 1.25 / width * (1 + 3 * x) * (1 - x) ** 3
-    raise ValueError(f"profile.kernel must be 'gaussian' or 'lucy', got {kind!r}")
-
-
-def kernel_cdf(s, kind: str, width: float):
-    s = np.asarray(s, float)
-    if kind == "gaussian":
-        return 0.5 * (1.0 + special.erf(s / (math.sqrt(2) * width)))
-    if kind == "lucy":
-        x = np.minimum(np.abs(s) / width, 1.0)
-        F = x - 2 * x ** 3 + 2 * x ** 4 - 0.6 * x ** 5
-        return 0.5 + np.sign(s) * 1.25 * F
-    raise ValueError(f"profile.kernel must be 'gaussian' or 'lucy', got {kind!r}")
-
-
-def line_kernel(yg, y_a, l_y, kind, width):
-    """int_0^1 phi(y - y_a + s l_y) ds for every grid point (rows) and segment (columns)."""
-    d0 = yg[:, None] - y_a[None, :]
-    ly = l_y[None, :]
-    small = np.abs(ly) < 1e-6
-    safe = np.where(small, 1.0, ly)
-    integ = (kernel_cdf(d0 + ly, kind, width) - kernel_cdf(d0, kind, width)) / safe
-    return np.where(small, kernel_pdf(d0 + 0.5 * ly, kind, width), integ)
-
-
-def disk_strip_area(yc, r, y1, y2):
-    """Area of disks (centres yc, radii r) between the lines y = y1 and y = y2 (y1 < y2)."""
-    def below(t):  # area of a disk below the line y = yc + t
-        t = np.clip(t, -r, r)
-        return r * r * (np.arcsin(t / r) + math.pi / 2) + t * np.sqrt(np.maximum(r * r - t * t, 0))
-    return below(y2 - yc) - below(y1 - yc)
 
 
 # --- one run -------------------------------------------------------------------
@@ -299,82 +257,95 @@ def coarse_grain_run(run: xr.Dataset, p: dict) -> xr.Dataset:
     return ds
 
 
+# Kernel fields that lose mass beyond the walls (Shepard-corrected), and the fluctuation
+# statistics that are stresses (in rho_bulk g d like the mean stresses).
+KERNEL_FIELDS = ("rho", "C_kernel", "sxx", "syy", "sxy", "kxx", "kyy", "kxy")
+FLUCTUATION_STRESSES = ("fl_std", "fl_mean", "fl_sy_std", "fl_col_std", "fl_loc_std")
+
+
+def shepard_corrected(A: dict, band: dict) -> dict:
+    """Kernel mass falling outside [-b, b] is lost next to the walls; renormalise the
+    kernel fields by the kernel's integral over the section (Shepard correction)."""
+    b, yg, kind, kw = band["half_width"], band["yg"], band["kind"], band["kw"]
+    inside = kernel_cdf(b - yg, kind, kw) - kernel_cdf(-b - yg, kind, kw)
+    return {**A, **{key: A[key] / inside for key in KERNEL_FIELDS}}
+
+
+def bulk_density(rho: np.ndarray, band: dict) -> float:
+    """rho_bulk: the band's mean density more than a grain from the walls (DESIGN 1)."""
+    return float(np.mean(rho[:, np.abs(band["yg"]) <= band["half_width"] - 1]))
+
+
+def stored_fields(A: dict, rho_bulk: float, unit: float) -> dict:
+    """The per-window fields as stored: density over rho_bulk, stresses (contact plus
+    kinetic) and their fluctuations in units of `unit` = rho_bulk g d."""
+    F = dict(A, rho=A["rho"] / rho_bulk, sigma_x=(A["sxx"] + A["kxx"]) / unit,
+             sigma_y=(A["syy"] + A["kyy"]) / unit, tau=(A["sxy"] + A["kxy"]) / unit,
+             tau_kinetic=A["kxy"] / unit)
+    F.update({key: A[key] / unit for key in FLUCTUATION_STRESSES})
+    return F
+
+
+# The per-window variables of a profile: (name, field of stored_fields, dims, units,
+# long_name); dims W = (window, y_bin), G = (window, y), S = (window, cell_size, y).
+_W, _G, _S, _ONE = ("window", "y_bin"), ("window", "y"), ("window", "cell_size", "y"), ("window",)
+WINDOW_VARIABLES = (
+    ("u_window", "u", _W, "1", "relative displacement dx/dX per window (velocity / plate speed)"),
+    ("count_window", "u_n", _W, "1", "grain records per bin"),
+    ("flux_window", "flux", _ONE, "1", "flux condition eq. 1: mass-weighted mean u in the band"),
+    ("rho_window", "rho", _G, "1", "density over the band's bulk density"),
+    ("C_window", "C", _G, "1", "concentration (area fraction) in a sliding box, experiment's way"),
+    ("C_kernel_window", "C_kernel", _G, "1", "concentration (area fraction), kernel coarse-grained"),
+    ("ucg_window", "ucg", _G, "1", "kernel coarse-grained velocity over plate speed"),
+    ("sigma_x_window", "sigma_x", _G, "rho g d", "normal stress along the channel"),
+    ("sigma_y_window", "sigma_y", _G, "rho g d", "normal stress across the channel"),
+    ("tau_window", "tau", _G, "rho g d", "shear stress sigma_xy"),
+    ("tau_kinetic_window", "tau_kinetic", _G, "rho g d", "kinetic part of the shear stress"),
+    ("wall_mu_lower_window", "mu_lower", _ONE, "1",
+     "effective friction |F_x|/|F_y| on the wall at y = -b"),
+    ("wall_mu_upper_window", "mu_upper", _ONE, "1",
+     "effective friction |F_x|/|F_y| on the wall at y = +b"),
+    ("tau_fluct_std_window", "fl_std", _S, "rho g d",
+     "standard deviation of the cell shear stress (snapshots, cells of cell_size)"),
+    ("tau_cell_mean_window", "fl_mean", _S, "rho g d", "mean cell shear stress"),
+    ("sigma_y_fluct_std_window", "fl_sy_std", _S, "rho g d",
+     "standard deviation of the cell normal stress sigma_y"),
+    ("tau_fluct_hist_window", "fl_hist", ("window", "cell_size", "dev_bin"), "1",
+     "pdf of (tau_cell - mean)/std"),
+    ("tau_fluct_column_std_window", "fl_col_std", _S, "rho g d",
+     "column-wide part of the cell shear stress std (band mean along x per snapshot)"),
+    ("tau_fluct_local_std_window", "fl_loc_std", _S, "rho g d",
+     "local part of the cell shear stress std (deviation from the band mean)"),
+    ("yield_fraction_window", "yield_fraction", _S, "1",
+     ("fraction of cells with |tau| >= mu_wall sigma_y (at yield; mu_wall the measured "
+      "wall friction)")),
+)
+
+
 def _profile_dataset(A: dict, band: dict, windows, scales, g_scale: float,
                      column=None) -> xr.Dataset:
     """Wall (Shepard) correction, units of rho_bulk g d, and the per-window dataset."""
-    b, yg, yc = band["half_width"], band["yg"], band["yc"]
-    kind, kw = band["kind"], band["kw"]
-    # Kernel mass falling outside [-b, b] is lost next to the walls; renormalise the
-    # kernel fields by the kernel's integral over the section (Shepard correction).
-    inside = kernel_cdf(b - yg, kind, kw) - kernel_cdf(-b - yg, kind, kw)
-    for key in ("rho", "C_kernel", "sxx", "syy", "sxy", "kxx", "kyy", "kxy"):
-        A[key] = A[key] / inside
-    rho_bulk = float(np.mean(A["rho"][:, np.abs(yg) <= b - 1]))
-    # stresses in rho_bulk g d (d = 1; g = 1 unless the run scaled gravity)
-    unit = rho_bulk * g_scale
-    for key in ("fl_std", "fl_mean", "fl_sy_std", "fl_col_std", "fl_loc_std"):
-        A[key] = A[key] / unit
-    sx = (A["sxx"] + A["kxx"]) / unit
-    sy = (A["syy"] + A["kyy"]) / unit
-    tau = (A["sxy"] + A["kxy"]) / unit
+    A = shepard_corrected(A, band)
+    rho_bulk = bulk_density(A["rho"], band)
+    unit = rho_bulk * g_scale  # stresses in rho_bulk g d (d = 1; g = 1 unless scaled)
+    F = stored_fields(A, rho_bulk, unit)
     hist_edges = np.linspace(-HIST_RANGE, HIST_RANGE, HIST_BINS + 1)
     nw = A["u"].shape[0]
-    wdim, ydim, gdim = "window", "y_bin", "y"
     ds = xr.Dataset(
-        {
-            "u_window": var(A["u"], (wdim, ydim), "1",
-                            "relative displacement dx/dX per window (velocity / plate speed)"),
-            "count_window": var(A["u_n"], (wdim, ydim), "1", "grain records per bin"),
-            "flux_window": var(A["flux"], (wdim,), "1",
-                               "flux condition eq. 1: mass-weighted mean u in the band"),
-            "rho_window": var(A["rho"] / rho_bulk, (wdim, gdim), "1",
-                              "density over the band's bulk density"),
-            "C_window": var(A["C"], (wdim, gdim), "1",
-                            "concentration (area fraction) in a sliding box, experiment's way"),
-            "C_kernel_window": var(A["C_kernel"], (wdim, gdim), "1",
-                                   "concentration (area fraction), kernel coarse-grained"),
-            "ucg_window": var(A["ucg"], (wdim, gdim), "1",
-                              "kernel coarse-grained velocity over plate speed"),
-            "sigma_x_window": var(sx, (wdim, gdim), "rho g d", "normal stress along the channel"),
-            "sigma_y_window": var(sy, (wdim, gdim), "rho g d", "normal stress across the channel"),
-            "tau_window": var(tau, (wdim, gdim), "rho g d", "shear stress sigma_xy"),
-            "tau_kinetic_window": var(A["kxy"] / unit, (wdim, gdim), "rho g d",
-                                      "kinetic part of the shear stress"),
-            "wall_mu_lower_window": var(A["mu_lower"], (wdim,), "1",
-                                        "effective friction |F_x|/|F_y| on the wall at y = -b"),
-            "wall_mu_upper_window": var(A["mu_upper"], (wdim,), "1",
-                                        "effective friction |F_x|/|F_y| on the wall at y = +b"),
-            "tau_fluct_std_window": var(A["fl_std"], (wdim, "cell_size", gdim), "rho g d",
-                                        "standard deviation of the cell shear stress "
-                                        "(snapshots, cells of cell_size)"),
-            "tau_cell_mean_window": var(A["fl_mean"], (wdim, "cell_size", gdim), "rho g d",
-                                        "mean cell shear stress"),
-            "sigma_y_fluct_std_window": var(A["fl_sy_std"], (wdim, "cell_size", gdim), "rho g d",
-                                            "standard deviation of the cell normal stress "
-                                            "sigma_y"),
-            "tau_fluct_hist_window": var(A["fl_hist"], (wdim, "cell_size", "dev_bin"), "1",
-                                         "pdf of (tau_cell - mean)/std"),
-            "tau_fluct_column_std_window": var(A["fl_col_std"], (wdim, "cell_size", gdim),
-                                               "rho g d", "column-wide part of the cell shear "
-                                               "stress std (band mean along x per snapshot)"),
-            "tau_fluct_local_std_window": var(A["fl_loc_std"], (wdim, "cell_size", gdim),
-                                              "rho g d", "local part of the cell shear stress "
-                                              "std (deviation from the band mean)"),
-            "yield_fraction_window": var(A["yield_fraction"], (wdim, "cell_size", gdim), "1",
-                                         "fraction of cells with |tau| >= mu_wall sigma_y "
-                                         "(at yield; mu_wall the measured wall friction)"),
-        },
+        {name: var(F[key], dims, units, long_name)
+         for name, key, dims, units, long_name in WINDOW_VARIABLES},
         coords={
-            "window": var(windows[:nw], (wdim,), "1", "index of the run's steady window"),
-            "y_bin": var(yc, (ydim,), "d", "centre of the velocity bin across the channel",
-                         bounds="y_bin_bounds"),
-            "y": var(yg, (gdim,), "d", "position across the channel"),
+            "window": var(windows[:nw], ("window",), "1", "index of the run's steady window"),
+            "y_bin": var(band["yc"], ("y_bin",), "d",
+                         "centre of the velocity bin across the channel", bounds="y_bin_bounds"),
+            "y": var(band["yg"], ("y",), "d", "position across the channel"),
             "cell_size": var(np.array(scales), ("cell_size",), "d",
                              "edge of the square cells for stress fluctuations"),
             "dev_bin": var(0.5 * (hist_edges[1:] + hist_edges[:-1]), ("dev_bin",), "1",
                            "normalised shear-stress deviation", bounds="dev_bin_bounds"),
         },
-        attrs={"rho_bulk_sim": rho_bulk, "half_width": b, "tilt_deg": band["tilt"]},
+        attrs={"rho_bulk_sim": rho_bulk, "half_width": band["half_width"],
+               "tilt_deg": band["tilt"]},
     )
     if column is not None:  # the column along x and the band's budget (chuteflow.alongflow)
         data, coords = alongflow.to_variables(*column[:1], unit, *column[1:])
@@ -396,26 +367,39 @@ def _mean_se(da: xr.DataArray, seeds: np.ndarray):
         se = da.std("window", ddof=1) / np.sqrt(np.maximum(n, 1))
     return mean, se
 
+PRECISION_ATTRS = ("precision_target_beta_se", "precision_target_u_se", "precision_beta_se",
+                   "precision_u_se", "precision_met", "precision_capped")
+RUN_VARS = ("record_sample", "x", "y", "dx", "contact_sample", "fx", "fy", "lx", "ly",
+            "window_steady", "sample_travel")
 
-def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], p: dict):
-    """Concatenate the windows of every seed of a scene and add means, errors, checks."""
+
+# Per-window variable -> the name of its mean over windows (with a `_se` beside it).
+MEAN_FIELDS = {"u": "u_window", "C": "C_window", "C_kernel": "C_kernel_window",
+               "rho": "rho_window", "ucg": "ucg_window", "sigma_x": "sigma_x_window",
+               "sigma_y": "sigma_y_window", "tau": "tau_window",
+               "tau_fluct_std": "tau_fluct_std_window", "sigma_y_fluct_std":
+               "sigma_y_fluct_std_window", "tau_fluct_hist": "tau_fluct_hist_window",
+               "wall_mu_lower": "wall_mu_lower_window", "wall_mu_upper": "wall_mu_upper_window",
+               "flux": "flux_window", "tau_fluct_column_std": "tau_fluct_column_std_window",
+               "tau_fluct_local_std": "tau_fluct_local_std_window",
+               "yield_fraction": "yield_fraction_window"}
+
+
+def concat_windows(per_run: list[xr.Dataset], seeds: list[int]) -> tuple[xr.Dataset, np.ndarray]:
+    """The windows of every seed's run in one dataset (numbered WINDOW_STRIDE x run +
+    window) and the seed of each window."""
     ds = xr.concat([d.assign_coords(window=np.arange(d.sizes["window"]) + WINDOW_STRIDE * i)
                     for i, d in enumerate(per_run)], dim="window", combine_attrs="override",
                    join="outer")  # column fields: runs of one scene differ in height
     seed_w = np.concatenate([[s] * d.sizes["window"] for s, d in zip(seeds, per_run)])
     ds["seed"] = var(seed_w, ("window",), "1", "seed of the run the window comes from")
     ds["window"].attrs.update(units="1", long_name=f"window ({WINDOW_STRIDE} x run + index)")
-    b = float(per_run[0].attrs["half_width"])
-    tilt = float(per_run[0].attrs["tilt_deg"])
-    names = {"u": "u_window", "C": "C_window", "C_kernel": "C_kernel_window",
-             "rho": "rho_window", "ucg": "ucg_window", "sigma_x": "sigma_x_window",
-             "sigma_y": "sigma_y_window", "tau": "tau_window",
-             "tau_fluct_std": "tau_fluct_std_window", "sigma_y_fluct_std":
-             "sigma_y_fluct_std_window", "tau_fluct_hist": "tau_fluct_hist_window",
-             "wall_mu_lower": "wall_mu_lower_window", "wall_mu_upper": "wall_mu_upper_window",
-             "flux": "flux_window", "tau_fluct_column_std": "tau_fluct_column_std_window",
-             "tau_fluct_local_std": "tau_fluct_local_std_window",
-             "yield_fraction": "yield_fraction_window"}
+    return ds, seed_w
+
+
+def add_means(ds: xr.Dataset, seed_w: np.ndarray) -> None:
+    """Mean over windows and its standard error (_mean_se) of every per-window field."""
+    names = dict(MEAN_FIELDS)
     names.update({k: k + "_window" for k in alongflow.VARIABLES if k + "_window" in ds})
     for short, full in names.items():
         m, se = _mean_se(ds[full], seed_w)
@@ -423,20 +407,27 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
         ds[short] = (m.dims, m.values, {**attrs, "long_name": attrs["long_name"] + " (mean)"})
         ds[short + "_se"] = (se.dims, se.values,
                              {**attrs, "long_name": "standard error of " + attrs["long_name"]})
-    # Checks written into the dataset (DESIGN / issue: eq. 1, eq. 2/7, eq. 3).
-    flux = float(ds["flux"])
-    flux_ok = abs(flux - 1.0) <= p["flux_tol"]
+
+
+def momentum_balance(ds: xr.Dataset, seed_w: np.ndarray, core: np.ndarray, tilt: float):
+    """d tau/dy away from the walls against cos theta (eq. 2/7): the slope of the mean
+    tau, its relative error, and the signed balance (d tau/dy)/cos theta - 1 per window
+    (its error from seeds, or windows, like every other profile quantity): mean, se."""
     yg = ds["y"].values
-    core = np.abs(yg) <= b - p["wall_exclusion"]
     slope = float(np.polyfit(yg[core], ds["tau"].values[core], 1)[0]) if core.sum() > 2 else math.nan
     expected = math.cos(math.radians(tilt))
-    mom_err = abs(slope - expected) / expected
-    # Signed balance per window, so that its error comes from seeds (or windows) like
-    # every other profile quantity: d tau/dy / cos theta - 1 (eq. 2/7: 0).
     slopes_w = (np.array([np.polyfit(yg[core], t[core], 1)[0] for t in ds["tau_window"].values])
                 if core.sum() > 2 else np.full(ds.sizes["window"], math.nan))
-    mb_w = xr.DataArray(slopes_w / expected - 1.0, dims="window")
-    mb_mean, mb_se = _mean_se(mb_w, seed_w)
+    mb_mean, mb_se = _mean_se(xr.DataArray(slopes_w / expected - 1.0, dims="window"), seed_w)
+    return slope, abs(slope - expected) / expected, float(mb_mean), float(mb_se)
+
+
+def add_checks(ds: xr.Dataset, seed_w: np.ndarray, b: float, tilt: float, p: dict) -> bool:
+    """The checks written into the dataset (DESIGN / issue: eq. 1, eq. 2/7, eq. 3), the
+    wall friction angle and int u dy / 2b; returns whether the flux condition holds."""
+    flux_ok = abs(float(ds["flux"]) - 1.0) <= p["flux_tol"]
+    core = np.abs(ds["y"].values) <= b - p["wall_exclusion"]
+    slope, mom_err, mb_mean, mb_se = momentum_balance(ds, seed_w, core, tilt)
     sy = ds["sigma_y"].values[core]
     sy_spread = float((sy.max() - sy.min()) / sy.mean()) if core.any() else math.nan
     ds["flux_check"] = ((), int(flux_ok), {"units": "flag", "long_name":
@@ -445,9 +436,9 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
                        "d tau/dy away from the walls (expected cos theta, eq. 2/7)"})
     ds["momentum_balance_error"] = ((), mom_err, {"units": "1", "long_name":
                                     "relative error of d tau/dy against cos theta"})
-    ds["momentum_balance"] = ((), float(mb_mean), {"units": "1", "long_name":
+    ds["momentum_balance"] = ((), mb_mean, {"units": "1", "long_name":
                               "signed momentum balance (d tau/dy)/cos theta - 1, mean of windows"})
-    ds["momentum_balance_se"] = ((), float(mb_se), {"units": "1", "long_name":
+    ds["momentum_balance_se"] = ((), mb_se, {"units": "1", "long_name":
                                  "standard error of momentum_balance (seeds, else windows)"})
     ds["sigma_y_spread"] = ((), sy_spread, {"units": "1", "long_name":
                             "(max - min)/mean of sigma_y away from the walls (eq. 3: 0)"})
@@ -457,7 +448,15 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
         "from wall contact forces, mean of both walls"})
     ds["integral_u"] = ((), float(np.nansum(ds["u"].values) * p["bin_width"] / (2 * b)),
                         {"units": "1", "long_name": "int u dy / 2b from the binned profile"})
-    ds.attrs.update({
+    return flux_ok
+
+
+def scene_attrs(ds: xr.Dataset, per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], p: dict,
+                flux_ok: bool) -> dict:
+    """Global attributes of a scene's profile: geometry, seeds, steadiness, the runs'
+    means and, with a precision target (simulate.precision), what each seed reached."""
+    b, tilt = float(per_run[0].attrs["half_width"]), float(per_run[0].attrs["tilt_deg"])
+    attrs = {
         "title": f"chuteflow profiles, 2b = {2 * b:g}, tilt {tilt:g} deg",
         "half_width": b, "width": 2 * b, "tilt_deg": tilt, "seeds": ",".join(map(str, seeds)),
         "steady": int(flux_ok), "n_windows": int(ds.sizes["window"]),
@@ -467,55 +466,27 @@ def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], 
         "rho_bulk_sim": float(np.mean([d.attrs["rho_bulk_sim"] for d in per_run])),
         **{k: float(np.mean([d.attrs[k] for d in per_run]))
            for k in ("band_h_lo", "band_h_hi", "column_height")},
-    })
-    # a precision target (simulate.precision): what each seed's run reached
+    }
     if all("precision_met" in a for a in run_attrs):
         for key in PRECISION_ATTRS:
-            ds.attrs[key] = ",".join(f"{float(a[key]):.4g}" for a in run_attrs)
-        ds.attrs["precision_met_all"] = int(all(int(a["precision_met"]) for a in run_attrs))
+            attrs[key] = ",".join(f"{float(a[key]):.4g}" for a in run_attrs)
+        attrs["precision_met_all"] = int(all(int(a["precision_met"]) for a in run_attrs))
+    return attrs
+
+
+def combine(per_run: list[xr.Dataset], seeds: list[int], run_attrs: list[dict], p: dict):
+    """Concatenate the windows of every seed of a scene and add means, errors, checks."""
+    ds, seed_w = concat_windows(per_run, seeds)
+    add_means(ds, seed_w)
+    b, tilt = float(per_run[0].attrs["half_width"]), float(per_run[0].attrs["tilt_deg"])
+    flux_ok = add_checks(ds, seed_w, b, tilt, p)
+    ds.attrs.update(scene_attrs(ds, per_run, seeds, run_attrs, p, flux_ok))
     return ds
 
 
-PRECISION_ATTRS = ("precision_target_beta_se", "precision_target_u_se", "precision_beta_se",
-                   "precision_u_se", "precision_met", "precision_capped")
-RUN_VARS = ("record_sample", "x", "y", "dx", "contact_sample", "fx", "fy", "lx", "ly",
-            "window_steady", "sample_travel")
-
-
-def profile_of_runs(run_paths: list[str], p: dict, log=sys.stderr,
-                    stage: str | None = "simulate"):
-    """Coarse-grain every seed's run of one scene (unsteady ones excluded unless
-    `allow_unsteady`) and combine them: the profile dataset (exclusions in its
-    `seeds_excluded`) and the attributes of the runs it holds.  `stage=None` also takes
-    the trade study's DEM runs (same layout)."""
-    per_run, seeds, attrs, excluded = [], [], [], []
-    for path in run_paths:
-        r = open_dataset(path, stage=stage, require=RUN_VARS)
-        if not r.attrs.get("steady", 0) and not p["allow_unsteady"]:
-            why = "jammed" if r.attrs.get("jammed", 0) else "never steady"
-            print(f"[profile] {path}: {why}; excluded from the profile", file=log, flush=True)
-            excluded.append(f"seed {r.attrs['seed']}: {why}")
-            continue
-        t1 = time.perf_counter()
-        per_run.append(coarse_grain_run(r, p))
-        print(f"[profile] {path}: {per_run[-1].sizes['window']} steady windows, "
-              f"{time.perf_counter() - t1:.1f} s (DEM took {r.attrs['wall_seconds']:.1f} s)",
-              file=log, flush=True)
-        seeds.append(int(r.attrs["seed"]))
-        attrs.append(dict(r.attrs))
-    if not per_run:
-        raise ProfileError(f"{run_paths}: no run of this scene reached steady state "
-                           f"({'; '.join(excluded)}); nothing to report")
-    ds = combine(per_run, seeds, attrs, p)
-    ds.attrs["seeds_excluded"] = "; ".join(excluded) or "none"
-    return ds, attrs
-
-
-def run(run_paths: list[str], cfg: dict, out_path: str, log=sys.stderr) -> None:
-    """I/O edge of the profile stage: coarse-grain every seed's run, combine, write."""
-    t0 = time.perf_counter()
-    ds, attrs = profile_of_runs(run_paths, cfg["profile"], log)
-    ds.attrs.update(provenance("profile", cfg, time.perf_counter() - t0,
-                               runs=[str(x) for x in run_paths],
-                               dem_wall_seconds=float(sum(a["wall_seconds"] for a in attrs))))
-    write_dataset(ds, out_path)
+def excluded_because(run: xr.Dataset, p: dict) -> str | None:
+    """Why a run is left out of its scene's profile ("jammed", "never steady"), or None:
+    unsteady runs are excluded unless profile.allow_unsteady."""
+    if run.attrs.get("steady", 0) or p["allow_unsteady"]:
+        return None
+    return "jammed" if run.attrs.get("jammed", 0) else "never steady"

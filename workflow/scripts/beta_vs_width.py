@@ -1,5 +1,5 @@
 from _log import to_log
-from chuteflow import fits
+from chuteflow.stages import fit
 
 to_log(snakemake)  # noqa: F821
-fits.run_beta_vs_width(list(snakemake.input), snakemake.params.cfg, snakemake.output[0])  # noqa: F821
+fit.run_beta_vs_width(list(snakemake.input), snakemake.params.cfg, snakemake.output[0])  # noqa: F821

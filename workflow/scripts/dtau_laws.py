@@ -1,5 +1,5 @@
 from _log import to_log
-from chuteflow import model
+from chuteflow.stages import model
 
 log = to_log(snakemake)  # noqa: F821
 model.run_dtau_laws(list(snakemake.input.profiles), snakemake.params.cfg,  # noqa: F821

@@ -1,5 +1,5 @@
 from _log import to_log
-from chuteflow import fits
+from chuteflow.stages import fit
 
 log = to_log(snakemake)  # noqa: F821
-fits.run_scene(snakemake.input.profile, snakemake.params.cfg, snakemake.output[0], log)  # noqa: F821
+fit.run_scene(snakemake.input.profile, snakemake.params.cfg, snakemake.output[0], log)  # noqa: F821

@@ -1,5 +1,5 @@
 from _log import to_log
-from chuteflow import ngf
+from chuteflow.stages import ngf
 
 log = to_log(snakemake)  # noqa: F821
 ngf.run_predict(snakemake.input.params, snakemake.input.eyring,  # noqa: F821

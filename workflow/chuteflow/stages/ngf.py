@@ -1,0 +1,35 @@
+"""NGF stage entries: fit the nonlocal granular fluidity at the calibration scene
+(results/model/ngf_params.nc) and predict every scene beside the Eyring model
+(ngf_predictions.nc), from chuteflow.ngf."""
+from __future__ import annotations
+
+import sys
+
+from .. import ngf
+from ._edge import clock, finish, read, say
+
+
+def run_fit(calibration_path, cfg, out_path, log=None):
+    """A, mu_s and the wall fluidity fitted at the calibration scene."""
+    log = log or sys.stderr
+    t0 = clock()
+    cal = read(calibration_path, "profile", require=("u", "u_se", "tau"))
+    ds = ngf.parameters_dataset(cal, cfg["ngf"], calibration=str(calibration_path))
+    v = {k: float(ds[k]) for k in ("A", "mu_s", "mu_max", "c", "chi2_per_dof")}
+    say(log, "ngf", f"A = {v['A']:.3f}, mu_s = {v['mu_s']:.4f} (mu at the wall "
+        f"{v['mu_max']:.4f}), c = {v['c']:.3f}, chi2/dof = {v['chi2_per_dof']:.2f}")
+    finish(ds, "ngf", cfg, t0, out_path)
+
+
+def run_predict(params_path, eyring_path, profile_paths, cfg, out_path, log=None):
+    """NGF predictions of every scene, rms errors beside the Eyring model's."""
+    log = log or sys.stderr
+    t0 = clock()
+    par = read(params_path, "ngf", require=("A", "mu_s", "c"))
+    eyr = read(eyring_path, "model", require=("rms_error", "u_model"))
+    profs = [read(f, "profile") for f in profile_paths]
+    labels = [str(f).rsplit("/", 1)[-1][:-3] for f in profile_paths]  # the scene group
+    ds = ngf.predictions_dataset(par, eyr, profs, labels, cfg["ngf"])
+    for name, r, re in zip(labels, ds["rms_error_ngf"].values, ds["rms_error_eyring"].values):
+        say(log, "ngf", f"{name}: rms error NGF {r:.3f} vs Eyring {re:.3f}")
+    finish(ds, "ngf", cfg, t0, out_path)
