@@ -5,7 +5,8 @@
 i.e. a plug U_inf in the centre and parabolic layers of thickness beta at the
 walls; the wall velocity is U_inf - U_s beta^2.  For tilted bins each wall gets
 its own (U_s, beta).  Uncertainties come from resampling whole windows (and
-seeds), never from the fit's covariance alone.
+seeds), never from the fit's covariance alone.  Pure functions of profile datasets; the
+stage's reading and writing is chuteflow.stages.fit.
 """
 from __future__ import annotations
 

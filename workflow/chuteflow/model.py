@@ -16,6 +16,7 @@ non-positive argument and the 1/S_- poles cancel analytically:
 with p(c) = (1 - e^-c)/c, q(a) = (1 - e^-a - a e^-a)/a^2, L_m = y0 + b, L_p = b - y0.
 At theta = 0 this is exactly eq. 6; it stays finite for b/dtau -> infinity and is
 continuous as s_m -> 0 (theta -> 90 deg - phi), beyond which no flow is possible.
+The stage's reading and writing is chuteflow.stages.model.
 """
 from __future__ import annotations
 

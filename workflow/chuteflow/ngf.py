@@ -24,6 +24,7 @@ but numerically degenerate.)
 Regularisation: xi diverges where mu = mu_s (at the walls when mu_s = mu_wall); we use
 mu_s - mu -> max(mu_s - mu, eps), eps = 1e-6 by default, which caps xi at 1000 A;
 tests show the profile changes by < 1e-4 for eps in [1e-8, 1e-5].
+The stage's reading and writing is chuteflow.stages.ngf.
 """
 from __future__ import annotations
 

@@ -10,7 +10,8 @@ with f the force on grain a and l = r_a - r_b (grain pairs) or r_a - contact poi
 balance d tau/dy = rho g cos(theta) holds up to the walls.  Stresses are reported
 in units of rho g d with rho the measured bulk density of the band (DESIGN 1).
 The velocity profile u(y) is the experiment's: binned relative displacement of
-grains over the plate displacement (section II).
+grains over the plate displacement (section II).  Pure functions of run datasets; the
+stage's reading and writing is chuteflow.stages.profile, the kernels chuteflow.kernels.
 """
 from __future__ import annotations
 
