@@ -1,5 +1,6 @@
 # Shared helpers: the scene lists implied by the config, checked before any job runs, and
 # every function the rules call (no function is defined between rule definitions).
+from chuteflow import figure_registry as _figure_registry
 from chuteflow import tradeoff as _tradeoff
 from chuteflow.config import (
     check,
@@ -16,18 +17,10 @@ check(config)
 
 GROUPS = groups(config)  # scene group -> scenes (one per seed)
 GROUP_IDS = sorted(GROUPS)
-VERTICAL_FREE = sorted(
-    g for g, sc in GROUPS.items() if sc[0].tilt_deg == 0 and sc[0].variant == "free"
-)
-TILT_GROUPS = sorted(
-    (
-        g
-        for g, sc in GROUPS.items()
-        if sc[0].width == config["scenes"]["tilt_width"] and sc[0].variant == "free"
-    ),
-    key=lambda g: GROUPS[g][0].tilt_deg,
-)
 CALIBRATION = calibration_group(config)
+# the named sets of groups (vertical free bins, tilts, ...) the figures and fits select from
+SCENE_SETS = _figure_registry.config_scene_sets(config)
+VERTICAL_FREE = SCENE_SETS["vertical_free"]
 
 
 # Small jobs (seconds to a minute each: fits, model, figures, claims) run on the host that
@@ -88,53 +81,18 @@ def simulate_runtime(wildcards, attempt):
 
 
 # --- figures --------------------------------------------------------------------------
-SNAPSHOT_RUN = f"results/runs/{CALIBRATION}_s{config['figures']['snapshot_seed']}.nc"
-TILTED_EXAMPLE = (
-    max(TILT_GROUPS, key=lambda g: GROUPS[g][0].tilt_deg)
-    if TILT_GROUPS
-    else CALIBRATION
-)
+# The list of figures and their inputs: chuteflow.figure_registry.
 FIGURE_INPUTS = {
-    "fig05_velocity": dict(
-        profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE],
-        fits=[f"results/fits/{g}.nc" for g in VERTICAL_FREE],
-    ),
-    "fig06_beta": dict(
-        beta="results/fits/beta_vs_width.nc",
-        blocked=[f"results/fits/{g}.nc" for g in GROUP_IDS if g.endswith("_blocked")],
-    ),
-    "fig07_concentration": dict(
-        profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]
-    ),
-    "fig08_14_stress_theory": dict(
-        profiles=sorted(
-            {
-                f"results/profiles/{CALIBRATION}.nc",
-                f"results/profiles/{TILTED_EXAMPLE}.nc",
-            }
-        ),
-        params="results/model/params.nc",
-    ),
-    "fig09_force_network": dict(run=SNAPSHOT_RUN),
-    "fig10_stress_profiles": dict(profile=f"results/profiles/{CALIBRATION}.nc"),
-    "fig11_model_widths": dict(predictions="results/model/predictions.nc"),
-    "fig13_model_tilts": dict(predictions="results/model/predictions.nc"),
-    "fig_fluctuations": dict(
-        profile=f"results/profiles/{CALIBRATION}.nc", params="results/model/params.nc"
-    ),
-    "fig_ngf_compare": dict(
-        predictions="results/model/predictions.nc",
-        ngf="results/model/ngf_predictions.nc",
-    ),
-    "fig_dtau": dict(dtau="results/model/dtau_laws.nc"),
-    "fig_yield": dict(profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]),
-    "fig_column": dict(profiles=[f"results/profiles/{g}.nc" for g in VERTICAL_FREE]),
+    f.name: _figure_registry.resolve(f.inputs, SCENE_SETS)
+    for f in _figure_registry.FIGURES
 }
 ALL_FIGURES = [
-    f"results/figures/{n}.{ext}" for n in FIGURE_INPUTS for ext in ("png", "pdf")
+    f"results/figures/{f.name}.{ext}"
+    for f in _figure_registry.FIGURES
+    if f.in_all
+    for ext in ("png", "pdf")
 ]
-# Figures outside `rule all` (their inputs are separate studies).
-FIGURE_INPUTS["fig_tradeoff"] = dict(summary="results/tradeoff/summary.nc")
+CLAIMS_INPUTS = _figure_registry.resolve(_figure_registry.CLAIMS_INPUTS, SCENE_SETS)
 
 
 def figure_inputs(wildcards):

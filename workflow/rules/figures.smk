@@ -1,6 +1,6 @@
 # Every figure is a job of one wildcard rule reading only netCDF results, so restyling one
-# reruns nothing else.  Inputs per figure: FIGURE_INPUTS (common.smk); captions for
-# `snakemake --report`: workflow/report/figures.rst.
+# reruns nothing else.  The figures and their inputs: chuteflow/figure_registry.py (made
+# into paths in common.smk); captions for `snakemake --report`: workflow/report/figures.rst.
 
 
 rule figure:
@@ -32,12 +32,7 @@ rule figure:
 rule claims:
     """The paper's claims against our values (results/summary.csv)."""
     input:
-        beta="results/fits/beta_vs_width.nc",
-        params="results/model/params.nc",
-        predictions="results/model/predictions.nc",
-        profiles=[f"results/profiles/{g}.nc" for g in GROUP_IDS],
-        fits=[f"results/fits/{g}.nc" for g in GROUP_IDS],
-        ngf="results/model/ngf_predictions.nc",
+        **CLAIMS_INPUTS,
     output:
         report("results/summary.csv", caption="../report/claims.rst", category="Claims"),
     log:
