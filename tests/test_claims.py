@@ -1,7 +1,7 @@
 """The claims table's width-trend verdict: a weighted slope with an honest error."""
 import numpy as np
 import pytest
-from chuteflow.claims import width_slope
+from chuteflow.verdicts import width_slope
 
 
 def test_width_slope_recovers_a_line_and_its_error():
@@ -26,7 +26,7 @@ def test_width_slope_error_grows_with_scatter_beyond_the_errors():
 import math  # noqa: E402
 
 import xarray as xr  # noqa: E402
-from chuteflow import claims  # noqa: E402
+from chuteflow import claims, verdicts  # noqa: E402
 from chuteflow.config import STAGE_MODULES  # noqa: E402
 
 
@@ -56,14 +56,14 @@ def fit(width, tilt=0.0, variant="free", uw=0.6, beta_lo=4.0, beta_up=4.0, stead
 
 
 def test_verdict_agrees_differs_or_says_it_is_undecided():
-    assert claims.verdict(5.5, 0.1, "beta").startswith("agrees")       # within 20% of 5
-    assert claims.verdict(7.0, 0.1, "beta").startswith("differs by +2")
+    assert verdicts.verdict(5.5, 0.1, "beta").startswith("agrees")       # within 20% of 5
+    assert verdicts.verdict(7.0, 0.1, "beta").startswith("differs by +2")
     # 7.0 +- 2 x 1.1 reaches into the tolerance and beyond it: not a verdict yet, and the
     # seeds that would decide it: the interval must shrink to the edge at 6.0 (x 4.84)
-    v = claims.verdict(7.0, 1.1, "beta", n_seeds=2)
+    v = verdicts.verdict(7.0, 1.1, "beta", n_seeds=2)
     assert v.startswith("undecided at 2 seeds") and "≈ 10 seeds would decide" in v
-    assert claims.verdict(5.1, 0.2, "alpha") .startswith("differs")
-    assert claims.verdict(math.nan, 0.1, "beta") == "not measured"
+    assert verdicts.verdict(5.1, 0.2, "alpha") .startswith("differs")
+    assert verdicts.verdict(math.nan, 0.1, "beta") == "not measured"
 
 
 def test_a_verdict_the_seed_halves_do_not_share_is_undecided():
@@ -75,9 +75,9 @@ def test_a_verdict_the_seed_halves_do_not_share_is_undecided():
                            "beta_per_seed": (("seed",), per)}, attrs={"n_seeds": len(per)})
 
     # first half near the paper's 5 d, second half far above: the whole says "differs"
-    split = claims.split_verdict(fit([5.0, 5.2, 5.1, 5.1, 7.9, 8.1, 8.0, 8.0]), "beta", "beta")
+    split = verdicts.split_verdict(fit([5.0, 5.2, 5.1, 5.1, 7.9, 8.1, 8.0, 8.0]), "beta", "beta")
     assert split.startswith("undecided at 8 seeds") and "halves read agrees / differs" in split
-    same = claims.split_verdict(fit([8.0, 8.2, 7.9, 8.1, 8.0, 8.1, 7.9, 8.2]), "beta", "beta")
+    same = verdicts.split_verdict(fit([8.0, 8.2, 7.9, 8.1, 8.0, 8.1, 7.9, 8.2]), "beta", "beta")
     assert same.startswith("differs") and same.endswith("both seed halves agree")
 
 
@@ -127,14 +127,17 @@ def test_excluded_and_unsteady_runs_are_listed():
 
 
 def test_the_paper_values_live_in_one_table():
-    assert claims.PAPER["alpha"][0] == 0.43 and claims.PAPER["dtau"][0] == 0.9
+    assert verdicts.PAPER["alpha"][0] == 0.43 and verdicts.PAPER["dtau"][0] == 0.9
     par = xr.Dataset({"alpha": ((), 0.54), "alpha_se": ((), 0.06)})
     assert claims.model_parameter(par, "alpha", "alpha").paper == "0.43"
 
 
 def test_stage_code_versions_follow_the_imports():
-    # figures imports fits and model (and the claims module): changing them reruns figures
-    assert {"figures.py", "claims.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
+    # figures imports fits and model (and the claims and drawing modules): changing them
+    # reruns figures
+    assert {"figures.py", "figure_registry.py", "claims.py", "claims_paper.py", "claims_checks.py",
+            "verdicts.py", "plots/common.py", "plots/kinematics.py", "plots/stresses.py",
+            "plots/theory.py", "plots/studies.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
     assert "io.py" not in STAGE_MODULES["figures"]
     # simulate fits single windows for a precision target (shearzone, lsq), never the fit
     # stage's own module: editing fits.py reruns fits, not the DEM

@@ -1,0 +1,118 @@
+"""Figs. 5-7 of the paper: how the grains move (velocity profiles, the shear-zone
+thickness against the bin width, concentration)."""
+from __future__ import annotations
+
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from .. import fits as fitmod
+from .. import paper
+from ..io import open_dataset
+from ..verdicts import label
+from .common import finish_grid, open_profiles, panels, save
+
+
+def fig_velocity(inp, outputs, cfg):
+    """Fig. 5: velocity profiles with the plug-parabola fits: beta per wall where the fit is
+    per wall, its reported error, and the misfit (chi2/dof against the noise)."""
+    profs = sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
+    fitd = {float(f.attrs["width"]): f for f in (open_dataset(p, stage="fit") for p in inp["fits"])}
+    fig, axes = panels(len(profs), 2.4)
+    for ax, d in zip(axes.flat, profs):
+        b = float(d.attrs["half_width"])
+        y = d["y_bin"].values
+        ax.errorbar(y, d["u"].values, yerr=2 * d["u_se"].values, fmt="o", mfc="none", ms=3,
+                    color="k", lw=0.8, label="DEM (±2 se)")
+        f = fitd.get(2 * b)
+        if f is not None:
+            yy = np.linspace(-b, b, 400)
+            err = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
+            if float(d.attrs["tilt_deg"]) == 0:
+                lab = f"fit: β = {float(f['beta']):.2f} ± {err:.2f} d"
+            else:
+                lab = (f"fit: β₋ = {float(f['beta_lower']):.1f}, β₊ = "
+                       f"{float(f['beta_upper']):.1f} d")
+            if "chi2_per_dof_noise" in f and np.isfinite(float(f["chi2_per_dof_noise"])):
+                lab += f"\nχ²/dof vs noise {float(f['chi2_per_dof_noise']):.1f}"
+            ax.plot(yy, fitmod.plug_parabola(yy, b, float(f["u_inf"]), float(f["us_lower"]),
+                                             float(f["beta_lower"]), float(f["us_upper"]),
+                                             float(f["beta_upper"])), "r-", lw=1, label=lab)
+        n = len(np.unique(d["seed"].values)) if "seed" in d else 0
+        ax.set_title(label(d) + f" ({n} seeds)" + ("" if int(d["flux_check"])
+                                                          else " UNSTEADY"))
+        ax.set_xlabel("y (d)")
+        ax.set_xlim(-b, b)
+        ax.set_ylim(0, 1.35)
+        ax.legend(loc="lower center", fontsize=6, framealpha=0.9)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("u = Δx/ΔX")
+    finish_grid(fig, axes, len(profs), "Velocity profiles in vertical bins (cf. paper Fig. 5)",
+                 outputs, cfg["dpi"])
+
+
+def fig_beta(inp, outputs, cfg):
+    """Fig. 6: shear-zone thickness against bin width; both series with the same kind of
+    interval (±2 reported standard errors, which cover another realisation), the full
+    column beside the lid scene where it was run, and the rotation-blocked point."""
+    d = open_dataset(inp["beta"], stage="fit")
+    w = d["width"].values
+    beta = d["beta"].values
+    err = d["beta_err"].values if "beta_err" in d else d["beta_se"].values
+    fig, ax = plt.subplots(figsize=(4.2, 3.1))
+    n = d["n_seeds"].values if "n_seeds" in d else np.full(len(w), np.nan)
+    ax.errorbar(w, beta, yerr=2 * err, fmt="o", color="k", mfc="none", capsize=3,
+                label=f"β, plug-parabola fit, lid scene ({int(np.nanmin(n))} seeds)"
+                if np.isfinite(n).all() else "β, plug-parabola fit, lid scene")
+    # shape-free layer widths (no profile shape assumed): a parabolic layer of thickness
+    # beta has delta_10 = 0.68 beta, so delta_10 / 0.68 is on beta's scale
+    if "delta_10" in d:
+        scale = 1.0 - math.sqrt(0.1)
+        e10 = d["delta_10_err"].values if "delta_10_err" in d else d["delta_10_se"].values
+        ax.errorbar(w + 0.8, d["delta_10"].values / scale, yerr=2 * e10 / scale,
+                    fmt="s", color="C3", mfc="none", ms=4, capsize=2,
+                    label="δ₁₀ / 0.68, shape-free")
+    for extra, style, lab in ((inp.get("full"), dict(fmt="D", color="C2", ms=5),
+                               "β, free-surface column"),
+                              (inp.get("blocked"), dict(fmt="^", color="C4", ms=5),
+                               "β, rotation blocked")):
+        for path in ([extra] if isinstance(extra, str) else (extra or [])):
+            f = open_dataset(path, stage="fit")
+            e = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
+            ax.errorbar(float(f.attrs["width"]) - 0.8, float(f["beta"]), yerr=2 * e,
+                        mfc="none", capsize=2, label=lab, **style)
+            lab = None
+    for i in np.nonzero(d["merged"].values)[0]:
+        ax.annotate("layers merge", (w[i], beta[i]), textcoords="offset points",
+                    xytext=(5, 8), fontsize=7)
+    ax.axhline(paper.BETA, color="C0", ls="--", lw=1, label=f"paper, experiment: ≈ {paper.BETA:g} d")
+    ax.axhline(paper.BETA_NEDDERMAN, color="C1", ls=":", lw=1,
+               label=f"Nedderman & Laohakul: ≈ {paper.BETA_NEDDERMAN:g} d")
+    ax.set_xlabel("bin width 2b (d)")
+    ax.set_ylabel("shear-zone thickness β (d)")
+    ax.set_xlim(0, max(50, w.max() + 5))
+    top = np.nanmax(beta + 2 * err) if np.isfinite(beta + 2 * err).any() else 10
+    ax.set_ylim(0, max(12, top + 1))
+    ax.legend(loc="lower right", fontsize=6)
+    ax.set_title("β against 2b (cf. paper Fig. 6); bars: ±2 standard errors", fontsize=8)
+    save(fig, outputs, cfg["dpi"])
+
+
+def fig_concentration(inp, outputs, cfg):
+    """Fig. 7: concentration profiles (the experiment's 1.5 d sliding box)."""
+    profs = sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
+    fig, axes = panels(len(profs), 2.3)
+    for ax, d in zip(axes.flat, profs):
+        b = float(d.attrs["half_width"])
+        y = d["y"].values
+        c, se = d["C"].values, d["C_se"].values
+        ax.fill_between(y, c - 2 * se, c + 2 * se, color="0.8", lw=0)
+        ax.plot(y, c, "k-", lw=1, label="box 1.5 d")
+        ax.plot(y, d["C_kernel"].values, "C0--", lw=0.8, label="kernel")
+        ax.set_xlim(-b, b)
+        ax.set_title(label(d))
+        ax.set_xlabel("y (d)")
+    axes[0, 0].set_ylabel("concentration C")
+    axes[0, 0].legend(loc="lower center")
+    finish_grid(fig, axes, len(profs), "Concentration profiles (cf. paper Fig. 7)", outputs, cfg["dpi"])
