@@ -46,7 +46,7 @@ class Physics:
 
 # Chipmunk's spatial hash: cell side (d) and table cells per grain.  The cell is 1.5 d
 # (the largest grain is 1.2 d) and 4 cells per grain: the fastest of 1.0-2.0 d and
-# 1-16 cells per grain at 19,000 grains (workflow/benchmarks/dem_speed.py, issue 14).
+# 1-16 cells per grain at 19,000 grains (studies/speed/dem_speed.py, issue 14).
 HASH_CELL, HASH_CELLS_PER_GRAIN = 1.5, 4
 
 

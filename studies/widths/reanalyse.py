@@ -4,9 +4,11 @@ code on an existing results folder's profiles and fits, into another folder; wit
 
 For a study whose DEM, profile and fit stages are bit-identical to the current code's but
 whose model or figure code has changed since: no DEM rerun.  Every output records the
-current commit in its provenance, like a Snakemake run's.
+current commit in its provenance, like a Snakemake run's.  The claims and figures read the
+same inputs as in the pipeline (chuteflow.figure_registry); a figure whose inputs the folder
+lacks (Fig. 9 without `--from-runs`: the DEM runs) is skipped.
 
-    python workflow/benchmarks/reanalyse.py SRC_RESULTS OUT_RESULTS [--from-runs]
+    python studies/widths/reanalyse.py SRC_RESULTS OUT_RESULTS [--from-runs]
         [--configfile config/config.yaml]
 """
 import argparse
@@ -15,8 +17,19 @@ import sys
 from pathlib import Path
 
 import yaml
-from chuteflow import claims, figures, fits, model, ngf, profile
+from chuteflow import claims, figure_registry, figures, fits, model, ngf, profile
 from chuteflow.config import calibration_group, groups
+
+
+def _figure_inputs(fig, sets, src: Path, out: Path) -> dict:
+    """A figure's inputs in the reanalysed folder, the DEM runs in the source folder."""
+    runs = {k: v for k, v in fig.inputs.items() if not isinstance(v, str) and v[0] == "runs"}
+    return {**figure_registry.resolve(fig.inputs, sets, str(out)),
+            **figure_registry.resolve(runs, sets, str(src))}
+
+
+def _paths(inp: dict) -> list[str]:
+    return [p for v in inp.values() for p in ([v] if isinstance(v, str) else v)]
 
 
 def main(argv=None):
@@ -30,6 +43,7 @@ def main(argv=None):
     cfg = yaml.safe_load(Path(a.configfile).read_text())
     src, out = Path(a.src), Path(a.out)
     ids = sorted(groups(cfg))
+    sets = figure_registry.config_scene_sets(cfg)
     for sub in ("profiles", "fits"):
         (out / sub).mkdir(parents=True, exist_ok=True)
         if not a.from_runs:
@@ -41,11 +55,9 @@ def main(argv=None):
             profile.run(runs, {"profile": cfg["profile"]}, str(out / "profiles" / f"{g}.nc"))
             fits.run_scene(str(out / "profiles" / f"{g}.nc"), {"fit": cfg["fit"]},
                            str(out / "fits" / f"{g}.nc"))
-        vertical_free = [g for g in ids if "_t0_" in g and g.endswith("_free")]
-        fits.run_beta_vs_width([str(out / "fits" / f"{g}.nc") for g in vertical_free],
+        fits.run_beta_vs_width([str(out / "fits" / f"{g}.nc") for g in sets["vertical_free"]],
                                {"fit": cfg["fit"]}, str(out / "fits" / "beta_vs_width.nc"))
     prof = [str(out / "profiles" / f"{g}.nc") for g in ids]
-    fit = [str(out / "fits" / f"{g}.nc") for g in ids]
     cal = str(out / "profiles" / f"{calibration_group(cfg)}.nc")
     m = out / "model"
     m.mkdir(exist_ok=True)
@@ -57,33 +69,17 @@ def main(argv=None):
     ngf.run_fit(cal, {"ngf": cfg["ngf"]}, str(m / "ngf_params.nc"), log)
     ngf.run_predict(str(m / "ngf_params.nc"), str(m / "predictions.nc"), prof,
                     {"ngf": cfg["ngf"]}, str(m / "ngf_predictions.nc"), log)
-    inputs = dict(beta=str(out / "fits" / "beta_vs_width.nc"), params=str(m / "params.nc"),
-                  predictions=str(m / "predictions.nc"), profiles=prof, fits=fit,
-                  ngf=str(m / "ngf_predictions.nc"), dtau=str(m / "dtau_laws.nc"))
-    claims.make(inputs, [str(out / "summary.csv")], cfg["figures"])
-    vertical = [g for g in ids if "_t0_" in g and g.endswith("_free")]
-    tilted = max((g for g in ids if "_t0_" not in g), default=calibration_group(cfg),
-                 key=lambda g: float(g.split("_t")[1].split("_")[0]))
-    per_fig = {
-        "fig05_velocity": dict(profiles=[str(out / "profiles" / f"{g}.nc") for g in vertical],
-                               fits=[str(out / "fits" / f"{g}.nc") for g in vertical]),
-        "fig06_beta": dict(beta=inputs["beta"]),
-        "fig07_concentration": dict(profiles=[str(out / "profiles" / f"{g}.nc")
-                                              for g in vertical]),
-        "fig08_14_stress_theory": dict(profiles=sorted({cal, str(out / "profiles" /
-                                                              f"{tilted}.nc")}),
-                                       params=inputs["params"]),
-        "fig10_stress_profiles": dict(profile=cal),
-        "fig11_model_widths": dict(predictions=inputs["predictions"]),
-        "fig13_model_tilts": dict(predictions=inputs["predictions"]),
-        "fig_fluctuations": dict(profile=cal, params=inputs["params"]),
-        "fig_ngf_compare": dict(predictions=inputs["predictions"], ngf=inputs["ngf"]),
-        "fig_dtau": dict(dtau=inputs["dtau"]),
-        "fig_yield": dict(profiles=[str(out / "profiles" / f"{g}.nc") for g in vertical]),
-    }
+    # the claims and the figures read what the pipeline's rules give them (figure_registry)
+    claims.make(figure_registry.resolve(figure_registry.CLAIMS_INPUTS, sets, str(out)),
+                [str(out / "summary.csv")], cfg["figures"])
     (out / "figures").mkdir(exist_ok=True)
-    for name, inp in per_fig.items():
-        figures.make(name, inp, [str(out / "figures" / f"{name}.png")], cfg)
+    for fig in figure_registry.FIGURES:
+        inp = _figure_inputs(fig, sets, src, out)
+        missing = [p for p in _paths(inp) if not Path(p).exists()]
+        if not fig.in_all or missing:   # e.g. Fig. 9 without the DEM runs
+            print(f"{fig.name}: skipped (no {', '.join(missing) or 'study input'})", file=log)
+            continue
+        figures.make(fig.name, inp, [str(out / "figures" / f"{fig.name}.png")], cfg)
     return 0
 
 

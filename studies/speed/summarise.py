@@ -1,6 +1,6 @@
 """Where the time of a reproduction went, per rule, from Snakemake's benchmark files.
 
-    python workflow/benchmarks/summarise.py [results/benchmarks]
+    python studies/speed/summarise.py [results/benchmarks]
 """
 import csv
 import sys

@@ -3,7 +3,7 @@ coarse-grain its DEM runs (seeds of one scene) with the current code and report 
 balance, β and the layer widths, the wall slip, and the column-wide and local stress
 fluctuations, as a markdown table.
 
-    python workflow/benchmarks/solver_iterations.py \\
+    python studies/beta_width/solver_iterations.py \\
         --set 20=results/runs/w44_t0_lid_free_s1.nc,results/runs/w44_t0_lid_free_s2.nc \\
         --set 80=results/tradeoff/runs/iter_80_w44_s1.nc,results/tradeoff/runs/iter_80_w44_s2.nc \\
         [--out studies/beta_width/iterations_w44.md]
@@ -62,7 +62,7 @@ def table(results: dict[int, dict], paths: dict[int, list[str]]) -> str:
                    f"{r['u_wall']:.3f} | {r['col_std']:.2f} | {r['loc_std']:.2f} | "
                    f"{r['loc_std_small']:.2f} |")
     runs = "; ".join(f"{it}: {', '.join(Path(p).name for p in ps)}" for it, ps in sorted(paths.items()))
-    return (f"Made {datetime.date.today().isoformat()} by `python workflow/benchmarks/"
+    return (f"Made {datetime.date.today().isoformat()} by `python studies/beta_width/"
             f"solver_iterations.py {' '.join(sys.argv[1:])}` (runs: {runs}). Fluctuations "
             "in units of ρgd, the mean over the bin core (|y| ≤ b − 1); momentum balance ± its "
             "seed-level standard error; β and δ₁₀ with the fit stage's bootstrap.\n\n"

@@ -9,11 +9,11 @@
 4. (--profile) where the time of one step goes inside Chipmunk (py-spy --native): solver,
    broad phase, narrow phase, the rest; against the number of grains.
 
-    python workflow/benchmarks/dem_speed.py [--sizes 500 2000 8000] [--steps 400]
-    python workflow/benchmarks/dem_speed.py --packings results/packings/*.nc --stack 2 4
-    python workflow/benchmarks/dem_speed.py --compare --packings results/packings/w{10,16,28,44}_lid_s1.nc \
+    python studies/speed/dem_speed.py [--sizes 500 2000 8000] [--steps 400]
+    python studies/speed/dem_speed.py --packings results/packings/*.nc --stack 2 4
+    python studies/speed/dem_speed.py --compare --packings results/packings/w{10,16,28,44}_lid_s1.nc \
         --stack 1 2 4 5 --markdown studies/speed/benchmark.md     # the README table
-    python workflow/benchmarks/dem_speed.py --profile --packings results/packings/w44_lid_s1.nc --stack 1 4
+    python studies/speed/dem_speed.py --profile --packings results/packings/w44_lid_s1.nc --stack 1 4
 
 With --packings the sizes come from settled packings of a reproduction (each also stacked
 `--stack` times along the channel, which is quick where settling 8,000 grains is not).
@@ -183,7 +183,7 @@ def markdown(rows, exps, cfg, args):
     import datetime
 
     names = list(VARIANTS)
-    cmd = " ".join(["python workflow/benchmarks/dem_speed.py", *sys.argv[1:]])
+    cmd = " ".join(["python studies/speed/dem_speed.py", *sys.argv[1:]])
     head = (f"Measured {datetime.date.today().isoformat()} on {_machine()} with `{cmd}` "
             f"(bare `space.step`, {args.steps} steps a variant, interleaved in one process per "
             f"size; {cfg['simulate']['numerics']['iterations']} solver iterations).")

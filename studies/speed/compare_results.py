@@ -3,7 +3,7 @@
 rms of the combined standard errors, the momentum balance, the mean and largest grain overlap
 (runs), and the DEM cost per grain-step.  Prints markdown; touches nothing.
 
-    python workflow/benchmarks/compare_results.py OLD_RESULTS NEW_RESULTS [--out FILE.md]
+    python studies/speed/compare_results.py OLD_RESULTS NEW_RESULTS [--out FILE.md]
 
 For a change that touches the DEM (issue 14's speed settings): results must agree within
 their errors; for a pure refactor they must be bit-identical (`cmp` the files instead).
@@ -81,7 +81,7 @@ def main(argv=None):
     ap.add_argument("new")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
-    text = (f"`python workflow/benchmarks/compare_results.py {' '.join(sys.argv[1:])}`\n\n"
+    text = (f"`python studies/speed/compare_results.py {' '.join(sys.argv[1:])}`\n\n"
             + compare(Path(a.old), Path(a.new)))
     print(text, end="")
     if a.out:
