@@ -92,7 +92,8 @@ def _name_value(arg: str) -> tuple[str, str]:
     return name, value
 
 
-def main(argv=None):
+def _parser() -> argparse.ArgumentParser:
+    """The subcommands and their arguments."""
     ap = argparse.ArgumentParser(prog="python -m chuteflow")
     sub = ap.add_subparsers(dest="cmd", required=True)
     pv = sub.add_parser("provenance", help="print the provenance of result files")
@@ -126,7 +127,11 @@ def main(argv=None):
     wt = sub.add_parser("widths-table", help="the README's beta(2b) table from a folder with "
                         "fits/beta_vs_width.nc (results/ or studies/widths/)")
     wt.add_argument("folder")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv=None):
+    args = _parser().parse_args(argv)
     if args.cmd == "widths-table":
         from .tables import widths_table
 

@@ -107,32 +107,45 @@ def make_packing(scene_like: Scene, params: dict, physics_p: dict, log=sys.stder
     numerics = dem.Numerics.from_params(p["numerics"])
     chute = dem.Chute(b, radius, x, y, (1.0, 0.0), physics, numerics,
                       wall_x_range=(x.min() - 2, 2.0), plate_x=0.0, damping=p["damping"])
-    check_every = max(1, int(round(p["check_interval"] / numerics.dt)))
-    max_checks = int(math.ceil(p["max_settle_time"] / (check_every * numerics.dt)))
-    calm = 0
     # Falling grains may carry at most the potential energy of their drop (g = 1):
     # anything above twice that is a blow-up.
     ke_bound = 2.0 * float(chute.mass.mean()) * float(-x.min()) + 1.0
+    st, diag = settle(chute, p, numerics.dt, ke_bound, scene_like.packing_id, log)
+    return packing_record(scene_like, p, radius, st, diag, chute.time, t_start, log)
+
+
+def settle(chute, p: dict, dt: float, ke_bound: float, packing_id: str, log=sys.stderr):
+    """Step the deposited grains until at rest (kinetic energy per grain below
+    `ke_tol` at `calm_checks` checks in a row), checking overlaps and blow-ups at every
+    check; returns the final state and the last check's diagnostics."""
+    check_every = max(1, int(round(p["check_interval"] / dt)))
+    max_checks = int(math.ceil(p["max_settle_time"] / (check_every * dt)))
+    calm = 0
     for k in range(max_checks):
         chute.step(check_every)
         st = chute.state()
         ct = chute.contacts()
-        diag = dem.check_state(st, ct, chute, f"pack {scene_like.packing_id} t={chute.time:.1f}",
+        diag = dem.check_state(st, ct, chute, f"pack {packing_id} t={chute.time:.1f}",
                                overlap_max=p["overlap_max"], ke_max=ke_bound)
         calm = calm + 1 if diag["ke_mean"] < p["ke_tol"] else 0
         if k % 20 == 0:
-            print(f"[pack {scene_like.packing_id}] t={chute.time:.1f} KE/grain="
+            print(f"[pack {packing_id}] t={chute.time:.1f} KE/grain="
                   f"{diag['ke_mean']:.2e} overlap_max={diag['overlap_max']:.4f}",
                   file=log, flush=True)
         if calm >= p["calm_checks"]:
-            break
-    else:
-        raise dem.DEMError(f"pack {scene_like.packing_id}: not at rest after "
-                           f"{p['max_settle_time']} time units (KE/grain {diag['ke_mean']:.2e}"
-                           f" > ke_tol {p['ke_tol']:g})")
+            return st, diag
+    raise dem.DEMError(f"pack {packing_id}: not at rest after "
+                       f"{p['max_settle_time']} time units (KE/grain {diag['ke_mean']:.2e}"
+                       f" > ke_tol {p['ke_tol']:g})")
+
+
+def packing_record(scene_like: Scene, p: dict, radius, st: dict, diag: dict,
+                   settle_time: float, t_start: float, log=sys.stderr) -> xr.Dataset:
+    """The settled grains as the packing dataset, with the column's height and fraction."""
+    width, n = scene_like.width, len(radius)
     top = float(np.min(st["x"] - radius))
     area_fraction = float(np.sum(math.pi * radius ** 2) / (width * (0.0 - top)))
-    print(f"[pack {scene_like.packing_id}] settled at t={chute.time:.1f}: {n} grains, "
+    print(f"[pack {scene_like.packing_id}] settled at t={settle_time:.1f}: {n} grains, "
           f"height {-top:.1f} d, area fraction {area_fraction:.3f}", file=log, flush=True)
     ds = xr.Dataset(
         {
@@ -143,12 +156,12 @@ def make_packing(scene_like: Scene, params: dict, physics_p: dict, log=sys.stder
         coords={"grain": var(np.arange(n), ("grain",), "1", "grain index")},
         attrs={
             "title": f"chuteflow packing {scene_like.packing_id}",
-            "width": width, "half_width": b, "column": scene_like.column,
+            "width": width, "half_width": scene_like.half_width, "column": scene_like.column,
             "seed": int(scene_like.seed), "n_grains": n,
             "column_height": -top, "area_fraction": area_fraction,
             "measure_height": float(p["measure_height"]),
             "measure_margin": measurement_margin(width, p),
-            "settle_time": chute.time, "final_ke_per_grain": diag["ke_mean"],
+            "settle_time": settle_time, "final_ke_per_grain": diag["ke_mean"],
             "settle_overlap_max": diag["overlap_max"],
             "wall_seconds": time.perf_counter() - t_start,
         },

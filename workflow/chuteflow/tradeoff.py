@@ -129,6 +129,58 @@ def _per_seed(runs, c, keep, b, symmetric):
     return per, attrs, seeds, per_seed_beta, cost, travel_used
 
 
+# every metric of a point's record, NaN until measured (and on a failed point)
+POINT_METRICS = (
+    "dem_seconds", "grain_steps_per_second", "beta", "beta_se", "beta_seed_sd", "u_wall",
+    "flux_error", "overlap_max", "overlap_mean", "inertial_number",
+    "momentum_balance_error", "steady_travel", "total_travel", "travel_used",
+    "beta_window_sd", "beta_window_lag1", "momentum_balance", "momentum_balance_se",
+    "delta_10", "delta_10_se", "delta_e", "delta_e_se", "u_inf", "u_wall_se",
+    "lid_k_mu_eff", "beta_window_trend", "beta_window_trend_se", "wall_drift")
+
+
+def _point_profile(runs, c, keep, b, symmetric):
+    """The point's combined profile from its seeds' windows, with what the metrics need."""
+    per, attrs, seeds, per_seed_beta, cost, travel_used = _per_seed(runs, c, keep, b, symmetric)
+    prof = profile.combine(per, seeds, attrs, c)
+    return prof, attrs, per_seed_beta, cost, travel_used, _window_betas(prof, b, symmetric)
+
+
+def _fit_metrics(prof, runs, attrs, per_seed_beta, cost, travel_used, beta_window, b,
+                 symmetric, n_boot, boot_seed) -> dict:
+    """The point's cost, its run checks and its fit (bootstrap over seeds, then windows)."""
+    rr = fits.bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
+                            prof["seed"].values, symmetric, n_boot, boot_seed)
+    return dict(
+        dem_seconds=float(sum(cost)), travel_used=travel_used,
+        grain_steps_per_second=float(np.mean([a["grain_steps_per_second"] for a in attrs])),
+        overlap_max=float(max(float(r["overlap_max"].max()) for r in runs)),
+        overlap_mean=float(np.mean([float(r["overlap_mean"].mean()) for r in runs])),
+        inertial_number=float(np.mean([a["inertial_number"] for a in attrs])),
+        n_grains=int(attrs[0]["n_grains"]),
+        steady_travel=float(np.mean([a["steady_travel"] for a in attrs])),
+        total_travel=float(np.sum([a["total_travel"] for a in attrs])),
+        flux_error=abs(float(prof["flux"]) - 1.0),
+        momentum_balance_error=float(prof["momentum_balance_error"]),
+        momentum_balance=float(prof["momentum_balance"]),
+        momentum_balance_se=float(prof["momentum_balance_se"]),
+        delta_10=rr["delta_10"], delta_10_se=rr["delta_10_se"],
+        delta_e=rr["delta_e"], delta_e_se=rr["delta_e_se"], u_inf=rr["u_inf"],
+        u_wall_se=0.5 * math.hypot(rr["u_wall_lower_se"], rr["u_wall_upper_se"]),
+        lid_k_mu_eff=float(np.mean([a.get("lid_k_mu_eff", math.nan) for a in attrs])),
+        # how far the wall material has drifted up relative to the band by the run's
+        # end (closed columns recirculate it), in d, mean over seeds
+        wall_drift=(1.0 - 0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]))
+        * float(np.mean([a["total_travel"] for a in attrs])),
+        beta=rr["beta"], beta_se=rr["beta_se"],
+        beta_seed_sd=float(np.std(per_seed_beta, ddof=1)) if len(runs) > 1 else math.nan,
+        u_wall=0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]),
+        n_windows=int(prof.sizes["window"]),
+        beta_window_sd=float(np.nanstd(beta_window, ddof=1)) if len(beta_window) > 1
+        else math.nan,
+        beta_window_lag1=_lag1(beta_window, prof["seed"].values))
+
+
 def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 200,
                   log=sys.stderr) -> xr.Dataset:
     """Coarse-grain and fit a point's runs (one per seed) into its study record."""
@@ -136,58 +188,20 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
     c = apply_overrides(cfg, point.get("overrides", {}), ("profile",))["profile"]
     boot_seed = int(cfg.get("fit", {}).get("bootstrap_seed", 0))  # as the production fits
     b = 0.5 * float(point["width"])
-    keep = point.get("windows")
     symmetric = point.get("tilt_deg", 0.0) == 0
-    metrics = {k: math.nan for k in (
-        "dem_seconds", "grain_steps_per_second", "beta", "beta_se", "beta_seed_sd", "u_wall",
-        "flux_error", "overlap_max", "overlap_mean", "inertial_number",
-        "momentum_balance_error", "steady_travel", "total_travel", "travel_used",
-        "beta_window_sd", "beta_window_lag1", "momentum_balance", "momentum_balance_se",
-        "delta_10", "delta_10_se", "delta_e", "delta_e_se", "u_inf", "u_wall_se",
-        "lid_k_mu_eff", "beta_window_trend", "beta_window_trend_se", "wall_drift")}
+    metrics = dict.fromkeys(POINT_METRICS, math.nan)
     metrics.update(failed=0, n_grains=0, n_seeds=len(runs), n_windows=0)
     u = np.full(int(round(2 * b / c["bin_width"])), np.nan)
     failed = [r.attrs["failure"] for r in runs if int(r.attrs["failed"])]
-    cost = []
     message = ""
     try:
         if failed:
             raise dem.DEMError(failed[0].split(": ", 1)[-1])
-        per, attrs, seeds, per_seed_beta, cost, travel_used = _per_seed(runs, c, keep, b,
-                                                                        symmetric)
-        prof = profile.combine(per, seeds, attrs, c)
-        beta_window = _window_betas(prof, b, symmetric)
-        u = prof["u"].values
-        rr = fits.bootstrap_fit(prof["y_bin"].values, prof["u_window"].values, b,
-                                prof["seed"].values, symmetric, n_boot, boot_seed)
-        metrics.update(
-            dem_seconds=float(sum(cost)), travel_used=travel_used,
-            grain_steps_per_second=float(np.mean([a["grain_steps_per_second"] for a in attrs])),
-            overlap_max=float(max(float(r["overlap_max"].max()) for r in runs)),
-            overlap_mean=float(np.mean([float(r["overlap_mean"].mean()) for r in runs])),
-            inertial_number=float(np.mean([a["inertial_number"] for a in attrs])),
-            n_grains=int(attrs[0]["n_grains"]),
-            steady_travel=float(np.mean([a["steady_travel"] for a in attrs])),
-            total_travel=float(np.sum([a["total_travel"] for a in attrs])),
-            flux_error=abs(float(prof["flux"]) - 1.0),
-            momentum_balance_error=float(prof["momentum_balance_error"]),
-            momentum_balance=float(prof["momentum_balance"]),
-            momentum_balance_se=float(prof["momentum_balance_se"]),
-            delta_10=rr["delta_10"], delta_10_se=rr["delta_10_se"],
-            delta_e=rr["delta_e"], delta_e_se=rr["delta_e_se"], u_inf=rr["u_inf"],
-            u_wall_se=0.5 * math.hypot(rr["u_wall_lower_se"], rr["u_wall_upper_se"]),
-            lid_k_mu_eff=float(np.mean([a.get("lid_k_mu_eff", math.nan) for a in attrs])),
-            # how far the wall material has drifted up relative to the band by the run's
-            # end (closed columns recirculate it), in d, mean over seeds
-            wall_drift=(1.0 - 0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]))
-            * float(np.mean([a["total_travel"] for a in attrs])),
-            beta=rr["beta"], beta_se=rr["beta_se"],
-            beta_seed_sd=float(np.std(per_seed_beta, ddof=1)) if len(runs) > 1 else math.nan,
-            u_wall=0.5 * (rr["u_wall_lower"] + rr["u_wall_upper"]),
-            n_windows=int(prof.sizes["window"]),
-            beta_window_sd=float(np.nanstd(beta_window, ddof=1)) if len(beta_window) > 1
-            else math.nan,
-            beta_window_lag1=_lag1(beta_window, prof["seed"].values))
+        prof, attrs, per_seed_beta, cost, travel_used, beta_window = _point_profile(
+            runs, c, point.get("windows"), b, symmetric)
+        u = prof["u"].values   # kept when the fit below fails
+        metrics.update(_fit_metrics(prof, runs, attrs, per_seed_beta, cost, travel_used,
+                                    beta_window, b, symmetric, n_boot, boot_seed))
         metrics["beta_window_trend"], metrics["beta_window_trend_se"] = window_trend(
             beta_window, prof["window"].values % profile.WINDOW_STRIDE, prof["seed"].values)
     except (dem.DEMError, profile.ProfileError, fits.FitError) as exc:
@@ -196,7 +210,13 @@ def analyse_point(point: dict, runs: list[xr.Dataset], cfg: dict, n_boot: int = 
         metrics["dem_seconds"] = float(sum(float(r.attrs["dem_seconds"]) for r in runs))
         print(f"[tradeoff {name}] failed: {message}", file=log, flush=True)
         per_seed_beta = [math.nan] * len(runs)
-    yb = -b + c["bin_width"] * (np.arange(len(u)) + 0.5)
+    return _point_record(point, runs, metrics, message, u, per_seed_beta, c["bin_width"], b)
+
+
+def _point_record(point, runs, metrics, message, u, per_seed_beta, bin_width, b) -> xr.Dataset:
+    """The point's study record: its metrics as scalars with units, u(y) and beta per seed."""
+    name = point["name"]
+    yb = -b + bin_width * (np.arange(len(u)) + 0.5)
     ds = xr.Dataset(
         {k: ((), float(v), {"units": METRIC_UNITS.get(k, "1"), "long_name": k.replace("_", " ")})
          for k, v in metrics.items()},
