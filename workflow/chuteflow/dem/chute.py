@@ -16,6 +16,8 @@ from .params import HASH_CELL, HASH_CELLS_PER_GRAIN, Numerics, Physics
 class Chute:
     """Grains between two rows of touching wall rods, a bottom plate, optionally a lid."""
 
+    engine = "pymunk"   # run-file attribute (the LAMMPS engine: chuteflow.dem_lammps)
+
     def __init__(self, half_width: float, radius: np.ndarray, x: np.ndarray, y: np.ndarray,
                  gravity: tuple[float, float], physics: Physics, numerics: Numerics,
                  wall_x_range: tuple[float, float], plate_x: float,

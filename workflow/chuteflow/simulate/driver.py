@@ -44,9 +44,10 @@ class Setup:
 
 def make_chute(scene: Scene, packing: xr.Dataset, physics_p: dict,
                p: dict) -> tuple[Setup, dem.Chute, LidServo | None]:
-    """The chute of a scene from its packing: band position, lid (and servo), schedule."""
+    """The chute of a scene from its packing: band position, lid (and servo), schedule;
+    pymunk's `dem.Chute` or LAMMPS' `dem_lammps.LammpsChute` by `simulate.engine`."""
     physics = dem.Physics.from_params(physics_p)
-    numerics = dem.Numerics.from_params(p["numerics"])
+    engine = p.get("engine", "pymunk")
     b = scene.half_width
     radius = packing["radius"].values
     x0, y0 = packing["x"].values, packing["y"].values
@@ -66,10 +67,12 @@ def make_chute(scene: Scene, packing: xr.Dataset, physics_p: dict,
     f_lid = (g_scale * lid_force(b, area_fraction, p["janssen_k_mu"], scene.tilt_deg)
              if scene.column == "lid" else 0.0)
     servo = LidServo.from_params(p.get("lid_servo"), f_lid) if scene.column == "lid" else None
-    chute = dem.Chute(b, radius, x0, y0, gravity, physics, numerics,
-                      wall_x_range=(top - 5.0, float(p["max_travel"]) + 5.0), plate_x=0.0,
-                      rotation_blocked=(scene.variant == "blocked"),
-                      lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
+    chute = _engine_chute(engine, p)(
+        b, radius, x0, y0, gravity, physics, _engine_numerics(engine, p),
+        wall_x_range=(top - 5.0, float(p["max_travel"]) + 5.0), plate_x=0.0,
+        rotation_blocked=(scene.variant == "blocked"),
+        lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
+    numerics = chute.numerics
     chute.set_plate_velocity(V)
     # the column fields reach a little above the packed height (the column dilates)
     setup = Setup(half_width=b, tilt_deg=scene.tilt_deg, h_lo=h_lo, h_hi=h_hi, V=V,
@@ -78,6 +81,25 @@ def make_chute(scene: Scene, packing: xr.Dataset, physics_p: dict,
                   grid=column.grid(b, column_h + 4.0),
                   schedule=Schedule.from_params(p, V, numerics.dt))
     return setup, chute, servo
+
+
+def _engine_chute(engine: str, p: dict):
+    """The chute class of `simulate.engine` (both offer the same interface)."""
+    if engine == "pymunk":
+        return dem.Chute
+    if engine == "lammps":
+        from .. import dem_lammps  # only a LAMMPS run needs the wheel (serial, one process)
+
+        return dem_lammps.LammpsChute
+    raise ValueError(f"simulate.engine must be pymunk or lammps, got {engine!r}")
+
+
+def _engine_numerics(engine: str, p: dict):
+    if engine == "lammps":
+        from .. import dem_lammps
+
+        return dem_lammps.LammpsNumerics.from_params(p["lammps"])
+    return dem.Numerics.from_params(p["numerics"])
 
 
 def new_state(setup: Setup, chute: dem.Chute, servo: LidServo | None, p: dict) -> RunState:
