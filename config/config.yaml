@@ -39,6 +39,11 @@ pack:
 
 simulate:
   plate_speed: 0.05             # V in sqrt(g d)
+  engine: pymunk                # pymunk (rigid contacts) or lammps (soft, GRANULAR; README "Engines")
+  # the LAMMPS engine's contacts (gran/hooke/history); pymunk's `numerics` do not apply to it.
+  # kn 1e4: mean overlap 0.1-0.2% of d at the lid load of 2b = 8-10 (max 1%); dt 5e-4 resolves
+  # the lightest pair's contact (two 0.8 d grains) in ~35 steps
+  lammps: {kn: 1.0e+4, kt_ratio: 0.2857, restitution: 0.1, dt: 5.0e-4, skin: 0.2}
   # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
   numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001,
              # memory order along the channel; spatial hash above 2,000 grains (issue 14)

@@ -141,7 +141,25 @@ properties:
     properties:
       plate_speed: {type: number, exclusiveMinimum: 0, maximum: 5,
                     description: "plate speed V (sqrt(g d)); faster is cheaper but raises the inertial number (quasi-static up to ~0.2 at 2b = 16)"}
-      numerics: {$ref: "#/$defs/numerics", description: "integrator settings of the run"}
+      numerics: {$ref: "#/$defs/numerics", description: "integrator settings of the run (pymunk engine)"}
+      engine: {type: string, enum: [pymunk, lammps],
+               description: "DEM engine of the runs: pymunk (rigid contacts, impulse solver; numerics, wide_numerics, full_numerics) or lammps (soft contacts, LAMMPS GRANULAR gran/hooke/history; simulate.lammps); packings are pymunk's either way"}
+      lammps:
+        type: object
+        additionalProperties: false
+        description: "the LAMMPS engine's contacts and time step (used only with engine: lammps; one serial process)"
+        required: [kn, kt_ratio, restitution, dt]
+        properties:
+          kn: {type: number, exclusiveMinimum: 0,
+               description: "normal contact stiffness (m g / d per d of overlap, 2D density 1); the mean overlap is about the contact force over kn: keep it well below overlap_max at the scene's lid stress (scale kn with b in wide bins)"}
+          kt_ratio: {type: number, minimum: 0, maximum: 1,
+                     description: "tangential over normal stiffness kt / kn (2/7: the usual choice for disks)"}
+          restitution: {type: number, minimum: 0, maximum: 1,
+                        description: "normal restitution of a head-on collision of two mean (d = 1) grains, which sets the constant damping gamma_n (gamma_t = gamma_n / 2); lighter pairs bounce more, heavier and grain-rod pairs less; 0: critically damped"}
+          dt: {type: number, exclusiveMinimum: 0, maximum: 0.01,
+               description: "time step (sqrt(d/g)); the run refuses one that resolves the contact of two small grains in fewer than 10 steps"}
+          skin: {type: number, exclusiveMinimum: 0, maximum: 1,
+                 description: "neighbour-list skin (d)"}
       wide_numerics:
         type: object
         additionalProperties: false

@@ -156,8 +156,11 @@ def scene_params(sim: dict, width: float, n_seeds: int = 1, column: str = "lid")
     replaces the section's.  Free-surface columns then take `full_numerics` (their start,
     the whole column set moving at once, overlaps more).  The `wide_numerics` and
     `full_numerics` keys themselves are dropped, so a change to one reruns only the scenes
-    it applies to."""
+    it applies to; so is `lammps` unless `engine` is lammps (which takes no numerics
+    overrides yet)."""
     out = {k: v for k, v in sim.items() if k not in ("wide_numerics", "full_numerics")}
+    if sim.get("engine", "pymunk") != "lammps":
+        out.pop("lammps", None)  # a change to the LAMMPS settings reruns only LAMMPS scenes
     wide = sim.get("wide_numerics")
     if wide and width >= wide["min_width"]:
         out["numerics"] = {**out["numerics"],

@@ -56,7 +56,7 @@ class LammpsChute:
         try:
             for c in cmds:
                 self.lmp.command(c)
-        except Exception as exc:  # noqa: BLE001 - LAMMPS raises plain Exception
+        except Exception as exc:  # LAMMPS raises plain Exception
             raise DEMError(f"LAMMPS: {exc}") from exc
 
     def _create(self, x, y, bod: dict) -> None:
@@ -152,7 +152,7 @@ class LammpsChute:
         pre = "yes" if self._setup_needed else "no"
         try:
             self.lmp.command(f"run {int(nsteps)} pre {pre} post no")
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:  # LAMMPS raises plain Exception
             raise DEMError(f"LAMMPS at t = {self.time:.2f}: {exc}") from exc
         self._setup_needed = False
         # the grains' angles, which LAMMPS does not keep: trapezoid rule over the run

@@ -45,7 +45,7 @@ def contacts(pair_vals, pair_ids, pos_by_id: np.ndarray, radius_by_id: np.ndarra
         raise RuntimeError(f"LAMMPS pair/local ({len(vals)}) and property/local "
                            f"({len(ids)}) list different pairs")
     i, j = ids[:, 0], ids[:, 1]
-    ci, cj = codes[i], codes[j]
+    ci = codes[i]
     dist = vals[:, 0]
     fx, fy = vals[:, 1] + vals[:, 3], vals[:, 2] + vals[:, 4]
     # make a always a grain: swap where only j is one (force on j = - force on i)
