@@ -1,6 +1,7 @@
 """LammpsChute: the pymunk Chute's interface (chuteflow.dem.Chute) on a LAMMPS instance."""
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
@@ -184,10 +185,44 @@ class LammpsChute:
         """Every touching pair: grain a, partner (grain index or WALL/PLATE/LID), the force
         on a from the partner, contact point and overlap (export.contacts)."""
         L = self._lammps
-        vals = self.lmp.numpy.extract_compute("pairs", L.LMP_STYLE_LOCAL, L.LMP_TYPE_ARRAY)
-        ids = self.lmp.numpy.extract_compute("pair_ids", L.LMP_STYLE_LOCAL, L.LMP_TYPE_ARRAY)
+        if self._setup_needed:   # before the first run the neighbour lists do not exist
+            self._commands(["run 0 post no"])
+            self._setup_needed = False
+        # an empty local compute has no array: extracting it would dereference NULL
+        if not self.lmp.extract_compute("pairs", L.LMP_STYLE_LOCAL, L.LMP_SIZE_ROWS):
+            return export.contacts(None, None, None, None, self.codes)
+        with self._half_step_velocities():
+            vals = np.array(self.lmp.numpy.extract_compute("pairs", L.LMP_STYLE_LOCAL,
+                                                           L.LMP_TYPE_ARRAY))
+            ids = np.array(self.lmp.numpy.extract_compute("pair_ids", L.LMP_STYLE_LOCAL,
+                                                          L.LMP_TYPE_ARRAY))
         pos = self._by_id("x")[:, :2]
         return export.contacts(vals, ids, pos, self.radius_by_id, self.codes)
+
+    @contextlib.contextmanager
+    def _half_step_velocities(self):
+        """Velocities and spins of the last force evaluation while pair/local reads the
+        contacts.  Velocity Verlet evaluates the forces at x(t+dt) with v(t+dt/2); pair/local
+        (the pair style's single()) uses the current v(t+dt), which with gamma_n ~ 200
+        misstates the damping part of a contact force by ~10% (measured on a grain sliding
+        on the plate).  Going back half a kick, v - dt f / 2m (and spin, torque / I),
+        reproduces the applied forces; the velocities are restored afterwards."""
+        np_ = self.lmp.numpy
+        v, f, m = np_.extract_atom("v"), np_.extract_atom("f"), np_.extract_atom("rmass")
+        w, tq, rad = np_.extract_atom("omega"), np_.extract_atom("torque"), np_.extract_atom("radius")
+        types = self._types_local()
+        moving = (types == script.GRAIN) | (types == script.LID_T)
+        v0, w0 = v[moving].copy(), w.copy()
+        half = 0.5 * self.numerics.dt
+        v[moving] -= half * f[moving] / m[moving, None]
+        if not self._build["rotation_blocked"]:
+            grain = types == script.GRAIN
+            w[grain, 2] -= half * tq[grain, 2] / (0.5 * m[grain] * rad[grain] ** 2)
+        try:
+            yield
+        finally:
+            v[moving] = v0
+            w[:] = w0
 
     def set_lid_force(self, force: float) -> None:
         """Change the constant force pressing the lid down the channel (lid servo)."""
