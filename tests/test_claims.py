@@ -27,7 +27,7 @@ import math  # noqa: E402
 
 import xarray as xr  # noqa: E402
 from chuteflow import claims, verdicts  # noqa: E402
-from chuteflow.config import STAGE_MODULES  # noqa: E402
+from chuteflow.config import STAGE_MODULES, engine_modules  # noqa: E402
 
 
 def beta_table(beta, se, d10=None, widths=(10, 16, 28, 44)):
@@ -141,10 +141,16 @@ def test_stage_code_versions_follow_the_imports():
     assert "io.py" not in STAGE_MODULES["figures"]
     # simulate fits single windows for a precision target (shearzone, lsq), never the fit
     # stage's own module: editing fits.py reruns fits, not the DEM
-    assert set(STAGE_MODULES["simulate"]) == {
-        "dem.py", "scene.py", "shearzone.py", "lsq.py", "column.py",
+    pymunk_run = {
+        "scene.py", "shearzone.py", "lsq.py", "column.py",
+        *(f"dem/{m}.py" for m in ("__init__", "chute", "export", "geometry", "guards", "params")),
         *(f"simulate/{m}.py" for m in ("__init__", "checkpoint", "driver", "lid", "runfile",
                                        "sampling", "steady"))}
+    assert set(engine_modules("simulate", "pymunk")) == pymunk_run
+    # a LAMMPS run executes its engine besides: editing it reruns LAMMPS runs only
+    lammps_run = set(engine_modules("simulate", "lammps"))
+    assert pymunk_run < lammps_run and all(m.startswith("dem_lammps/")
+                                           for m in lammps_run - pymunk_run)
     assert "fits.py" not in STAGE_MODULES["simulate"]
 
 

@@ -82,10 +82,22 @@ def code_syntax(source: str) -> str:
     return ast.dump(tree, annotate_fields=False, include_attributes=False)
 
 
-def code_version(stage: str) -> str:
-    """Hash of the syntax trees (docstrings dropped) of the modules `stage` runs."""
+# Modules only one DEM engine runs: a pymunk run's code version leaves the LAMMPS engine out
+# (the driver imports it only for `simulate.engine: lammps`), so editing it reruns no pymunk run.
+ENGINE_ONLY = {"lammps": "dem_lammps/"}
+
+
+def engine_modules(stage: str, engine: str = "pymunk") -> tuple[str, ...]:
+    """The modules of `stage` a run with `engine` executes."""
+    other = tuple(pfx for e, pfx in ENGINE_ONLY.items() if e != engine)
+    return tuple(m for m in STAGE_MODULES[stage] if not m.startswith(other))
+
+
+def code_version(stage: str, engine: str = "pymunk") -> str:
+    """Hash of the syntax trees (docstrings dropped) of the modules `stage` runs (with
+    `engine`, for the DEM stages)."""
     h = hashlib.sha256()
-    for name in STAGE_MODULES[stage]:
+    for name in engine_modules(stage, engine):
         h.update(name.encode())
         h.update(code_syntax((_HERE / name).read_text()).encode())
     return h.hexdigest()[:16]

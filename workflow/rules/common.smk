@@ -57,6 +57,13 @@ def per_attempt(base):
 
 
 # --- simulate -------------------------------------------------------------------------
+def simulate_code(wildcards):
+    """The simulate stage's code version for this scene's engine."""
+    return code_version(
+        "simulate", simulate_params(wildcards)["simulate"].get("engine", "pymunk")
+    )
+
+
 def simulate_params(wildcards):
     """This scene's simulate section (wide bins take `wide_numerics`, see
     chuteflow.simulate.scene_params) and the physics."""

@@ -17,6 +17,6 @@ rule simulate:
         mem_mb=per_attempt(1000),
     params:
         cfg=simulate_params,
-        code=code_version("simulate"),
+        code=simulate_code,
     script:
         "../scripts/simulate.py"

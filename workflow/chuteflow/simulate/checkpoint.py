@@ -92,4 +92,4 @@ def checkpoint_for(out_path, scene: Scene, cfg: dict, packing: xr.Dataset) -> Ch
     state made by other code."""
     return Checkpoint.for_output(out_path, scene.id, cfg["physics"], cfg["simulate"],
                                  packing.attrs.get("title"), int(packing.sizes["grain"]),
-                                 code_version("simulate"))
+                                 code_version("simulate", cfg["simulate"].get("engine", "pymunk")))
