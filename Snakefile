@@ -28,6 +28,6 @@ rule all:
     default_target: True
     input:
         ALL_FIGURES,
-        "results/summary.csv",
-        "results/model/predictions.nc",
-        "results/fits/beta_vs_width.nc",
+        RESULTS + "summary.csv",
+        RESULTS + "model/predictions.nc",
+        RESULTS + "fits/beta_vs_width.nc",

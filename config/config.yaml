@@ -1,6 +1,7 @@
 # Full reproduction of Pouliquen & Gutfraind (1996): four widths, four tilts.
 # The one source of every default: a --configfile is merged over this file. Every key is
 # documented in config/schema/config.schema.yaml and config/README.md (generated from it).
+run_name: ""                    # results root: results/ ("") or results/<run_name>/
 scenes:
   widths: [10, 16, 28, 44]      # 2b in mean grain diameters d (paper Fig. 5)
   tilts: [0, 33, 45, 59.2]      # theta in degrees, at tilt_width (paper Fig. 13)

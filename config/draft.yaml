@@ -4,6 +4,7 @@
 # made; β's standard error rests on the windows of one seed only (no seed-to-seed part), and
 # 4 windows are the fewest that weight the model fits (model.MIN_WEIGHT_SAMPLES). What it
 # costs and achieves, measured: README "Accuracy on demand" (python -m chuteflow presets-table).
+run_name: draft                # results/draft/: beside the default run's results/
 scenes:
   seeds: [1]
 simulate:

@@ -5,6 +5,7 @@
 # few-seed presets' errors rest on, and its two seed halves the split-half check
 # (python -m chuteflow realisation-check).  Cost: README "Presets"; its small outputs are
 # committed under studies/widths/.
+run_name: widths                # results/widths/: beside the default run's results/
 scenes:
   widths: [10, 16, 28, 44]
   tilts: []

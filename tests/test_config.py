@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 from chuteflow import configdoc
-from chuteflow.config import ConfigError, check
-from conftest import ROOT, copy_workflow, run_snakemake
+from chuteflow.config import ConfigError, check, results_root
+from conftest import ROOT, copy_workflow, dry_run_outputs, run_snakemake
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
@@ -153,3 +153,22 @@ def test_snakemake_fails_before_any_job(tmp_path, cfg, key, value, needle):
     assert res.returncode != 0
     assert needle in res.stdout + res.stderr
     assert not (wd / "results").exists()
+
+
+@pytest.mark.workflow
+def test_presets_write_below_their_own_results_root(tmp_path):
+    # a named preset (run_name) writes below results/<run_name>/, the default below results/
+    wd = copy_workflow(tmp_path)
+    widths = dry_run_outputs(wd, "--configfile", "config/widths.yaml")
+    assert widths and all(o.startswith("results/widths/") for o in widths)
+    default = dry_run_outputs(wd)
+    assert default and not any(o.startswith("results/widths/") for o in default)
+    assert all(o.startswith("results/") for o in default)
+
+
+@pytest.mark.parametrize("name", ["a/b", "..", "."])
+def test_a_run_name_that_is_not_a_folder_name_is_refused(name):
+    with pytest.raises(ConfigError, match="run_name"):
+        results_root({"run_name": name})
+    assert results_root({"run_name": ""}) == "results/"
+    assert results_root({"run_name": "paper"}) == "results/paper/"

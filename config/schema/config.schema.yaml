@@ -36,6 +36,10 @@ $defs:
                               description: "steps a separated contact keeps its Chipmunk arbiter (Chipmunk's default 3); a contact re-forming within them reports an impulse it did not apply and may pull (a solver artifact), 1 drops separated contacts at once so that every band force budget closes exactly; packings keep 3 (unchanged)"}
     required: [dt, iterations, collision_slop, collision_bias, spatial_order, spatial_hash_above, threads]
 properties:
+  run_name:
+    type: string
+    pattern: "^[A-Za-z0-9_.-]*$"
+    description: "the results root: results/ when empty, results/<run_name>/ otherwise, so that presets (draft, default, paper, widths) sit side by side instead of overwriting one another (PyPSA-Eur's run: name); not part of any rule's parameters, so renaming reruns nothing that exists under the new root"
   scenes:
     type: object
     additionalProperties: false

@@ -103,6 +103,16 @@ def code_version(stage: str, engine: str = "pymunk") -> str:
     return h.hexdigest()[:16]
 
 
+def results_root(config: dict) -> str:
+    """The results root of a run: results/, or results/<run_name>/ for a named preset
+    (PyPSA-Eur's `run: name`), so that presets do not overwrite one another."""
+    name = config.get("run_name") or ""
+    if "/" in name or name in (".", ".."):
+        raise ConfigError(f"run_name must be a plain folder name (letters, digits, _ . -), "
+                          f"got {name!r}")
+    return f"results/{name}/" if name else "results/"
+
+
 def check(config: dict) -> None:
     """Cross-key checks the schema cannot express; messages name the keys."""
     sc, ph, mo = config["scenes"], config["physics"], config["model"]

@@ -7,6 +7,7 @@ from chuteflow.config import (
     groups,
     calibration_group,
     code_version,
+    results_root,
     scene_group,
     simulate_runtime_minutes,
 )
@@ -14,6 +15,7 @@ from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
 from chuteflow.scene import scene_params
 
 check(config)
+RESULTS = results_root(config)  # results/ or results/<run_name>/
 
 GROUPS = groups(config)  # scene group -> scenes (one per seed)
 GROUP_IDS = sorted(GROUPS)
@@ -90,16 +92,18 @@ def simulate_runtime(wildcards, attempt):
 # --- figures --------------------------------------------------------------------------
 # The list of figures and their inputs: chuteflow.figure_registry.
 FIGURE_INPUTS = {
-    f.name: _figure_registry.resolve(f.inputs, SCENE_SETS)
+    f.name: _figure_registry.resolve(f.inputs, SCENE_SETS, RESULTS.rstrip("/"))
     for f in _figure_registry.FIGURES
 }
 ALL_FIGURES = [
-    f"results/figures/{f.name}.{ext}"
+    f"{RESULTS}figures/{f.name}.{ext}"
     for f in _figure_registry.FIGURES
     if f.in_all
     for ext in ("png", "pdf")
 ]
-CLAIMS_INPUTS = _figure_registry.resolve(_figure_registry.CLAIMS_INPUTS, SCENE_SETS)
+CLAIMS_INPUTS = _figure_registry.resolve(
+    _figure_registry.CLAIMS_INPUTS, SCENE_SETS, RESULTS.rstrip("/")
+)
 
 
 def figure_inputs(wildcards):
@@ -136,6 +140,6 @@ def tradeoff_point_params(wildcards):
 
 def tradeoff_point_runs(wildcards):
     return [
-        f"results/tradeoff/runs/{_tradeoff.run_source(TRADEOFF['points'], wildcards.point, s)}.nc"
+        f"{RESULTS}tradeoff/runs/{_tradeoff.run_source(TRADEOFF['points'], wildcards.point, s)}.nc"
         for s in _tradeoff.point_seeds(tradeoff_point(wildcards.point))
     ]

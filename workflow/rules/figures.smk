@@ -9,16 +9,16 @@ rule figure:
         unpack(figure_inputs),
     output:
         png=report(
-            "results/figures/{name}.png",
+            RESULTS + "figures/{name}.png",
             caption="../report/figures.rst",
             category="Figures",
             labels={"figure": "{name}"},
         ),
-        pdf="results/figures/{name}.pdf",
+        pdf=RESULTS + "figures/{name}.pdf",
     log:
-        "results/logs/figures/{name}.log",
+        RESULTS + "logs/figures/{name}.log",
     benchmark:
-        "results/benchmarks/figures/{name}.tsv"
+        RESULTS + "benchmarks/figures/{name}.tsv"
     wildcard_constraints:
         name="|".join(FIGURE_INPUTS),
     params:
@@ -34,11 +34,13 @@ rule claims:
     input:
         **CLAIMS_INPUTS,
     output:
-        report("results/summary.csv", caption="../report/claims.rst", category="Claims"),
+        report(
+            RESULTS + "summary.csv", caption="../report/claims.rst", category="Claims"
+        ),
     log:
-        "results/logs/figures/claims.log",
+        RESULTS + "logs/figures/claims.log",
     benchmark:
-        "results/benchmarks/figures/claims.tsv"
+        RESULTS + "benchmarks/figures/claims.tsv"
     params:
         figure="claims",
         cfg=params_of("figures"),

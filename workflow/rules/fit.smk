@@ -1,15 +1,15 @@
 rule fit_scene:
     """Plug-plus-parabola fit (section III): beta, U_inf, U_s per wall, bootstrap CI."""
     input:
-        profile="results/profiles/{group}.nc",
+        profile=RESULTS + "profiles/{group}.nc",
         # a seed-level variance study (fit.seed_variance): errors of few-seed runs
         seed_variance=config["fit"]["seed_variance"] or [],
     output:
-        "results/fits/{group}.nc",
+        RESULTS + "fits/{group}.nc",
     log:
-        "results/logs/fit/{group}.log",
+        RESULTS + "logs/fit/{group}.log",
     benchmark:
-        "results/benchmarks/fit/{group}.tsv"
+        RESULTS + "benchmarks/fit/{group}.tsv"
     params:
         cfg=params_of("fit"),
         code=code_version("fit"),
@@ -20,13 +20,13 @@ rule fit_scene:
 rule beta_vs_width:
     """Shear-zone thickness against bin width (paper Fig. 6)."""
     input:
-        [f"results/fits/{g}.nc" for g in VERTICAL_FREE],
+        [f"{RESULTS}fits/{g}.nc" for g in VERTICAL_FREE],
     output:
-        "results/fits/beta_vs_width.nc",
+        RESULTS + "fits/beta_vs_width.nc",
     log:
-        "results/logs/fit/beta_vs_width.log",
+        RESULTS + "logs/fit/beta_vs_width.log",
     benchmark:
-        "results/benchmarks/fit/beta_vs_width.tsv"
+        RESULTS + "benchmarks/fit/beta_vs_width.tsv"
     params:
         cfg=params_of("fit"),
         code=code_version("fit"),

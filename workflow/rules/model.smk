@@ -1,18 +1,18 @@
 rule model_fit:
     """alpha, dtau of eq. 4 fitted at the calibration scene (or globally)."""
     input:
-        calibration=f"results/profiles/{CALIBRATION}.nc",
+        calibration=f"{RESULTS}profiles/{CALIBRATION}.nc",
         profiles=lambda wc: (
-            [f"results/profiles/{g}.nc" for g in GROUP_IDS]
+            [f"{RESULTS}profiles/{g}.nc" for g in GROUP_IDS]
             if config["model"]["global_fit"]
             else []
         ),
     output:
-        "results/model/params.nc",
+        RESULTS + "model/params.nc",
     log:
-        "results/logs/model/params.log",
+        RESULTS + "logs/model/params.log",
     benchmark:
-        "results/benchmarks/model/params.tsv"
+        RESULTS + "benchmarks/model/params.tsv"
     params:
         cfg=params_of("model"),
         code=code_version("model"),
@@ -23,14 +23,14 @@ rule model_fit:
 rule model_predict:
     """Predictions of every scene with the calibrated parameters; errors per scene."""
     input:
-        params="results/model/params.nc",
-        profiles=[f"results/profiles/{g}.nc" for g in GROUP_IDS],
+        params=RESULTS + "model/params.nc",
+        profiles=[f"{RESULTS}profiles/{g}.nc" for g in GROUP_IDS],
     output:
-        "results/model/predictions.nc",
+        RESULTS + "model/predictions.nc",
     log:
-        "results/logs/model/predictions.log",
+        RESULTS + "logs/model/predictions.log",
     benchmark:
-        "results/benchmarks/model/predictions.tsv"
+        RESULTS + "benchmarks/model/predictions.tsv"
     params:
         cfg=params_of("model"),
         code=code_version("model"),
@@ -41,13 +41,13 @@ rule model_predict:
 rule dtau_laws:
     """dtau per scene and dtau = const against dtau proportional to the mean stress."""
     input:
-        profiles=[f"results/profiles/{g}.nc" for g in GROUP_IDS],
+        profiles=[f"{RESULTS}profiles/{g}.nc" for g in GROUP_IDS],
     output:
-        "results/model/dtau_laws.nc",
+        RESULTS + "model/dtau_laws.nc",
     log:
-        "results/logs/model/dtau_laws.log",
+        RESULTS + "logs/model/dtau_laws.log",
     benchmark:
-        "results/benchmarks/model/dtau_laws.tsv"
+        RESULTS + "benchmarks/model/dtau_laws.tsv"
     params:
         cfg=params_of("model"),
         code=code_version("model"),
@@ -58,13 +58,13 @@ rule dtau_laws:
 rule ngf_fit:
     """Nonlocal granular fluidity fitted at the same calibration scene (issue 9)."""
     input:
-        calibration=f"results/profiles/{CALIBRATION}.nc",
+        calibration=f"{RESULTS}profiles/{CALIBRATION}.nc",
     output:
-        "results/model/ngf_params.nc",
+        RESULTS + "model/ngf_params.nc",
     log:
-        "results/logs/model/ngf_params.log",
+        RESULTS + "logs/model/ngf_params.log",
     benchmark:
-        "results/benchmarks/model/ngf_params.tsv"
+        RESULTS + "benchmarks/model/ngf_params.tsv"
     params:
         cfg=params_of("ngf"),
         code=code_version("ngf"),
@@ -75,15 +75,15 @@ rule ngf_fit:
 rule ngf_predict:
     """NGF predictions of every scene, errors side by side with the Eyring model's."""
     input:
-        params="results/model/ngf_params.nc",
-        eyring="results/model/predictions.nc",
-        profiles=[f"results/profiles/{g}.nc" for g in GROUP_IDS],
+        params=RESULTS + "model/ngf_params.nc",
+        eyring=RESULTS + "model/predictions.nc",
+        profiles=[f"{RESULTS}profiles/{g}.nc" for g in GROUP_IDS],
     output:
-        "results/model/ngf_predictions.nc",
+        RESULTS + "model/ngf_predictions.nc",
     log:
-        "results/logs/model/ngf_predictions.log",
+        RESULTS + "logs/model/ngf_predictions.log",
     benchmark:
-        "results/benchmarks/model/ngf_predictions.tsv"
+        RESULTS + "benchmarks/model/ngf_predictions.tsv"
     params:
         cfg=params_of("ngf"),
         code=code_version("ngf"),

@@ -2,11 +2,11 @@ rule pack:
     """Random deposition of one width's grains, settled under gravity (reused by every
     tilt and variant of the width)."""
     output:
-        "results/packings/{packing}.nc",
+        RESULTS + "packings/{packing}.nc",
     log:
-        "results/logs/pack/{packing}.log",
+        RESULTS + "logs/pack/{packing}.log",
     benchmark:
-        "results/benchmarks/pack/{packing}.tsv"
+        RESULTS + "benchmarks/pack/{packing}.tsv"
     resources:
         # longest measured 3.3 min (2b = 44), RSS 0.11 GB
         runtime=per_attempt(15),

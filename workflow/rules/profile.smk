@@ -1,13 +1,13 @@
 rule profile:
     """Coarse-grained u, C, stresses and stress fluctuations, all seeds of a scene."""
     input:
-        runs=lambda wc: [f"results/runs/{s.id}.nc" for s in GROUPS[wc.group]],
+        runs=lambda wc: [f"{RESULTS}runs/{s.id}.nc" for s in GROUPS[wc.group]],
     output:
-        "results/profiles/{group}.nc",
+        RESULTS + "profiles/{group}.nc",
     log:
-        "results/logs/profile/{group}.log",
+        RESULTS + "logs/profile/{group}.log",
     benchmark:
-        "results/benchmarks/profile/{group}.tsv"
+        RESULTS + "benchmarks/profile/{group}.tsv"
     resources:
         # under a minute per group; largest RSS 0.8 GB (2b = 44, README)
         runtime=per_attempt(10),

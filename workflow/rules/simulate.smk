@@ -1,13 +1,13 @@
 rule simulate:
     """Plate-driven DEM run of one scene until steady state plus the measured windows."""
     input:
-        packing=lambda wc: f"results/packings/{Scene.parse(wc.scene).packing_id}.nc",
+        packing=lambda wc: f"{RESULTS}packings/{Scene.parse(wc.scene).packing_id}.nc",
     output:
-        "results/runs/{scene}.nc",
+        RESULTS + "runs/{scene}.nc",
     log:
-        "results/logs/simulate/{scene}.log",
+        RESULTS + "logs/simulate/{scene}.log",
     benchmark:
-        "results/benchmarks/simulate/{scene}.tsv"
+        RESULTS + "benchmarks/simulate/{scene}.tsv"
     # Chipmunk's threaded solver (simulate.numerics.threads: 2) uses a second core
     threads: config["simulate"]["numerics"]["threads"]
     resources:

@@ -6,11 +6,11 @@
 rule tradeoff_run:
     """Pack and simulate one seed of a study point, timed (a guard's stop is recorded)."""
     output:
-        "results/tradeoff/runs/{run}.nc",
+        RESULTS + "tradeoff/runs/{run}.nc",
     log:
-        "results/logs/tradeoff/runs/{run}.log",
+        RESULTS + "logs/tradeoff/runs/{run}.log",
     benchmark:
-        "results/benchmarks/tradeoff/runs/{run}.tsv"
+        RESULTS + "benchmarks/tradeoff/runs/{run}.tsv"
     resources:
         # longest measured 27 min per seed (2b = 44 at dt 0.01, V 0.05), RSS 0.2 GB
         runtime=per_attempt(60),
@@ -27,11 +27,11 @@ rule tradeoff_point:
     input:
         tradeoff_point_runs,
     output:
-        "results/tradeoff/points/{point}.nc",
+        RESULTS + "tradeoff/points/{point}.nc",
     log:
-        "results/logs/tradeoff/{point}.log",
+        RESULTS + "logs/tradeoff/{point}.log",
     benchmark:
-        "results/benchmarks/tradeoff/{point}.tsv"
+        RESULTS + "benchmarks/tradeoff/{point}.tsv"
     resources:
         # coarse-grains up to 4 seeds x 12 windows at once (profile-like memory)
         runtime=per_attempt(15),
@@ -46,13 +46,13 @@ rule tradeoff_point:
 rule tradeoff_summary:
     """Errors against the reference, cost, Pareto front."""
     input:
-        [f"results/tradeoff/points/{p}.nc" for p in TRADEOFF_POINTS],
+        [f"{RESULTS}tradeoff/points/{p}.nc" for p in TRADEOFF_POINTS],
     output:
-        "results/tradeoff/summary.nc",
+        RESULTS + "tradeoff/summary.nc",
     log:
-        "results/logs/tradeoff/summary.log",
+        RESULTS + "logs/tradeoff/summary.log",
     benchmark:
-        "results/benchmarks/tradeoff/summary.tsv"
+        RESULTS + "benchmarks/tradeoff/summary.tsv"
     params:
         cfg={"tradeoff": {"reference": TRADEOFF["reference"]}},
         code=code_version("tradeoff"),
