@@ -4,13 +4,14 @@ PYTHONPATH=workflow nice -n 15 python studies/lammps/compare.py"""
 import copy
 import io
 import time
+from pathlib import Path
 
 import numpy as np
 import yaml
 from chuteflow import pack, simulate
 from chuteflow.scene import Scene
 
-cfg = yaml.safe_load(open("config/smoke.yaml"))
+cfg = yaml.safe_load(Path("config/smoke.yaml").read_text())
 sc = Scene.parse("w10_t0_lid_free_s1")
 pk = pack.make_packing(Scene(10, 0, 1, column="lid"), cfg["pack"], cfg["physics"], io.StringIO())
 out = {}

@@ -20,10 +20,9 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from chuteflow.io import open_dataset  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from chuteflow.io import open_dataset
 
 HERE = Path(__file__).resolve().parent
 BEFORE = HERE.parent / "widths"
@@ -49,8 +48,9 @@ def _groups(study: Path) -> dict[str, Path]:
 
 
 def table(after: dict, before: dict) -> str:
-    rows = ["| 2b | seeds × windows (2 × 2b / 2b) | quantity | band 2 × 2b from the ends | "
-            "band 2b from the ends | z |", "|---|---|---|---|---|---|"]
+    head = ("| 2b | seeds × windows (2 × 2b / 2b) | quantity | band 2 × 2b from the ends | "
+            "band 2b from the ends | z |")
+    rows = [head, "|---|---|---|---|---|---|"]
     for g in sorted(after, key=lambda s: int(s[1:].split("_")[0])):
         if g not in before:
             continue
