@@ -96,7 +96,7 @@ fit:
   bootstrap_seed: 0
   weighting: floored              # pooled noise + the misfit floor (chi2/dof = 1)
   smooth_bins: 5
-  seed_variance: null              # the widths campaign's, once it exists
+  seed_variance: studies/widths/seed_variance.nc  # the widths campaign's: few-seed runs report the error it implies
 
 model:
   calibration_width: 16

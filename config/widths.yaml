@@ -13,3 +13,6 @@ scenes:
   blocked_widths: []
 simulate:
   measure_windows: 4
+
+fit:
+  seed_variance: null           # the campaign's errors are its own (it makes the variance file)

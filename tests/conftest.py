@@ -34,6 +34,11 @@ def copy_workflow(dest: Path) -> Path:
             shutil.copytree(src, dest / item, ignore=shutil.ignore_patterns("__pycache__"))
         else:
             shutil.copy2(src, dest / item)
+    # the committed study file the default config's fit stage reads (fit.seed_variance)
+    var = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["fit"]["seed_variance"]
+    if var:
+        (dest / var).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / var, dest / var)
     return dest
 
 
