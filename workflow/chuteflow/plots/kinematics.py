@@ -9,9 +9,10 @@ import numpy as np
 
 from .. import fits as fitmod
 from .. import paper
-from ..io import open_dataset
+from ..claims_paper import concentration_layer
+from ..io import open_dataset, params_of
 from ..verdicts import label
-from .common import finish_grid, open_profiles, panels, save
+from .common import band, finish_grid, open_profiles, panels, save, scene_title
 
 
 def fig_velocity(inp, outputs, cfg):
@@ -100,19 +101,50 @@ def fig_beta(inp, outputs, cfg):
 
 
 def fig_concentration(inp, outputs, cfg):
-    """Fig. 7: concentration profiles (the experiment's 1.5 d sliding box)."""
+    """Fig. 7: concentration profiles, the experiment's sliding box beside the kernel's, with
+    the dilated wall layer's thickness (the claims table's measure) and the paper's ≈ 10 d."""
     profs = sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
-    fig, axes = panels(len(profs), 2.3)
+    fig, axes = panels(len(profs), 2.5)
     for ax, d in zip(axes.flat, profs):
-        b = float(d.attrs["half_width"])
-        y = d["y"].values
-        c, se = d["C"].values, d["C_se"].values
-        ax.fill_between(y, c - 2 * se, c + 2 * se, color="0.8", lw=0)
-        ax.plot(y, c, "k-", lw=1, label="box 1.5 d")
-        ax.plot(y, d["C_kernel"].values, "C0--", lw=0.8, label="kernel")
-        ax.set_xlim(-b, b)
-        ax.set_title(label(d))
-        ax.set_xlabel("y (d)")
-    axes[0, 0].set_ylabel("concentration C")
-    axes[0, 0].legend(loc="lower center")
-    finish_grid(fig, axes, len(profs), "Concentration profiles (cf. paper Fig. 7)", outputs, cfg["dpi"])
+        _concentration_panel(ax, d, claimed=d is profs[-1])
+    axes[0, 0].set_ylabel("concentration C (area fraction)")
+    handles, labels = axes.flat[len(profs) - 1].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=7, frameon=False)
+    finish_grid(fig, axes, len(profs), "Concentration profiles across the vertical bins "
+                "(cf. paper Fig. 7); bands: ±2 standard errors of the seeds", outputs, cfg["dpi"])
+
+
+def _concentration_panel(ax, d, claimed=False):
+    """One bin: box and kernel C with their bands, the region within half a box of each
+    wall (where the two measure different things, see the caption), the wall layer."""
+    b = float(d.attrs["half_width"])
+    y = d["y"].values
+    prof = params_of(d).get("profile", {})
+    box, kw = prof.get("box_width", math.nan), prof.get("kernel_width", math.nan)
+    band(ax, y, d["C_kernel"], d["C_kernel_se"], color="C0", alpha=0.25)
+    ax.plot(y, d["C_kernel"].values, "C0--", lw=0.8,
+            label=f"Gaussian kernel (s.d. {kw:g} d) on grain centres")
+    band(ax, y, d["C"], d["C_se"])
+    ax.plot(y, d["C"].values, "k-", lw=1, label=f"sliding box {box:g} d (experiment's)")
+    for side in (-1, 1):
+        ax.axvspan(side * b, side * (b - box / 2), color="C1", alpha=0.15, lw=0,
+                   label="within half a box of a wall" if side < 0 else None)
+    layer = concentration_layer(d)
+    plateau = float(np.mean(d["C"].values[np.abs(y) <= b / 4]))
+    ax.hlines(plateau, -b / 4, b / 4, color="C3", lw=1.5, label="plateau (|y| ≤ b/4)")
+    if np.isfinite(layer):
+        for side in (-1, 1):
+            ax.axvline(side * (b - layer), color="C3", ls="-.", lw=0.9,
+                       label="our layer: C 95% of the way to the plateau" if side < 0 else None)
+        ax.text(0.5, 0.04, f"our layer {layer:.1f} d" + (" (claims table)" if claimed else ""),
+                transform=ax.transAxes, ha="center", fontsize=7, color="C3",
+                bbox=dict(fc="white", ec="none", alpha=0.85, pad=1))
+    paper_y = b - paper.CONCENTRATION_LAYER
+    if paper_y > 0:
+        for side in (-1, 1):
+            ax.axvline(side * paper_y, color="C2", ls=":", lw=1.2,
+                       label=f"paper's layer ≈ {paper.CONCENTRATION_LAYER:g} d"
+                       if side < 0 else None)
+    ax.set_xlim(-b, b)
+    ax.set_title(scene_title(d))
+    ax.set_xlabel("y (d)")
