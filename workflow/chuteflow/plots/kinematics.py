@@ -105,13 +105,15 @@ def fig_concentration(inp, outputs, cfg):
     the dilated wall layer's thickness (the claims table's measure) and the paper's ≈ 10 d."""
     profs = sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
     fig, axes = panels(len(profs), 2.5)
+    fig.set_figwidth(max(fig.get_figwidth(), 7.0))   # room for the legend with few bins
     for ax, d in zip(axes.flat, profs):
         _concentration_panel(ax, d, claimed=d is profs[-1])
     axes[0, 0].set_ylabel("concentration C (area fraction)")
     handles, labels = axes.flat[len(profs) - 1].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=7, frameon=False)
+    fig.legend(handles, labels, loc="outside lower center", ncol=3 if len(profs) > 2 else 2,
+               fontsize=7, frameon=False)
     finish_grid(fig, axes, len(profs), "Concentration profiles across the vertical bins "
-                "(cf. paper Fig. 7); bands: ±2 standard errors of the seeds", outputs, cfg["dpi"])
+                "(cf. paper Fig. 7)\nbands: ±2 standard errors of the seeds", outputs, cfg["dpi"])
 
 
 def _concentration_panel(ax, d, claimed=False):

@@ -11,32 +11,37 @@ import numpy as np
 from .. import model
 from ..io import open_dataset
 from ..verdicts import label
-from .common import open_profiles, save
+from .common import band, open_profiles, save, scene_title, seed_mean_se, window_seeds
 
 
 def fig_stress_theory(inp, outputs, cfg):
-    """Fig. 8 and 14: mean shear stress and yield stress, theory and our DEM."""
+    """Fig. 8 and 14: mean shear stress and yield stress, theory and our DEM (±2 se)."""
     profs = open_profiles(inp["profiles"])
     par = open_dataset(inp["params"], stage="model")
     phi = float(par["phi_deg"])
-    fig, axes = plt.subplots(1, len(profs), figsize=(3.2 * len(profs), 2.8), squeeze=False)
+    n = len(profs)
+    fig, axes = plt.subplots(1, n, figsize=(max(3.3 * n, 4.4), 3.4), squeeze=False)
     for ax, d in zip(axes.flat, profs):
         b, tilt = float(d.attrs["half_width"]), float(d.attrs["tilt_deg"])
         yy = np.linspace(-b, b, 200)
         tau, taus = model.stresses(yy, b, tilt, phi)
-        ax.plot(yy, np.abs(tau), "k-", lw=1, label="|τ| theory (eq. 3/8)")
-        ax.plot(yy, taus, "k--", lw=1, label="τ_s theory")
+        ax.plot(yy, np.abs(tau), "k-", lw=1, label="|τ|, theory (eq. 3 / eq. 8)")
+        ax.plot(yy, taus, "k--", lw=1, label="yield stress τ_s, theory")
         y = d["y"].values
-        ax.plot(y, np.abs(d["tau"].values), "C3-", lw=1, label="|τ| DEM")
-        ax.plot(y, math.tan(math.radians(phi)) * d["sigma_y"].values, "C0-", lw=1,
-                label="tan φ σ_y DEM")
+        band(ax, y, np.abs(d["tau"].values), d["tau_se"], color="C3", alpha=0.3)
+        ax.plot(y, np.abs(d["tau"].values), "C3-", lw=1, label="|τ|, DEM")
+        mu = math.tan(math.radians(phi))
+        band(ax, y, mu * d["sigma_y"].values, mu * d["sigma_y_se"].values, color="C0", alpha=0.3)
+        ax.plot(y, mu * d["sigma_y"].values, "C0-", lw=1, label="tan φ σ_y, DEM")
         ax.set_xlabel("y (d)")
         ax.set_ylabel("stress (ρ g d)")
         ax.set_xlim(-b, b)
         ax.set_ylim(bottom=0)
-        ax.set_title(f"{label(d)}, φ = {phi:.1f}°")
-        ax.legend(fontsize=6)
-    fig.suptitle("Shear and yield stress across the bin (cf. paper Figs. 8 and 14)")
+        ax.set_title(f"{scene_title(d)}; model's φ = {phi:.1f}°", fontsize=8)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize=7, frameon=False)
+    fig.suptitle("Shear and yield stress across the bin, theory and DEM\n"
+                 "(cf. paper Figs. 8 and 14; bands: ±2 standard errors of the seeds)", fontsize=9)
     save(fig, outputs, cfg["dpi"])
 
 
@@ -78,105 +83,177 @@ def fig_force_network(inp, outputs, cfg):
 
 
 def fig_stress_profiles(inp, outputs, cfg):
-    """Fig. 10: measured tau, sigma_x, sigma_y across a vertical bin."""
+    """Fig. 10: measured tau, sigma_x, sigma_y across a vertical bin (±2 se)."""
     d = open_dataset(inp["profile"], stage="profile")
-    b = float(d.attrs["half_width"])
+    b, tilt = float(d.attrs["half_width"]), float(d.attrs["tilt_deg"])
     y = d["y"].values
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(6.0, 2.8))
-    a1.fill_between(y, d["tau"] - 2 * d["tau_se"], d["tau"] + 2 * d["tau_se"], color="0.8", lw=0)
-    a1.plot(y, d["tau"], "k-", lw=1, label="DEM τ")
-    a1.plot(y, y * math.cos(math.radians(float(d.attrs["tilt_deg"]))), "r--", lw=1,
-            label="eq. 3: τ = y")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(6.6, 3.3))
+    band(a1, y, d["tau"], d["tau_se"])
+    a1.plot(y, d["tau"], "k-", lw=1, label="DEM τ (band ±2 se)")
+    cos = math.cos(math.radians(tilt))
+    a1.plot(y, y * cos, "r--", lw=1, label="eq. 3: τ = y" + (" cos θ" if tilt else ""))
     a1.set_xlabel("y (d)")
-    a1.set_ylabel("τ (ρ g d)")
-    a1.legend()
-    a1.set_title(f"(a) shear stress; dτ/dy = {float(d['tau_slope']):.3f} away from walls",
-                 fontsize=8)
-    for name, mk in (("sigma_x", "s"), ("sigma_y", "o")):
-        a2.plot(y[::4], d[name].values[::4], mk, mfc="none", ms=3.5, color="k",
-                label={"sigma_x": "σ_x", "sigma_y": "σ_y"}[name])
+    a1.set_ylabel("shear stress τ (ρ g d)")
+    slope_se = cos * float(d["momentum_balance_se"]) if "momentum_balance_se" in d else math.nan
+    a1.set_title(f"(a) shear stress; dτ/dy = {float(d['tau_slope']):.3f} ± {2 * slope_se:.3f}\n"
+                 f"more than {float(d.attrs.get('wall_exclusion', 2)):g} d from the walls "
+                 f"(expected {cos:.3g})", fontsize=8)
+    step = 4   # one point a grain diameter (grid 0.25 d)
+    for name, mk, lab in (("sigma_x", "s", "σ_x (along the channel)"),
+                          ("sigma_y", "o", "σ_y (across the channel)")):
+        a2.errorbar(y[::step], d[name].values[::step], yerr=2 * d[name + "_se"].values[::step],
+                    fmt=mk, mfc="none", ms=3.5, color="k", lw=0.8, capsize=1.5, label=lab)
     a2.set_xlabel("y (d)")
+    a2.set_xlim(-b - 0.5, b + 0.5)
     a2.set_ylabel("normal stress (ρ g d)")
     a2.set_ylim(bottom=0)
-    a2.legend()
-    a2.set_title(f"(b) normal stresses; wall friction {float(d['wall_friction_angle_deg']):.1f}°",
-                 fontsize=8)
-    for a in (a1, a2):
-        a.set_xlim(-b, b)
-    fig.suptitle(f"Mean stresses, {label(d)} (cf. paper Fig. 10)")
+    h1, l1 = a1.get_legend_handles_labels()
+    h2, l2 = a2.get_legend_handles_labels()
+    fig.legend(h1 + h2, l1 + l2, loc="outside lower center", ncol=4, fontsize=7, frameon=False)
+    ang, ang_se = _wall_friction_angle(d)
+    a2.set_title(f"(b) normal stresses; effective wall friction\nangle "
+                 f"{ang:.1f} ± {2 * ang_se:.1f}° (wall contact forces)", fontsize=8)
+    a1.set_xlim(-b, b)
+    fig.suptitle(f"Mean stresses across the calibration bin, {scene_title(d)} (cf. paper Fig. 10);"
+                 " errors ±2 standard errors of the seeds", fontsize=8)
     save(fig, outputs, cfg["dpi"])
+
+
+def _wall_friction_angle(d):
+    """The profile's effective wall friction angle (mean of both walls) and its standard
+    error from the windows' wall friction coefficients."""
+    ang = float(d["wall_friction_angle_deg"])
+    if "wall_mu_lower_window" not in d:
+        return ang, math.nan
+    mu_w = 0.5 * (d["wall_mu_lower_window"].values + d["wall_mu_upper_window"].values)
+    mu, se = seed_mean_se(mu_w, window_seeds(d))
+    return ang, math.degrees(float(se) / (1 + float(mu) ** 2))
 
 
 def fig_fluctuations(inp, outputs, cfg):
-    """Measured shear-stress fluctuations against the fitted dtau."""
+    """Measured shear-stress fluctuations against the fitted dtau (±2 se everywhere)."""
     d = open_dataset(inp["profile"], stage="profile")
     par = open_dataset(inp["params"], stage="model")
     b = float(d.attrs["half_width"])
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(6.2, 2.8))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(6.6, 3.4))
     for j, ell in enumerate(d["cell_size"].values):
-        a1.plot(d["y"], d["tau_fluct_std"].values[j], lw=1, label=f"cells {ell:g} d")
-        a2.plot(d["dev_bin"], d["tau_fluct_hist"].values[j], lw=1, label=f"cells {ell:g} d")
-    a1.axhline(float(par["dtau"]), color="r", ls="--", lw=1,
-               label=f"fitted Δτ = {float(par['dtau']):.2f}")
+        band(a1, d["y"].values, d["tau_fluct_std"].values[j], d["tau_fluct_std_se"].values[j],
+             color=f"C{j}", alpha=0.3)
+        a1.plot(d["y"], d["tau_fluct_std"].values[j], color=f"C{j}", lw=1,
+                label=f"cells {ell:g} d × {ell:g} d")
+    dtau, dtau_se = float(par["dtau"]), float(par["dtau_se"]) if "dtau_se" in par else math.nan
+    a1.axhspan(dtau - 2 * dtau_se, dtau + 2 * dtau_se, color="r", alpha=0.15, lw=0)
+    a1.axhline(dtau, color="r", ls="--", lw=1,
+               label=f"model's fitted Δτ = {dtau:.2f} ± {2 * dtau_se:.2f}")
     a1.set_yscale("log")
+    plain_log_ticks(a1.yaxis)
     a1.set_xlabel("y (d)")
-    a1.set_ylabel("std of cell shear stress (ρ g d)")
+    a1.set_ylabel("s.d. of the cell shear stress (ρ g d)")
     a1.set_xlim(-b, b)
-    a1.legend(fontsize=6, loc="upper right", ncol=2)
     a1.set_title("(a) fluctuation magnitude across the bin", fontsize=8)
-    g = np.linspace(-5, 5, 200)
-    a2.plot(g, np.exp(-g ** 2 / 2) / math.sqrt(2 * math.pi), "k:", lw=1, label="Gaussian")
-    a2.set_yscale("log")
-    a2.set_ylim(1e-4, 1)
-    a2.set_xlabel("(τ_cell − ⟨τ⟩)/std")
-    a2.set_ylabel("pdf")
-    a2.legend(fontsize=6)
-    a2.set_title("(b) distribution (snapshots)", fontsize=8)
-    fig.suptitle(f"Stress fluctuations, {label(d)}")
+    _fluctuation_pdf(a2, d)
+    h1, l1 = a1.get_legend_handles_labels()
+    h2, l2 = a2.get_legend_handles_labels()
+    gauss = l2.index("Gaussian of unit variance")
+    fig.legend(h1 + [h2[gauss]], l1 + [l2[gauss]], loc="outside lower center", ncol=3,
+               fontsize=7, frameon=False)
+    fig.suptitle(f"Shear-stress fluctuations of square cells, {scene_title(d)}; "
+                 "errors ±2 standard errors of the seeds", fontsize=8)
     save(fig, outputs, cfg["dpi"])
+
+
+def _fluctuation_pdf(ax, d, merge=3):
+    """The pdf of the normalised cell deviations, `merge` of the stored bins to one, with
+    its standard error from the windows' pdfs."""
+    x = d["dev_bin"].values
+    k = merge if len(x) % merge == 0 else 1
+    xc = x.reshape(-1, k).mean(axis=1)
+    per_w = d["tau_fluct_hist_window"].values               # window, cell_size, dev_bin
+    per_w = per_w.reshape(*per_w.shape[:2], -1, k).mean(axis=-1)
+    mean, se = seed_mean_se(per_w, window_seeds(d))
+    for j, ell in enumerate(d["cell_size"].values):
+        ok = mean[j] > 0
+        ax.errorbar(xc[ok], mean[j][ok], yerr=2 * se[j][ok], fmt="o-", ms=2.5, lw=0.8,
+                    capsize=1.5, color=f"C{j}", label=f"cells {ell:g} d × {ell:g} d")
+    g = np.linspace(-5, 5, 200)
+    ax.plot(g, np.exp(-g ** 2 / 2) / math.sqrt(2 * math.pi), "k:", lw=1,
+            label="Gaussian of unit variance")
+    ax.set_yscale("log", nonpositive="mask")
+    ax.set_ylim(1e-4, 1)
+    ax.set_xlabel("normalised deviation (τ_cell − mean) / s.d.")
+    ax.set_ylabel("probability density")
+    ax.set_title(f"(b) distribution over snapshots (bins {k * (x[1] - x[0]):.1f} wide)",
+                 fontsize=8)
+
+
+def plain_log_ticks(axis):
+    """Log-axis ticks at 1, 2, 5 x 10^n written as plain numbers, no minor labels."""
+    axis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
 def fig_yield(inp, outputs, cfg):
-    """The picture behind eq. 4 tested directly: fraction of 3-d cells at yield across the
-    bin beside the shear rate |du/dy| (top), and the column-wide and local parts of the
-    cell shear-stress std against the cell size (bottom)."""
+    """The picture behind eq. 4 tested directly: across each vertical bin, the fraction of
+    3 d cells at yield (top) and the shear rate |du/dy| (middle), each on one scale for all
+    bins; the column-wide and local parts of the cell shear-stress s.d. against the cell
+    size (bottom). Everything ±2 se of the seeds."""
     profs = sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
     n = len(profs)
-    fig, axes = plt.subplots(2, n, figsize=(2.4 * n, 4.6), squeeze=False)
+    fig, axes = plt.subplots(3, max(n, 1), figsize=(2.4 * max(n, 2) + 0.4, 7.0), squeeze=False,
+                             sharey="row")
     for k, d in enumerate(profs):
-        ax, ax2 = axes[0, k], axes[1, k]
-        j = int(np.argmin(np.abs(d["cell_size"].values - 3.0)))
-        yb, u = d["y_bin"].values, d["u"].values
-        ax.plot(d["y"].values, d["yield_fraction"].values[j], "k-", lw=1.2,
-                label="cells at yield")
-        tw = ax.twinx()
-        tw.plot(yb, np.abs(np.gradient(u, yb)), "C3o", ms=3, mfc="none", label="|du/dy|")
-        tw.tick_params(axis="y", colors="C3")
-        tw.set_ylim(bottom=0)
-        if k == n - 1:
-            tw.set_ylabel("|du/dy| (1/d)", color="C3")
-        ax.set_ylim(0, 1)
-        ax.set_xlabel("y (d)")
-        ax.set_title(label(d), fontsize=8)
-        core = np.abs(d["y"].values) <= float(d.attrs["half_width"]) - 1
-        cells = d["cell_size"].values
-        for key, style, lab in (("tau_fluct_column_std", "s-", "column-wide"),
-                                ("tau_fluct_local_std", "o-", "local")):
-            ax2.loglog(cells, [np.mean(d[key].values[i][core]) for i in range(len(cells))],
-                       style, ms=4, mfc="none", label=lab)
-        ref = np.mean(d["tau_fluct_local_std"].values[0][core])
-        ax2.loglog(cells, ref * cells[0] / cells, "k:", lw=0.8, label="∝ 1/l")
-        ax2.set_xlabel("cell size l (d)")
-        ax2.minorticks_off()
-        ax2.set_xticks(cells, [f"{c:g}" for c in cells])
-        ax2.yaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
-        ax2.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
-    axes[0, 0].set_ylabel("fraction of 3-d cells at yield")
-    axes[1, 0].set_ylabel("std of cell τ (ρgd)")
-    axes[0, 0].legend(loc="upper center", fontsize=6)
-    axes[1, 0].legend(fontsize=6)
-    fig.suptitle("Where the stress reaches yield, and how the fluctuations split", fontsize=9)
+        _yield_columns(axes[:, k], d)
+    for ax in axes[:, n:].flat:
+        ax.axis("off")
+    axes[0, 0].set_ylabel("fraction of cells at yield")
+    axes[1, 0].set_ylabel("shear rate |du/dy| (1/d)")
+    axes[2, 0].set_ylabel("s.d. of the cell shear\nstress (ρ g d)")
+    axes[0, 0].set_ylim(0, 1)
+    axes[1, 0].set_ylim(bottom=0)
+    plain_log_ticks(axes[2, 0].yaxis)
+    handles, labels = [], []
+    for ax in axes[:, 0]:
+        h, lab = ax.get_legend_handles_labels()
+        handles, labels = handles + h, labels + lab
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(3, max(n, 2)), fontsize=7,
+               frameon=False)
+    fig.suptitle("Where the stress reaches yield, and how the fluctuations split\n"
+                 "(errors ±2 standard errors of the seeds)", fontsize=9)
     save(fig, outputs, cfg["dpi"])
+
+
+def _yield_columns(col, d):
+    """One bin's three panels (fig_yield)."""
+    top, mid, low = col
+    seeds = window_seeds(d)
+    y, yb = d["y"].values, d["y_bin"].values
+    j = int(np.argmin(np.abs(d["cell_size"].values - 3.0)))
+    ell = float(d["cell_size"].values[j])
+    band(top, y, d["yield_fraction"].values[j], d["yield_fraction_se"].values[j])
+    top.plot(y, d["yield_fraction"].values[j], "k-", lw=1.2,
+             label=f"cells {ell:g} d × {ell:g} d with |τ| ≥ μ_wall σ_y")
+    rate, rate_se = seed_mean_se(np.abs(np.gradient(d["u_window"].values, yb, axis=1)), seeds)
+    mid.errorbar(yb, rate, yerr=2 * rate_se, fmt="o", ms=3, mfc="none", color="C3", lw=0.8,
+                 capsize=1.5, label="|du/dy| of the binned u(y)")
+    top.set_title(scene_title(d), fontsize=8)
+    for ax in (top, mid):
+        ax.set_xlim(yb.min() - 0.5, yb.max() + 0.5)
+    mid.set_xlabel("y (d)")
+    core = np.abs(y) <= float(d.attrs["half_width"]) - 1
+    cells = d["cell_size"].values
+    for key, style, lab in (("tau_fluct_column_std", "s-", "column-wide part (stick-slip)"),
+                            ("tau_fluct_local_std", "o-", "local part")):
+        m, se = seed_mean_se(d[key + "_window"].values[:, :, core].mean(axis=2), seeds)
+        low.errorbar(cells, m, yerr=2 * se, fmt=style, ms=4, mfc="none", capsize=2, label=lab)
+        if key == "tau_fluct_local_std":
+            low.plot(cells, m[0] * cells[0] / cells, "k:", lw=0.8,
+                     label="∝ 1 / cell edge (independent cells)")
+    low.set_xscale("log")
+    low.set_yscale("log")
+    low.minorticks_off()
+    low.set_xticks(cells, [f"{c:g}" for c in cells])
+    low.set_xlabel("cell edge (d)")
 
 
 def fig_column(inp, outputs, cfg):
