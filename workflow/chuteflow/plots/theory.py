@@ -102,7 +102,8 @@ def _fig_model(inp, outputs, cfg, title, key):
     if not len(order):
         return _no_data(outputs, cfg, title, "No tilted bins in this run (the preset has no "
                         "tilts):\nnothing to compare with eq. 9.")
-    fig, axes = panels(len(order), 2.5 if key == "width" else 3.6)
+    # the legend takes one column beside few panels: taller panels keep them readable
+    fig, axes = panels(len(order), (2.5 if key == "width" else 3.0) + 0.8 * (len(order) <= 2))
     fig.set_figwidth(max(fig.get_figwidth(), 6.4))   # room for the title and legend
     for ax, i in zip(axes.flat, order):
         y = pred["y_bin"].values[i]
