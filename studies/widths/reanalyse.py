@@ -9,7 +9,7 @@ same inputs as in the pipeline (chuteflow.figure_registry); a figure whose input
 lacks (Fig. 9 without `--from-runs`: the DEM runs) is skipped.
 
     python studies/widths/reanalyse.py SRC_RESULTS OUT_RESULTS [--from-runs]
-        [--configfile config/config.yaml]
+        [--configfile config/config.yaml [overlay.yaml ...]]
 """
 import argparse
 import shutil
@@ -30,6 +30,14 @@ def _figure_inputs(fig, sets, src: Path, out: Path) -> dict:
             **figure_registry.resolve(runs, sets, str(src))}
 
 
+def _merge(base: dict, over: dict) -> dict:
+    """Snakemake's --configfile merge: nested dictionaries update key by key."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
 def _paths(inp: dict) -> list[str]:
     return [p for v in inp.values() for p in ([v] if isinstance(v, str) else v)]
 
@@ -38,11 +46,14 @@ def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("src")
     ap.add_argument("out")
-    ap.add_argument("--configfile", default="config/config.yaml")
+    ap.add_argument("--configfile", nargs="+", default=["config/config.yaml"],
+                    help="config.yaml and overlays, merged as Snakemake merges --configfile")
     ap.add_argument("--from-runs", action="store_true",
                     help="coarse-grain and fit the DEM runs of SRC_RESULTS/runs again")
     a = ap.parse_args(argv)
-    cfg = yaml.safe_load(Path(a.configfile).read_text())
+    cfg = yaml.safe_load(Path(a.configfile[0]).read_text())
+    for overlay in a.configfile[1:]:
+        cfg = _merge(cfg, yaml.safe_load(Path(overlay).read_text()) or {})
     src, out = Path(a.src), Path(a.out)
     ids = sorted(groups(cfg))
     sets = figure_registry.config_scene_sets(cfg)
