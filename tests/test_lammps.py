@@ -8,9 +8,10 @@ import pickle
 
 import numpy as np
 import pytest
-from chuteflow import dem, pack, profile, simulate
+from chuteflow import dem, pack, simulate
 from chuteflow.io import provenance, write_dataset
 from chuteflow.scene import Scene
+from chuteflow.stages import profile as profile_stage
 
 try:
     from chuteflow import dem_lammps
@@ -34,6 +35,13 @@ def packing(smoke_config):
 
 def _run(smoke_config, packing, engine):
     sim = {**copy.deepcopy(smoke_config["simulate"]), "engine": engine}
+    if engine == "lammps":
+        # 112 soft grains in 3-d windows are stick-slip (window flux 0.93-1.10, plate load
+        # +-15% window to window): the smoke tolerances (flux 5%, profile 20%, servo balance
+        # 6%) then decide steady state by chance, so this engine test asks for flow within
+        # 10%, profiles within 30% and the plate's reaction within 25% of the lid's load
+        sim.update(steady_flux_tol=0.1, steady_profile_tol=0.3, steady_loss_tol=0.15,
+                   lid_servo={**sim["lid_servo"], "balance_tol": 0.25})
     return simulate.run_scene(Scene.parse(SCENE), packing, smoke_config["physics"], sim,
                               io.StringIO())
 
@@ -76,7 +84,7 @@ def test_profile_stage_runs_on_a_lammps_run_file(runs, smoke_config, tmp_path):
     ds.attrs.update(wall_seconds=1.0)
     path = tmp_path / f"{SCENE}.nc"
     write_dataset(ds, path)
-    prof, _ = profile.profile_of_runs([str(path)], smoke_config["profile"], log=io.StringIO(),
+    prof, _ = profile_stage.profile_of_runs([str(path)], smoke_config["profile"], log=io.StringIO(),
                                       stage=None)
     u = prof["u"].values
     assert np.all(np.isfinite(u)) and abs(np.mean(u) - 1) < 0.1
@@ -151,3 +159,23 @@ def test_checkpoint_round_trip_rebuilds_the_chute(packing, smoke_config):
     ch.step(2000)
     assert back.plate_x == pytest.approx(ch.plate_x, abs=1e-9)   # same plate drive
     assert np.abs(back.state()["x"] - ch.state()["x"]).max() < 0.05
+
+
+def test_exported_contact_forces_are_the_applied_ones_grain_by_grain(packing, smoke_config):
+    """Newton grain by grain in a flowing column (sliding contacts included): the contacts
+    pair/local exports, plus gravity, sum to the force LAMMPS applied to each grain."""
+    r, x = packing["radius"].values, packing["x"].values
+    top = float(np.min(x - r))
+    ch = dem_lammps.LammpsChute(4.0, r, x, packing["y"].values, (1.0, 0.0), PHYSICS,
+                                _numerics(smoke_config), (top - 5.0, 10.0), 0.0, lid_x=top,
+                                lid_force=30.0)
+    ch.set_plate_velocity(0.1)
+    ch.step(3000)
+    ct = ch.contacts()
+    applied = ch._grain_array("f")
+    grain = ct["partner"] >= 0
+    for k, (key, g) in enumerate((("fx", 1.0), ("fy", 0.0))):
+        f = np.bincount(ct["a"], weights=ct[key], minlength=ch.n)
+        f -= np.bincount(ct["partner"][grain], weights=ct[key][grain], minlength=ch.n)
+        resid = applied[:, k] - (f + ch.mass * g)
+        assert np.abs(resid).max() < 1e-9 * max(1.0, np.abs(applied).max()), key

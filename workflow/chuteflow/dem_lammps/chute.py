@@ -185,13 +185,18 @@ class LammpsChute:
         """Every touching pair: grain a, partner (grain index or WALL/PLATE/LID), the force
         on a from the partner, contact point and overlap (export.contacts)."""
         L = self._lammps
-        if self._setup_needed:   # before the first run the neighbour lists do not exist
+        after_setup = self._setup_needed
+        if after_setup:   # before the first run the neighbour lists do not exist
             self._commands(["run 0 post no"])
             self._setup_needed = False
-        # an empty local compute has no array: extracting it would dereference NULL
-        if not self.lmp.extract_compute("pairs", L.LMP_STYLE_LOCAL, L.LMP_SIZE_ROWS):
-            return export.contacts(None, None, None, None, self.codes)
-        with self._half_step_velocities():
+        # The first extract of a timestep runs compute_local() (LAMMPS caches it for the
+        # step), so every extract, the row count included, happens at the velocities of the
+        # last force evaluation; after a `run 0` those are the full-step ones it used.
+        ctx = contextlib.nullcontext() if after_setup else self._half_step_velocities()
+        with ctx:
+            # an empty local compute has no array: extracting it would dereference NULL
+            if not self.lmp.extract_compute("pairs", L.LMP_STYLE_LOCAL, L.LMP_SIZE_ROWS):
+                return export.contacts(None, None, None, None, self.codes)
             vals = np.array(self.lmp.numpy.extract_compute("pairs", L.LMP_STYLE_LOCAL,
                                                            L.LMP_TYPE_ARRAY))
             ids = np.array(self.lmp.numpy.extract_compute("pair_ids", L.LMP_STYLE_LOCAL,

@@ -92,6 +92,9 @@ def neighbor_commands(skin: float) -> list[str]:
     return [f"neighbor {skin:g} bin", "neigh_modify delay 0 every 1 check yes",
             "neigh_modify exclude group frozen frozen",
             f"neigh_modify exclude type {LID_T} {ROD}",
+            # the lid's disks overlap one another by half: no force between them, and no
+            # cost or pair/local rows either
+            f"neigh_modify exclude type {LID_T} {LID_T}",
             f"neigh_modify exclude type {LID_T} {PLATE_T}"]
 
 
