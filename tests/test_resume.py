@@ -97,7 +97,7 @@ def test_a_checkpoint_from_other_code_is_discarded(setup, tmp_path, monkeypatch)
     packing = open_dataset(d / "packing.nc")
     old = simulate.checkpoint_for(out, Scene.parse(SCENE), cfg, packing)
     old.save({"state of": "the old code"})
-    monkeypatch.setattr(simulate.checkpoint, "code_version", lambda stage: "edited-code")
+    monkeypatch.setattr(simulate.checkpoint, "code_version", lambda stage, engine="pymunk": "edited-code")
     new = simulate.checkpoint_for(out, Scene.parse(SCENE), cfg, packing)
     assert new.path == old.path and new.fingerprint != old.fingerprint
     log = io.StringIO()

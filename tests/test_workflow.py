@@ -150,12 +150,11 @@ def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
 
 def test_prose_edits_in_the_dem_engine_rerun_nothing(smoke_run):
     """The code hash is taken over the syntax tree without docstrings: fixing a docstring
-    or a comment in dem.py must not rerun a single DEM run."""
-    src = smoke_run / "workflow" / "chuteflow" / "dem.py"
+    or a comment in the pymunk engine (dem/chute.py) must not rerun a single DEM run."""
+    src = smoke_run / "workflow" / "chuteflow" / "dem" / "chute.py"
     original = src.read_text()
-    edited = original.replace('"""The pymunk engine shared by the pack and simulate stages.',
-                              '"""The pymunk engine (docstring edited) shared by pack and simulate.',
-                              1).replace("# Codes for non-grain partners", "# Codes (edited)", 1)
+    edited = original.replace('"""The Chute: grains between', '"""The Chute (docstring edited): grains between',
+                              1).replace("# --- checkpoints", "# --- checkpoints (edited)", 1)
     assert edited != original
     try:
         src.write_text(edited)
