@@ -28,6 +28,6 @@ rule all:
     default_target: True
     input:
         ALL_FIGURES,
-        RESULTS + "summary.csv",
-        RESULTS + "model/predictions.nc",
-        RESULTS + "fits/beta_vs_width.nc",
+        f"{RESULTS}summary.csv",
+        f"{RESULTS}model/predictions.nc",
+        f"{RESULTS}fits/beta_vs_width.nc",

@@ -9,16 +9,16 @@ rule figure:
         unpack(figure_inputs),
     output:
         png=report(
-            RESULTS + "figures/{name}.png",
+            f"{RESULTS}figures/{{name}}.png",
             caption="../report/figures.rst",
             category="Figures",
             labels={"figure": "{name}"},
         ),
-        pdf=RESULTS + "figures/{name}.pdf",
+        pdf=f"{RESULTS}figures/{{name}}.pdf",
     log:
-        RESULTS + "logs/figures/{name}.log",
+        f"{RESULTS}logs/figures/{{name}}.log",
     benchmark:
-        RESULTS + "benchmarks/figures/{name}.tsv"
+        f"{RESULTS}benchmarks/figures/{{name}}.tsv"
     wildcard_constraints:
         name="|".join(FIGURE_INPUTS),
     params:
@@ -35,12 +35,12 @@ rule claims:
         **CLAIMS_INPUTS,
     output:
         report(
-            RESULTS + "summary.csv", caption="../report/claims.rst", category="Claims"
+            f"{RESULTS}summary.csv", caption="../report/claims.rst", category="Claims"
         ),
     log:
-        RESULTS + "logs/figures/claims.log",
+        f"{RESULTS}logs/figures/claims.log",
     benchmark:
-        RESULTS + "benchmarks/figures/claims.tsv"
+        f"{RESULTS}benchmarks/figures/claims.tsv"
     params:
         figure="claims",
         cfg=params_of("figures"),

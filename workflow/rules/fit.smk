@@ -1,15 +1,15 @@
 rule fit_scene:
     """Plug-plus-parabola fit (section III): beta, U_inf, U_s per wall, bootstrap CI."""
     input:
-        profile=RESULTS + "profiles/{group}.nc",
+        profile=f"{RESULTS}profiles/{{group}}.nc",
         # a seed-level variance study (fit.seed_variance): errors of few-seed runs
         seed_variance=config["fit"]["seed_variance"] or [],
     output:
-        RESULTS + "fits/{group}.nc",
+        f"{RESULTS}fits/{{group}}.nc",
     log:
-        RESULTS + "logs/fit/{group}.log",
+        f"{RESULTS}logs/fit/{{group}}.log",
     benchmark:
-        RESULTS + "benchmarks/fit/{group}.tsv"
+        f"{RESULTS}benchmarks/fit/{{group}}.tsv"
     params:
         cfg=params_of("fit"),
         code=code_version("fit"),
@@ -22,11 +22,11 @@ rule beta_vs_width:
     input:
         [f"{RESULTS}fits/{g}.nc" for g in VERTICAL_FREE],
     output:
-        RESULTS + "fits/beta_vs_width.nc",
+        f"{RESULTS}fits/beta_vs_width.nc",
     log:
-        RESULTS + "logs/fit/beta_vs_width.log",
+        f"{RESULTS}logs/fit/beta_vs_width.log",
     benchmark:
-        RESULTS + "benchmarks/fit/beta_vs_width.tsv"
+        f"{RESULTS}benchmarks/fit/beta_vs_width.tsv"
     params:
         cfg=params_of("fit"),
         code=code_version("fit"),

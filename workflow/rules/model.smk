@@ -8,11 +8,11 @@ rule model_fit:
             else []
         ),
     output:
-        RESULTS + "model/params.nc",
+        f"{RESULTS}model/params.nc",
     log:
-        RESULTS + "logs/model/params.log",
+        f"{RESULTS}logs/model/params.log",
     benchmark:
-        RESULTS + "benchmarks/model/params.tsv"
+        f"{RESULTS}benchmarks/model/params.tsv"
     params:
         cfg=params_of("model"),
         code=code_version("model"),
@@ -23,14 +23,14 @@ rule model_fit:
 rule model_predict:
     """Predictions of every scene with the calibrated parameters; errors per scene."""
     input:
-        params=RESULTS + "model/params.nc",
+        params=f"{RESULTS}model/params.nc",
         profiles=[f"{RESULTS}profiles/{g}.nc" for g in GROUP_IDS],
     output:
-        RESULTS + "model/predictions.nc",
+        f"{RESULTS}model/predictions.nc",
     log:
-        RESULTS + "logs/model/predictions.log",
+        f"{RESULTS}logs/model/predictions.log",
     benchmark:
-        RESULTS + "benchmarks/model/predictions.tsv"
+        f"{RESULTS}benchmarks/model/predictions.tsv"
     params:
         cfg=params_of("model"),
         code=code_version("model"),
@@ -43,11 +43,11 @@ rule dtau_laws:
     input:
         profiles=[f"{RESULTS}profiles/{g}.nc" for g in GROUP_IDS],
     output:
-        RESULTS + "model/dtau_laws.nc",
+        f"{RESULTS}model/dtau_laws.nc",
     log:
-        RESULTS + "logs/model/dtau_laws.log",
+        f"{RESULTS}logs/model/dtau_laws.log",
     benchmark:
-        RESULTS + "benchmarks/model/dtau_laws.tsv"
+        f"{RESULTS}benchmarks/model/dtau_laws.tsv"
     params:
         cfg=params_of("model"),
         code=code_version("model"),
@@ -60,11 +60,11 @@ rule ngf_fit:
     input:
         calibration=f"{RESULTS}profiles/{CALIBRATION}.nc",
     output:
-        RESULTS + "model/ngf_params.nc",
+        f"{RESULTS}model/ngf_params.nc",
     log:
-        RESULTS + "logs/model/ngf_params.log",
+        f"{RESULTS}logs/model/ngf_params.log",
     benchmark:
-        RESULTS + "benchmarks/model/ngf_params.tsv"
+        f"{RESULTS}benchmarks/model/ngf_params.tsv"
     params:
         cfg=params_of("ngf"),
         code=code_version("ngf"),
@@ -75,15 +75,15 @@ rule ngf_fit:
 rule ngf_predict:
     """NGF predictions of every scene, errors side by side with the Eyring model's."""
     input:
-        params=RESULTS + "model/ngf_params.nc",
-        eyring=RESULTS + "model/predictions.nc",
+        params=f"{RESULTS}model/ngf_params.nc",
+        eyring=f"{RESULTS}model/predictions.nc",
         profiles=[f"{RESULTS}profiles/{g}.nc" for g in GROUP_IDS],
     output:
-        RESULTS + "model/ngf_predictions.nc",
+        f"{RESULTS}model/ngf_predictions.nc",
     log:
-        RESULTS + "logs/model/ngf_predictions.log",
+        f"{RESULTS}logs/model/ngf_predictions.log",
     benchmark:
-        RESULTS + "benchmarks/model/ngf_predictions.tsv"
+        f"{RESULTS}benchmarks/model/ngf_predictions.tsv"
     params:
         cfg=params_of("ngf"),
         code=code_version("ngf"),

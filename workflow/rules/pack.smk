@@ -2,11 +2,11 @@ rule pack:
     """Random deposition of one width's grains, settled under gravity (reused by every
     tilt and variant of the width)."""
     output:
-        RESULTS + "packings/{packing}.nc",
+        f"{RESULTS}packings/{{packing}}.nc",
     log:
-        RESULTS + "logs/pack/{packing}.log",
+        f"{RESULTS}logs/pack/{{packing}}.log",
     benchmark:
-        RESULTS + "benchmarks/pack/{packing}.tsv"
+        f"{RESULTS}benchmarks/pack/{{packing}}.tsv"
     resources:
         # longest measured 3.3 min (2b = 44), RSS 0.11 GB
         runtime=per_attempt(15),

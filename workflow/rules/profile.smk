@@ -3,11 +3,11 @@ rule profile:
     input:
         runs=lambda wc: [f"{RESULTS}runs/{s.id}.nc" for s in GROUPS[wc.group]],
     output:
-        RESULTS + "profiles/{group}.nc",
+        f"{RESULTS}profiles/{{group}}.nc",
     log:
-        RESULTS + "logs/profile/{group}.log",
+        f"{RESULTS}logs/profile/{{group}}.log",
     benchmark:
-        RESULTS + "benchmarks/profile/{group}.tsv"
+        f"{RESULTS}benchmarks/profile/{{group}}.tsv"
     resources:
         # under a minute per group; largest RSS 0.8 GB (2b = 44, README)
         runtime=per_attempt(10),

@@ -3,11 +3,11 @@ rule simulate:
     input:
         packing=lambda wc: f"{RESULTS}packings/{Scene.parse(wc.scene).packing_id}.nc",
     output:
-        RESULTS + "runs/{scene}.nc",
+        f"{RESULTS}runs/{{scene}}.nc",
     log:
-        RESULTS + "logs/simulate/{scene}.log",
+        f"{RESULTS}logs/simulate/{{scene}}.log",
     benchmark:
-        RESULTS + "benchmarks/simulate/{scene}.tsv"
+        f"{RESULTS}benchmarks/simulate/{{scene}}.tsv"
     # Chipmunk's threaded solver (simulate.numerics.threads: 2) uses a second core
     threads: config["simulate"]["numerics"]["threads"]
     resources:

@@ -6,11 +6,11 @@
 rule tradeoff_run:
     """Pack and simulate one seed of a study point, timed (a guard's stop is recorded)."""
     output:
-        RESULTS + "tradeoff/runs/{run}.nc",
+        f"{RESULTS}tradeoff/runs/{{run}}.nc",
     log:
-        RESULTS + "logs/tradeoff/runs/{run}.log",
+        f"{RESULTS}logs/tradeoff/runs/{{run}}.log",
     benchmark:
-        RESULTS + "benchmarks/tradeoff/runs/{run}.tsv"
+        f"{RESULTS}benchmarks/tradeoff/runs/{{run}}.tsv"
     resources:
         # longest measured 27 min per seed (2b = 44 at dt 0.01, V 0.05), RSS 0.2 GB
         runtime=per_attempt(60),
@@ -27,11 +27,11 @@ rule tradeoff_point:
     input:
         tradeoff_point_runs,
     output:
-        RESULTS + "tradeoff/points/{point}.nc",
+        f"{RESULTS}tradeoff/points/{{point}}.nc",
     log:
-        RESULTS + "logs/tradeoff/{point}.log",
+        f"{RESULTS}logs/tradeoff/{{point}}.log",
     benchmark:
-        RESULTS + "benchmarks/tradeoff/{point}.tsv"
+        f"{RESULTS}benchmarks/tradeoff/{{point}}.tsv"
     resources:
         # coarse-grains up to 4 seeds x 12 windows at once (profile-like memory)
         runtime=per_attempt(15),
@@ -48,11 +48,11 @@ rule tradeoff_summary:
     input:
         [f"{RESULTS}tradeoff/points/{p}.nc" for p in TRADEOFF_POINTS],
     output:
-        RESULTS + "tradeoff/summary.nc",
+        f"{RESULTS}tradeoff/summary.nc",
     log:
-        RESULTS + "logs/tradeoff/summary.log",
+        f"{RESULTS}logs/tradeoff/summary.log",
     benchmark:
-        RESULTS + "benchmarks/tradeoff/summary.tsv"
+        f"{RESULTS}benchmarks/tradeoff/summary.tsv"
     params:
         cfg={"tradeoff": {"reference": TRADEOFF["reference"]}},
         code=code_version("tradeoff"),
