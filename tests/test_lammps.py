@@ -142,13 +142,19 @@ def test_settled_column_weight_is_carried_by_walls_and_plate(packing, smoke_conf
     assert d["ke_mean"] < 1e-6
 
 
-def test_checkpoint_round_trip_rebuilds_the_chute(packing, smoke_config):
+def _flowing_chute(packing, smoke_config):
+    """The 2b = 8 packing under a lid of 30, the plate receding at 0.1."""
     r, x = packing["radius"].values, packing["x"].values
     top = float(np.min(x - r))
     ch = dem_lammps.LammpsChute(4.0, r, x, packing["y"].values, (1.0, 0.0), PHYSICS,
                                 _numerics(smoke_config), (top - 5.0, 10.0), 0.0, lid_x=top,
                                 lid_force=30.0)
     ch.set_plate_velocity(0.1)
+    return ch
+
+
+def test_checkpoint_round_trip_rebuilds_the_chute(packing, smoke_config):
+    ch = _flowing_chute(packing, smoke_config)
     ch.step(2000)
     back = pickle.loads(pickle.dumps(ch))
     for key, val in ch.state().items():
@@ -164,12 +170,7 @@ def test_checkpoint_round_trip_rebuilds_the_chute(packing, smoke_config):
 def test_exported_contact_forces_are_the_applied_ones_grain_by_grain(packing, smoke_config):
     """Newton grain by grain in a flowing column (sliding contacts included): the contacts
     pair/local exports, plus gravity, sum to the force LAMMPS applied to each grain."""
-    r, x = packing["radius"].values, packing["x"].values
-    top = float(np.min(x - r))
-    ch = dem_lammps.LammpsChute(4.0, r, x, packing["y"].values, (1.0, 0.0), PHYSICS,
-                                _numerics(smoke_config), (top - 5.0, 10.0), 0.0, lid_x=top,
-                                lid_force=30.0)
-    ch.set_plate_velocity(0.1)
+    ch = _flowing_chute(packing, smoke_config)
     ch.step(3000)
     ct = ch.contacts()
     applied = ch._grain_array("f")

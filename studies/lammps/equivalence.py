@@ -22,10 +22,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 from chuteflow import errors, fits
 from chuteflow.io import open_dataset
+from chuteflow.plots.studies import u_side_by_side
 
 HERE = Path(__file__).resolve().parent
 WIDTHS = HERE.parent / "widths"
@@ -74,8 +74,7 @@ def main() -> int:
             "pymunk, 8 seeds | z |")
     lines = [head, "|---|---|---|---|---|---|---|"]
     groups = sorted(p.stem for p in (HERE / "fits").glob("w*_t0_lid_free.nc"))
-    fig, axes = plt.subplots(1, len(groups), figsize=(4.2 * len(groups), 3.4))
-    for ax, g in zip(np.atleast_1d(axes), groups):
+    for g in groups:
         lm, p2, p8 = _lammps(g, var_ds, p_fit), _pymunk(g, [1, 2], var_ds, p_fit), \
             _pymunk(g, None, var_ds, p_fit)
         w = g[1:].split("_")[0]
@@ -87,21 +86,10 @@ def main() -> int:
             lines.append(f"| {w} | {LABELS[q]}{unit} | {scale * a:.3f} ± {scale * ea:.3f} | "
                          f"{scale * b:.3f} ± {scale * eb:.3f} | {z2:+.2f} | "
                          f"{scale * c:.3f} ± {scale * ec:.3f} | {z8:+.2f} |")
-        for src, label, style in ((HERE, "LAMMPS, 2 seeds", "-"),
-                                  (WIDTHS, "pymunk, 8 seeds", "--")):
-            p = open_dataset(src / "profiles" / f"{g}.nc")
-            y, u, se = p["y_bin"].values, p["u"].values, p["u_se"].values
-            ax.plot(y, u, style, label=label)
-            ax.fill_between(y, u - 2 * se, u + 2 * se, alpha=0.25)
-        ax.set_title(f"2b = {w} d (LAMMPS {_cost(g)} CPU-min a run)")
-        ax.set_xlabel("y (d)")
-    np.atleast_1d(axes)[0].set_ylabel("u / V")
-    np.atleast_1d(axes)[0].legend(fontsize=8, loc="lower center")
-    fig.suptitle("u(y), soft (LAMMPS) against rigid (pymunk) contacts; bands ±2 s.e.",
-                 fontsize=9)
-    fig.tight_layout()
-    (HERE / "figures").mkdir(exist_ok=True)
-    fig.savefig(HERE / "figures" / "u_lammps_pymunk.png", dpi=120)
+    u_side_by_side(groups, [(HERE, "LAMMPS, 2 seeds", "-"), (WIDTHS, "pymunk, 8 seeds", "--")],
+                   HERE / "figures" / "u_lammps_pymunk.png",
+                   "u(y), soft (LAMMPS) against rigid (pymunk) contacts; bands ±2 s.e.",
+                   lambda g: f"LAMMPS {_cost(g)} CPU-min a run")
     text = ("LAMMPS against pymunk, lid scene, margins 2b, 4 windows a seed "
             "(`python studies/lammps/equivalence.py`). Errors: the reported ones (LAMMPS and "
             "pymunk seeds 1–2: the larger of bootstrap and the campaign's seed-level variance "

@@ -20,9 +20,8 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
 from chuteflow.io import open_dataset
+from chuteflow.plots.studies import u_side_by_side
 
 HERE = Path(__file__).resolve().parent
 BEFORE = HERE.parent / "widths"
@@ -71,24 +70,9 @@ def table(after: dict, before: dict) -> str:
 
 
 def figure(groups: list[str], out: Path) -> None:
-    fig, axes = plt.subplots(1, len(groups), figsize=(3.2 * len(groups), 3.2), sharey=True)
-    for ax, g in zip(np.atleast_1d(axes), groups):
-        for study, label, style in ((HERE, "band 2 × 2b from the ends", "-"),
-                                    (BEFORE, "band 2b from the ends", "--")):
-            p = open_dataset(study / "profiles" / f"{g}.nc")
-            y, u, se = p["y_bin"].values, p["u"].values, p["u_se"].values
-            ax.plot(y, u, style, label=label)
-            ax.fill_between(y, u - 2 * se, u + 2 * se, alpha=0.25)
-        b = float(p.attrs["half_width"])
-        ax.set_title(f"2b = {2 * b:g} d")
-        ax.set_xlabel("y (d)")
-    np.atleast_1d(axes)[0].set_ylabel("u / V")
-    np.atleast_1d(axes)[0].legend(fontsize=7, loc="lower center")
-    fig.suptitle("Velocity profiles u(y) across the bin (bands: ±2 s.e. of windows and seeds)",
-                 fontsize=9)
-    fig.tight_layout()
-    out.parent.mkdir(exist_ok=True)
-    fig.savefig(out, dpi=120)
+    u_side_by_side(groups, [(HERE, "band 2 × 2b from the ends", "-"),
+                            (BEFORE, "band 2b from the ends", "--")], out,
+                   "Velocity profiles u(y) across the bin (bands: ±2 s.e. of windows and seeds)")
 
 
 def main() -> int:

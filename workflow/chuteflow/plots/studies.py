@@ -64,3 +64,29 @@ def fig_tradeoff(inp, outputs, cfg):
                  + (f"\nstopped by a guard: {', '.join(failed)}" if failed else ""), fontsize=8)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     save(fig, outputs, cfg["dpi"])
+
+
+def u_side_by_side(groups: list[str], sources: list[tuple], out, title: str,
+                   subtitle=None) -> None:
+    """u(y) of each group from several studies, one panel a group, ±2 s.e. bands (the
+    studies' comparisons: margins, engines).  `sources`: (folder with profiles/, label,
+    line style); `subtitle(group)` adds to a panel's title."""
+    from pathlib import Path
+
+    fig, axes = plt.subplots(1, len(groups), figsize=(3.6 * len(groups) + 0.6, 3.4),
+                             squeeze=False)
+    for ax, g in zip(axes[0], groups):
+        for folder, label, style in sources:
+            p = open_dataset(Path(folder) / "profiles" / f"{g}.nc")
+            y, u, se = p["y_bin"].values, p["u"].values, p["u_se"].values
+            ax.plot(y, u, style, label=label)
+            ax.fill_between(y, u - 2 * se, u + 2 * se, alpha=0.25)
+        extra = f" ({subtitle(g)})" if subtitle else ""
+        ax.set_title(f"2b = {2 * float(p.attrs['half_width']):g} d{extra}", fontsize=9)
+        ax.set_xlabel("y (d)")
+    axes[0][0].set_ylabel("u / V")
+    axes[0][0].legend(fontsize=7, loc="lower center")
+    fig.suptitle(title, fontsize=9)
+    Path(out).parent.mkdir(exist_ok=True)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
