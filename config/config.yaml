@@ -75,7 +75,9 @@ simulate:
   lid_servo: {gain: 1.0, balance_tol: 0.06, max_change: 0.5}
   gravity_scale: 1.0            # pressure-scaling check only (tradeoff point); keep 1
   precision: {beta_se: 0.0, u_se: 0.0}  # measure until these standard errors (0: off; presets: config/paper.yaml)
-  overlap_max: 0.03             # accurate points stay <= 1.7%; dt = 0.05 (4.3%) is wrong
+  overlap_max: 0.03             # accurate points stay <= 1.7%; dt = 0.05 (4.3%) is wrong:
+                                #   the run stops when two consecutive samples exceed it ...
+  overlap_spike_factor: 2.0     #   ... or one sample exceeds this x overlap_max
   ke_max: 1.0
   no_flow_flux: 0.3
   progress_seconds: 15

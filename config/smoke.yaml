@@ -61,6 +61,7 @@ simulate:
   gravity_scale: 1.0
   precision: {beta_se: 0.0, u_se: 0.0}  # measure until these standard errors (0: off; presets: config/paper.yaml)
   overlap_max: 0.1
+  overlap_spike_factor: 2.0
   ke_max: 1.0
   no_flow_flux: 0.3
   progress_seconds: 5

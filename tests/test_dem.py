@@ -361,3 +361,12 @@ def test_checkpoint_round_trip_restores_the_state_and_resumes_deterministically(
     b.step(50)
     for k, v in a.state().items():
         np.testing.assert_array_equal(b.state()[k], v)
+
+
+def test_overlap_guard_passes_one_spike_and_stops_a_sustained_overlap():
+    where = "simulate w28_t0_lid_free_s7 (t=1105.0)"
+    dem.check_sustained_overlap(None, 0.042, 0.03, where)        # the first sample
+    dem.check_sustained_overlap(0.007, 0.042, 0.03, where)       # one collision, resolved
+    dem.check_sustained_overlap(0.042, 0.007, 0.03, where)       # the sample after it
+    with pytest.raises(dem.DEMError, match=r"w28_t0_lid_free_s7.*0\.035.*two consecutive"):
+        dem.check_sustained_overlap(0.031, 0.035, 0.03, where)

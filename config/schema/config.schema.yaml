@@ -141,7 +141,7 @@ properties:
     required: [plate_speed, numerics, sample_travel, window_travel, min_travel, measure_windows,
                max_travel, steady_flux_tol, steady_profile_tol, steady_loss_tol, steady_bin_width,
                jam_top_speed, jam_windows, janssen_k_mu, lid_servo, precision, gravity_scale, overlap_max,
-               ke_max, no_flow_flux, progress_seconds]
+               overlap_spike_factor, ke_max, no_flow_flux, progress_seconds]
     properties:
       plate_speed: {type: number, exclusiveMinimum: 0, maximum: 5,
                     description: "plate speed V (sqrt(g d)); faster is cheaper but raises the inertial number (quasi-static up to ~0.2 at 2b = 16)"}
@@ -225,7 +225,9 @@ properties:
       gravity_scale: {type: number, exclusiveMinimum: 0, maximum: 100,
                       description: "multiplies gravity (and the lid load): every stress scales with it; with V ~ sqrt(g) the inertial number is unchanged, so u(y) must not move (pressure-scaling check, issue 13)"}
       overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1,
-                    description: "guard: largest contact overlap (fraction of a diameter); beyond it the run stops with an error naming scene and time"}
+                    description: "guard: largest contact overlap (fraction of a diameter); beyond it at two consecutive samples the run stops with an error naming scene and time"}
+      overlap_spike_factor: {type: number, minimum: 1, maximum: 10,
+                             description: "guard: one sample's largest overlap may reach this x overlap_max (a single collision the solver resolves within steps); beyond it the run stops at once"}
       ke_max: {type: number, exclusiveMinimum: 0,
                description: "guard: kinetic energy per grain (rho_s g d^3) that stops a run as a blow-up"}
       no_flow_flux: {type: number, minimum: 0, maximum: 1,

@@ -10,14 +10,14 @@ see `scene.shape_friction`.
 
 One idea a module: `params` (Physics, Numerics, partner codes, DEMError), `geometry` (the rods,
 plate, lid and grains as pymunk bodies), `export` (grain states and contacts in bulk through
-pymunk.batch), `chute` (the Chute: build, step, its checkpoint form), `guards` (check_state).
+pymunk.batch), `chute` (the Chute: build, step, its checkpoint form), `guards` (check_state, check_sustained_overlap).
 """
 from __future__ import annotations
 
 from .chute import Chute
 from .geometry import LidDrive, creation_order
-from .guards import check_state
+from .guards import check_state, check_sustained_overlap
 from .params import HASH_CELL, HASH_CELLS_PER_GRAIN, LID, PLATE, WALL, DEMError, Numerics, Physics
 
 __all__ = ["HASH_CELL", "HASH_CELLS_PER_GRAIN", "LID", "PLATE", "WALL", "Chute", "DEMError",
-           "LidDrive", "Numerics", "Physics", "check_state", "creation_order"]
+           "LidDrive", "Numerics", "Physics", "check_state", "check_sustained_overlap", "creation_order"]

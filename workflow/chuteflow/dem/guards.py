@@ -38,3 +38,18 @@ def check_state(st: dict, contacts: dict, chute: Chute, where: str, overlap_max:
     return {"ke_mean": ke_mean, "overlap_max": ov_max,
             "overlap_mean": float(np.clip(ov_rel, 0, None).mean()) if len(ov_rel) else 0.0,
             "n_contacts": int(len(ov))}
+
+
+def check_sustained_overlap(overlap_prev: float | None, overlap_now: float, overlap_max: float,
+                            where: str) -> None:
+    """The overlap guard over time: a largest overlap above `overlap_max` at two consecutive
+    samples means contacts too soft for the time step, and stops the run.  One sample above
+    it is a single collision the impulse solver resolves within steps (a 2b = 28 run at
+    2 x 2b margins: one contact at 4.2% of d in one sample, the next sample's largest 0.7%,
+    99.9th percentile 0.65-0.9% throughout; studies/margins/README.md); check_state's limit
+    (`overlap_spike_factor` x overlap_max) still stops any single sample beyond it."""
+    if overlap_prev is not None and overlap_prev > overlap_max and overlap_now > overlap_max:
+        raise DEMError(f"{where}: grain overlap {overlap_now:.3g} of a diameter exceeds the guard "
+                       f"overlap_max = {overlap_max:g} at two consecutive samples (previous "
+                       f"{overlap_prev:.3g}; contacts too soft: smaller dt, more iterations or "
+                       "smaller collision_slop)")

@@ -158,8 +158,11 @@ class SceneRun:
         travel = rs.k * sched.sample_travel
         st, ct = chute.state(), chute.contacts()
         tag = f"simulate {self.where} (t={chute.time:.1f}, plate travel {travel:.2f} d)"
-        d = dem.check_state(st, ct, chute, tag, overlap_max=p["overlap_max"],
+        d = dem.check_state(st, ct, chute, tag,
+                            overlap_max=p["overlap_spike_factor"] * p["overlap_max"],
                             ke_max=p["ke_max"], x_top=chute.lid_x)
+        prev = rs.diag["overlap_max"][-1] if rs.diag["overlap_max"] else None
+        dem.check_sustained_overlap(prev, d["overlap_max"], p["overlap_max"], tag)
         dxs = st["x"] - rs.st_prev["x"]
         flux_inst = float(np.sum(mass * dxs) / (np.sum(mass) * sched.sample_travel))
         band = (chute.plate_x - st["x"] >= h_lo) & (chute.plate_x - st["x"] <= h_hi)
