@@ -1,45 +1,15 @@
-"""Re-run the stages after `fit` (model, NGF, dtau laws, claims, figures) with the current
-code on an existing results folder's profiles and fits, into another folder; with
-`--from-runs`, the profile and fit stages too, from the folder's DEM runs.
-
-For a study whose DEM, profile and fit stages are bit-identical to the current code's but
-whose model or figure code has changed since: no DEM rerun.  Every output records the
-current commit in its provenance, like a Snakemake run's.  The claims and figures read the
-same inputs as in the pipeline (chuteflow.figure_registry); a figure whose inputs the folder
-lacks (Fig. 9 without `--from-runs`: the DEM runs) is skipped.
+"""Re-run the stages after `fit` on an existing results folder (chuteflow.reanalyse).
 
     python studies/widths/reanalyse.py SRC_RESULTS OUT_RESULTS [--from-runs]
         [--configfile config/config.yaml [overlay.yaml ...]]
+
+A committed study's post/ folder is a workflow target instead:
+`snakemake studies/<study>/post/summary.csv --cores 1` (its configs in studies/<study>/study.yaml).
 """
 import argparse
-import shutil
 import sys
-from pathlib import Path
 
-import yaml
-from chuteflow import claims, figure_registry, figures
-from chuteflow.config import calibration_group, groups
-from chuteflow.stages import fit as fits
-from chuteflow.stages import model, ngf, profile
-
-
-def _figure_inputs(fig, sets, src: Path, out: Path) -> dict:
-    """A figure's inputs in the reanalysed folder, the DEM runs in the source folder."""
-    runs = {k: v for k, v in fig.inputs.items() if not isinstance(v, str) and v[0] == "runs"}
-    return {**figure_registry.resolve(fig.inputs, sets, str(out)),
-            **figure_registry.resolve(runs, sets, str(src))}
-
-
-def _merge(base: dict, over: dict) -> dict:
-    """Snakemake's --configfile merge: nested dictionaries update key by key."""
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
-def _paths(inp: dict) -> list[str]:
-    return [p for v in inp.values() for p in ([v] if isinstance(v, str) else v)]
+from chuteflow import reanalyse
 
 
 def main(argv=None):
@@ -51,48 +21,7 @@ def main(argv=None):
     ap.add_argument("--from-runs", action="store_true",
                     help="coarse-grain and fit the DEM runs of SRC_RESULTS/runs again")
     a = ap.parse_args(argv)
-    cfg = yaml.safe_load(Path(a.configfile[0]).read_text())
-    for overlay in a.configfile[1:]:
-        cfg = _merge(cfg, yaml.safe_load(Path(overlay).read_text()) or {})
-    src, out = Path(a.src), Path(a.out)
-    ids = sorted(groups(cfg))
-    sets = figure_registry.config_scene_sets(cfg)
-    for sub in ("profiles", "fits"):
-        (out / sub).mkdir(parents=True, exist_ok=True)
-        if not a.from_runs:
-            for f in (src / sub).glob("*.nc"):
-                shutil.copy2(f, out / sub / f.name)
-    if a.from_runs:
-        for g, scenes in groups(cfg).items():
-            runs = [str(src / "runs" / f"{sc.id}.nc") for sc in scenes]
-            profile.run(runs, {"profile": cfg["profile"]}, str(out / "profiles" / f"{g}.nc"))
-            fits.run_scene(str(out / "profiles" / f"{g}.nc"), {"fit": cfg["fit"]},
-                           str(out / "fits" / f"{g}.nc"))
-        fits.run_beta_vs_width([str(out / "fits" / f"{g}.nc") for g in sets["vertical_free"]],
-                               {"fit": cfg["fit"]}, str(out / "fits" / "beta_vs_width.nc"))
-    prof = [str(out / "profiles" / f"{g}.nc") for g in ids]
-    cal = str(out / "profiles" / f"{calibration_group(cfg)}.nc")
-    m = out / "model"
-    m.mkdir(exist_ok=True)
-    log = sys.stderr
-    model.run_fit(cal, prof, {"model": cfg["model"]}, str(m / "params.nc"), log)
-    model.run_predict(str(m / "params.nc"), prof, {"model": cfg["model"]},
-                      str(m / "predictions.nc"), log)
-    model.run_dtau_laws(prof, {"model": cfg["model"]}, str(m / "dtau_laws.nc"), log)
-    ngf.run_fit(cal, {"ngf": cfg["ngf"]}, str(m / "ngf_params.nc"), log)
-    ngf.run_predict(str(m / "ngf_params.nc"), str(m / "predictions.nc"), prof,
-                    {"ngf": cfg["ngf"]}, str(m / "ngf_predictions.nc"), log)
-    # the claims and the figures read what the pipeline's rules give them (figure_registry)
-    claims.make(figure_registry.resolve(figure_registry.CLAIMS_INPUTS, sets, str(out)),
-                [str(out / "summary.csv")], cfg["figures"])
-    (out / "figures").mkdir(exist_ok=True)
-    for fig in figure_registry.FIGURES:
-        inp = _figure_inputs(fig, sets, src, out)
-        missing = [p for p in _paths(inp) if not Path(p).exists()]
-        if not fig.in_all or missing:   # e.g. Fig. 9 without the DEM runs
-            print(f"{fig.name}: skipped (no {', '.join(missing) or 'study input'})", file=log)
-            continue
-        figures.make(fig.name, inp, [str(out / "figures" / f"{fig.name}.png")], cfg)
+    reanalyse.run(a.src, a.out, reanalyse.merged_config(a.configfile), from_runs=a.from_runs)
     return 0
 
 

@@ -65,7 +65,11 @@ def _git_state(start: Path | None = None) -> dict:
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
                                 text=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+        # dirty: the code or config differ from the commit (a study's results being
+        # rewritten, e.g. studies/<study>/post/ by its reanalysis target, are not code)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
+                                ":/workflow", ":/config", ":/Snakefile", ":/environment.txt",
+                                ":/pyproject.toml"],
                                cwd=here, capture_output=True, text=True,
                                timeout=10).stdout.strip() != ""
     except (OSError, subprocess.SubprocessError):

@@ -1,5 +1,7 @@
 # Shared helpers: the scene lists implied by the config, checked before any job runs, and
 # every function the rules call (no function is defined between rule definitions).
+from pathlib import Path
+
 from chuteflow import figure_registry as _figure_registry
 from chuteflow import tradeoff as _tradeoff
 from chuteflow.config import (
@@ -40,6 +42,7 @@ localrules:
     figure,
     claims,
     tradeoff_summary,
+    reanalyse_study,
 
 
 wildcard_constraints:
@@ -143,3 +146,32 @@ def tradeoff_point_runs(wildcards):
         f"{RESULTS}tradeoff/runs/{_tradeoff.run_source(TRADEOFF['points'], wildcards.point, s)}.nc"
         for s in _tradeoff.point_seeds(tradeoff_point(wildcards.point))
     ]
+
+
+# --- studies ----------------------------------------------------------------------------
+# A committed study folder with a study.yaml (the configs its runs used) can be reanalysed
+# by the current code: studies/<study>/post/ (workflow/rules/studies.smk).
+STUDIES = sorted(p.parent.name for p in Path("studies").glob("*/study.yaml"))
+
+
+def study_inputs(wildcards):
+    """A study's manifest and its committed profiles and fits."""
+    d = Path("studies") / wildcards.study
+    return {
+        "manifest": str(d / "study.yaml"),
+        "profiles": sorted(str(p) for p in (d / "profiles").glob("*.nc")),
+        "fits": sorted(str(p) for p in (d / "fits").glob("*.nc")),
+    }
+
+
+def study_configfiles(wildcards):
+    """The config files a study's runs used, in --configfile order (its study.yaml)."""
+    import yaml
+
+    d = Path("studies") / wildcards.study
+    files = (yaml.safe_load((d / "study.yaml").read_text()) or {}).get("configfiles")
+    if not files:
+        raise ValueError(
+            f"{d / 'study.yaml'}: expected `configfiles: [config/config.yaml, ...]`"
+        )
+    return files

@@ -287,8 +287,8 @@ def fig_column(inp, outputs, cfg):
         low.axhline(1.0, color="C1", lw=0.8)
         for ax in (top, low):
             ax.axvspan(d.attrs["band_h_lo"], d.attrs["band_h_hi"], color="C0", alpha=0.12, lw=0)
-        top.set_title(f"{label(d)}: band walls carry {f_band:.3f} "
-                      f"± {float(d['budget_wall_se']):.3f}", fontsize=8)
+        top.set_title(f"{label(d)}: the walls carry\n{f_band:.3f} "
+                      f"± {float(d['budget_wall_se']):.3f} of the band's weight", fontsize=8)
         low.set_xlabel("height above the plate h (d)")
         low.set_ylim(0, 2)
     axes[0, 0].set_ylabel("σ_x (ρ g d)")

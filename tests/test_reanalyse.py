@@ -1,0 +1,50 @@
+"""A committed study's post-fit stages as a workflow target (studies/<study>/post/)."""
+import shutil
+
+import pytest
+from chuteflow import reanalyse
+from conftest import ROOT, copy_workflow, dry_run_jobs, run_snakemake
+
+
+@pytest.fixture(scope="module")
+def widths_copy(tmp_path_factory):
+    """The workflow and the widths campaign's committed profiles, fits and manifest."""
+    d = copy_workflow(tmp_path_factory.mktemp("reanalyse"))
+    for sub in ("profiles", "fits"):
+        shutil.copytree(ROOT / "studies/widths" / sub, d / "studies/widths" / sub)
+    shutil.copy2(ROOT / "studies/widths/study.yaml", d / "studies/widths/study.yaml")
+    return d
+
+
+def test_the_reanalysis_target_reproduces_the_committed_claims(widths_copy):
+    d = widths_copy
+    assert dry_run_jobs(d, "studies/widths/post/summary.csv") == {"reanalyse_study": 1}
+    run_snakemake(d, "studies/widths/post/summary.csv", timeout=600)
+    post = d / "studies/widths/post"
+    # the claims table from the committed profiles is the committed one (same code)
+    assert (post / "summary.csv").read_text() == (ROOT / "studies/widths/post/summary.csv").read_text()
+    assert (post / "model/params.nc").exists() and (post / "model/dtau_laws.nc").exists()
+    assert {p.name for p in (post / "figures").glob("*.png")} >= {"fig05_velocity.png",
+                                                                 "fig06_beta.png"}
+    assert dry_run_jobs(d, "studies/widths/post/summary.csv") == {}
+    # a changed profile (Snakemake compares contents, not only times) reruns the reanalysis
+    prof = d / "studies/widths/profiles/w10_t0_lid_free.nc"
+    prof.write_bytes(prof.read_bytes() + b"\0")
+    assert dry_run_jobs(d, "studies/widths/post/summary.csv") == {"reanalyse_study": 1}
+
+
+def test_a_study_without_profiles_is_refused_naming_the_folder(tmp_path):
+    (tmp_path / "empty" / "profiles").mkdir(parents=True)
+    with pytest.raises(FileNotFoundError, match=r"empty/profiles: no profiles"):
+        reanalyse.study_post(tmp_path / "empty", tmp_path / "staging", ["config/config.yaml"])
+    assert not (tmp_path / "empty" / "post").exists()     # nothing half-written
+
+
+def test_a_manifest_without_configfiles_is_refused(widths_copy, tmp_path):
+    d = copy_workflow(tmp_path / "wf")
+    shutil.copytree(widths_copy / "studies/widths/profiles", d / "studies/bad/profiles")
+    shutil.copytree(widths_copy / "studies/widths/fits", d / "studies/bad/fits")
+    (d / "studies/bad/study.yaml").write_text("# no configfiles\n")
+    res = run_snakemake(d, "-n", "studies/bad/post/summary.csv", check=False)
+    assert res.returncode != 0
+    assert "studies/bad/study.yaml: expected `configfiles" in res.stdout + res.stderr

@@ -1,0 +1,121 @@
+"""Reanalysis: the stages after `fit` (eq. 4 model, NGF, the dtau laws, claims, figures)
+with the current code on an existing folder's profiles and fits, into another folder; with
+`from_runs`, the profile and fit stages too, from the folder's DEM runs.
+
+For a study whose DEM, profile and fit stages are bit-identical to the current code's but
+whose model or figure code has changed since: no DEM rerun.  Every output records the
+current commit in its provenance, like a Snakemake run's.  The claims and figures read the
+same inputs as in the pipeline (chuteflow.figure_registry); a figure whose inputs the folder
+lacks (Fig. 9 without the DEM runs) is skipped.  The workflow's target
+`studies/<study>/post/summary.csv` (workflow/rules/studies.smk) runs it on a committed
+study's profiles with the configs its `study.yaml` names.
+"""
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import yaml
+
+from . import claims, figure_registry, figures
+from .config import calibration_group, groups
+from .stages import fit as fits
+from .stages import model, ngf, profile
+
+POST = ("model", "figures", "summary.csv")   # what a study's post/ folder keeps
+
+
+def _figure_inputs(fig, sets, src: Path, out: Path) -> dict:
+    """A figure's inputs in the reanalysed folder, the DEM runs in the source folder."""
+    runs = {k: v for k, v in fig.inputs.items() if not isinstance(v, str) and v[0] == "runs"}
+    return {**figure_registry.resolve(fig.inputs, sets, str(out)),
+            **figure_registry.resolve(runs, sets, str(src))}
+
+
+def _merge(base: dict, over: dict) -> dict:
+    """Snakemake's --configfile merge: nested dictionaries update key by key."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _paths(inp: dict) -> list[str]:
+    return [p for v in inp.values() for p in ([v] if isinstance(v, str) else v)]
+
+
+def merged_config(configfiles) -> dict:
+    """config.yaml and overlays, merged as Snakemake merges --configfile."""
+    configfiles = list(configfiles)
+    if not configfiles:
+        raise ValueError("reanalysis needs at least one config file (config/config.yaml)")
+    cfg = yaml.safe_load(Path(configfiles[0]).read_text())
+    for overlay in configfiles[1:]:
+        cfg = _merge(cfg, yaml.safe_load(Path(overlay).read_text()) or {})
+    return cfg
+
+
+def run(src, out, cfg: dict, from_runs: bool = False, log=sys.stderr) -> None:
+    """Every post-fit stage on SRC's profiles and fits (or its runs), into OUT."""
+    src, out = Path(src), Path(out)
+    ids = sorted(groups(cfg))
+    sets = figure_registry.config_scene_sets(cfg)
+    for sub in ("profiles", "fits"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+        if not from_runs:
+            for f in (src / sub).glob("*.nc"):
+                shutil.copy2(f, out / sub / f.name)
+    if from_runs:
+        for g, scenes in groups(cfg).items():
+            runs = [str(src / "runs" / f"{sc.id}.nc") for sc in scenes]
+            profile.run(runs, {"profile": cfg["profile"]}, str(out / "profiles" / f"{g}.nc"))
+            fits.run_scene(str(out / "profiles" / f"{g}.nc"), {"fit": cfg["fit"]},
+                           str(out / "fits" / f"{g}.nc"))
+        fits.run_beta_vs_width([str(out / "fits" / f"{g}.nc") for g in sets["vertical_free"]],
+                               {"fit": cfg["fit"]}, str(out / "fits" / "beta_vs_width.nc"))
+    prof = [str(out / "profiles" / f"{g}.nc") for g in ids]
+    cal = str(out / "profiles" / f"{calibration_group(cfg)}.nc")
+    m = out / "model"
+    m.mkdir(exist_ok=True)
+    model.run_fit(cal, prof, {"model": cfg["model"]}, str(m / "params.nc"), log)
+    model.run_predict(str(m / "params.nc"), prof, {"model": cfg["model"]},
+                      str(m / "predictions.nc"), log)
+    model.run_dtau_laws(prof, {"model": cfg["model"]}, str(m / "dtau_laws.nc"), log)
+    ngf.run_fit(cal, {"ngf": cfg["ngf"]}, str(m / "ngf_params.nc"), log)
+    ngf.run_predict(str(m / "ngf_params.nc"), str(m / "predictions.nc"), prof,
+                    {"ngf": cfg["ngf"]}, str(m / "ngf_predictions.nc"), log)
+    # the claims and the figures read what the pipeline's rules give them (figure_registry)
+    claims.make(figure_registry.resolve(figure_registry.CLAIMS_INPUTS, sets, str(out)),
+                [str(out / "summary.csv")], cfg["figures"])
+    (out / "figures").mkdir(exist_ok=True)
+    for fig in figure_registry.FIGURES:
+        inp = _figure_inputs(fig, sets, src, out)
+        missing = [p for p in _paths(inp) if not Path(p).exists()]
+        if not fig.in_all or missing:   # e.g. Fig. 9 without the DEM runs
+            print(f"{fig.name}: skipped (no {', '.join(missing) or 'study input'})", file=log)
+            continue
+        figures.make(fig.name, inp, [str(out / "figures" / f"{fig.name}.png")], cfg)
+
+
+
+def study_post(study_dir, staging, configfiles, log=sys.stderr) -> None:
+    """A committed study's post/ folder (model, figures, claims) from its profiles and fits:
+    computed in `staging` (a results folder), then moved into STUDY/post/."""
+    study_dir, staging = Path(study_dir), Path(staging)
+    for sub in ("profiles", "fits"):
+        if not any((study_dir / sub).glob("*.nc")):
+            raise FileNotFoundError(f"{study_dir / sub}: no profiles/fits to reanalyse "
+                                    "(a study folder holds profiles/ and fits/ from collect.py)")
+    if staging.exists():
+        shutil.rmtree(staging)
+    run(study_dir, staging, merged_config(configfiles), log=log)
+    post = study_dir / "post"
+    post.mkdir(exist_ok=True)
+    for name in POST:
+        dst = post / name
+        if dst.is_dir():
+            shutil.rmtree(dst)
+        elif dst.exists():
+            dst.unlink()
+        shutil.move(str(staging / name), str(dst))
