@@ -62,6 +62,9 @@ def test_verdict_agrees_differs_or_says_it_is_undecided():
     # seeds that would decide it: the interval must shrink to the edge at 6.0 (x 4.84)
     v = verdicts.verdict(7.0, 1.1, "beta", n_seeds=2)
     assert v.startswith("undecided at 2 seeds") and "≈ 10 seeds would decide" in v
+    # on the tolerance's edge (6.001 against 6.0) no practical number of seeds decides it
+    v = verdicts.verdict(6.001, 0.1, "beta", n_seeds=8)
+    assert v.startswith("undecided at 8 seeds") and "no practical number of seeds" in v
     assert verdicts.verdict(5.1, 0.2, "alpha") .startswith("differs")
     assert verdicts.verdict(math.nan, 0.1, "beta") == "not measured"
 

@@ -60,6 +60,9 @@ def undecided(diff: float, se: float, tol: float, n_seeds: int | None) -> str:
     at = f" at {n_seeds} seeds" if n_seeds else ""
     if n_seeds and edge > 0 and se > 0:
         need = int(math.ceil(n_seeds * (2 * se / edge) ** 2))
+        if need > 100 * n_seeds:   # on the tolerance's edge: more seeds are no answer
+            return (f"undecided{at} ({diff:+.2g}, on the tolerance's edge ±{tol:.2g}: no "
+                    "practical number of seeds decides it)")
         return f"undecided{at} ({diff:+.2g}; ≈ {need} seeds would decide)"
     return f"undecided{at} ({diff:+.2g})"
 
