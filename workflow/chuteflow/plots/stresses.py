@@ -91,7 +91,11 @@ def fig_stress_profiles(inp, outputs, cfg):
     band(a1, y, d["tau"], d["tau_se"])
     a1.plot(y, d["tau"], "k-", lw=1, label="DEM τ (band ±2 se)")
     cos = math.cos(math.radians(tilt))
-    a1.plot(y, y * cos, "r--", lw=1, label="eq. 3: τ = y" + (" cos θ" if tilt else ""))
+    ang, ang_se = _wall_friction_angle(d)
+    # eq. 8 with the measured wall friction angle phi (at theta = 0 it is eq. 3, tau = y)
+    tau8 = y * cos - math.tan(math.radians(ang)) * math.sin(math.radians(tilt)) * b
+    a1.plot(y, tau8, "r--", lw=1, label=("eq. 8: τ = y cos θ − tan φ sin θ b" if tilt
+                                         else "eq. 8 at θ = 0 (eq. 3): τ = y"))
     a1.set_xlabel("y (d)")
     a1.set_ylabel("shear stress τ (ρ g d)")
     slope_se = cos * float(d["momentum_balance_se"]) if "momentum_balance_se" in d else math.nan
@@ -110,7 +114,6 @@ def fig_stress_profiles(inp, outputs, cfg):
     h1, l1 = a1.get_legend_handles_labels()
     h2, l2 = a2.get_legend_handles_labels()
     fig.legend(h1 + h2, l1 + l2, loc="outside lower center", ncol=4, fontsize=7, frameon=False)
-    ang, ang_se = _wall_friction_angle(d)
     a2.set_title(f"(b) normal stresses; effective wall friction\nangle "
                  f"{ang:.1f} ± {2 * ang_se:.1f}° (wall contact forces)", fontsize=8)
     a1.set_xlim(-b, b)
