@@ -149,3 +149,19 @@ def test_floored_fit_does_not_follow_its_weights_on_a_profile_it_cannot_fit():
     assert np.std(old) > 1.3 * np.std(betas)
     # and the bootstrap error covers the replica-to-replica scatter
     assert 0.6 < np.std(betas) / np.mean(se) < 1.6
+
+
+def test_reported_values_are_what_the_fit_file_reports():
+    """fits.reported_values (the studies' comparisons) on the widths campaign's committed
+    profile gives the committed fit file's values and errors (seed_variance null there)."""
+    from chuteflow import reanalyse
+    from chuteflow.io import open_dataset
+    from conftest import ROOT
+
+    cfg = reanalyse.merged_config([ROOT / "config/config.yaml", ROOT / "config/widths.yaml"])
+    prof = open_dataset(ROOT / "studies/widths/profiles/w10_t0_lid_free.nc")
+    f = open_dataset(ROOT / "studies/widths/fits/w10_t0_lid_free.nc")
+    got = fits.reported_values(prof, cfg["fit"], None)
+    for q in ("beta", "delta_10", "u_inf", "momentum_balance"):
+        assert got[q] == (float(f[q]), float(f[q + "_err"]))
+    assert got["u_wall"][1] == float(f["u_wall_err"])

@@ -35,22 +35,14 @@ LABELS = {"beta": "β (d)", "delta_10": "δ₁₀ (d)", "u_wall": "wall slip (V)
 
 
 def _lammps(group: str, var_ds, p_fit: dict) -> dict:
-    prof = open_dataset(HERE / "profiles" / f"{group}.nc")
-    res = fits.fit_profile(prof, p_fit)
-    vals = fits._error_model_variables(prof, res, p_fit, var_ds)
-    return {q: (float(vals[q][1]) if q == "momentum_balance" else
-                (0.5 * (res["u_wall_lower"] + res["u_wall_upper"]) if q == "u_wall"
-                 else float(res[q])), float(vals[f"{q}_err"][1])) for q in QUANTITIES}
+    return fits.reported_values(open_dataset(HERE / "profiles" / f"{group}.nc"), p_fit, var_ds,
+                                QUANTITIES)
 
 
 def _pymunk(group: str, seeds, var_ds, p_fit: dict) -> dict:
     full = open_dataset(WIDTHS / "profiles" / f"{group}.nc")
     prof = errors.select_seeds(full, seeds) if seeds is not None else full
-    res = fits.fit_profile(prof, p_fit)
-    vals = fits._error_model_variables(prof, res, p_fit, var_ds if seeds else None)
-    out = {q: (float(vals[q][1]) if q == "momentum_balance" else
-               (0.5 * (res["u_wall_lower"] + res["u_wall_upper"]) if q == "u_wall"
-                else float(res[q])), float(vals[f"{q}_err"][1])) for q in QUANTITIES}
+    out = fits.reported_values(prof, p_fit, var_ds if seeds else None, QUANTITIES)
     if seeds is not None:
         # the profile's momentum balance is of all its seeds: recompute it for these
         half = errors.half_summary(full, seeds, p_fit,

@@ -383,6 +383,27 @@ def _error_model_variables(prof, res: dict, p: dict, var_ds=None) -> dict:
     return out
 
 
+REPORTED = ("beta", "delta_10", "u_wall", "u_inf", "momentum_balance")
+
+
+def reported_values(prof, p: dict, var_ds=None, quantities=REPORTED) -> dict:
+    """{quantity: (value, reported error)} of a profile as its fit file would report them
+    (the error model's errors, with the seed-level variance `var_ds`); u_wall is the mean
+    of both walls.  For studies that compare profiles without writing fit files."""
+    res = fit_profile(prof, p)
+    vals = _error_model_variables(prof, res, p, var_ds)
+    out = {}
+    for q in quantities:
+        if q == "momentum_balance":
+            v = float(vals[q][1])
+        elif q == "u_wall":
+            v = 0.5 * (res["u_wall_lower"] + res["u_wall_upper"])
+        else:
+            v = float(res[q])
+        out[q] = (v, float(vals[f"{q}_err"][1]))
+    return out
+
+
 def beta_vs_width(fits: list[xr.Dataset]) -> xr.Dataset:
     """The scenes' fits side by side against the bin width 2b (paper Fig. 6)."""
     fits = sorted(fits, key=lambda d: d.attrs["width"])
