@@ -171,7 +171,8 @@ def test_rotation_blocked_variant_has_no_spin(small_packing, cfg):
 def test_guard_overlap_with_a_far_too_large_time_step(small_packing, cfg):
     p = _sim_params(cfg, numerics={**cfg["simulate"]["numerics"], "dt": 0.1, "iterations": 1},
                     overlap_max=0.02)
-    with pytest.raises(dem.DEMError, match=r"w8_t0_lid_free_s1.*(overlap|blow-up)"):
+    with pytest.raises(dem.DEMError, match=r"w8_t0_lid_free_s1.*(overlap_spike_factor x "
+                       r"overlap_max = 0.04|consecutive|blow-up)"):
         simulate.run_scene(Scene(8, 0, 1), small_packing, cfg["physics"], p)
 
 

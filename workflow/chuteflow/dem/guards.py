@@ -8,7 +8,8 @@ from .params import DEMError
 
 
 def check_state(st: dict, contacts: dict, chute: Chute, where: str, overlap_max: float,
-                ke_max: float, x_top: float | None = None) -> dict:
+                ke_max: float, x_top: float | None = None,
+                overlap_name: str = "overlap_max") -> dict:
     """Guards against blow-up and nonsense; returns diagnostics or raises DEMError."""
     x, y = st["x"], st["y"]
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))
@@ -24,7 +25,7 @@ def check_state(st: dict, contacts: dict, chute: Chute, where: str, overlap_max:
     ov_max = float(ov_rel.max()) if len(ov_rel) else 0.0
     if ov_max > overlap_max:
         raise DEMError(f"{where}: grain overlap {ov_max:.3g} of a diameter exceeds the guard "
-                       f"overlap_max = {overlap_max:g} (contacts too soft: smaller dt, more "
+                       f"{overlap_name} = {overlap_max:g} (contacts too soft: smaller dt, more "
                        "iterations or smaller collision_slop)")
     b = chute.b
     outside = (np.abs(y) > b + 0.5) | (x > chute.plate_x + 0.5)

@@ -160,7 +160,8 @@ class SceneRun:
         tag = f"simulate {self.where} (t={chute.time:.1f}, plate travel {travel:.2f} d)"
         d = dem.check_state(st, ct, chute, tag,
                             overlap_max=p["overlap_spike_factor"] * p["overlap_max"],
-                            ke_max=p["ke_max"], x_top=chute.lid_x)
+                            ke_max=p["ke_max"], x_top=chute.lid_x,
+                            overlap_name="overlap_spike_factor x overlap_max")
         prev = rs.diag["overlap_max"][-1] if rs.diag["overlap_max"] else None
         dem.check_sustained_overlap(prev, d["overlap_max"], p["overlap_max"], tag)
         dxs = st["x"] - rs.st_prev["x"]
