@@ -1,6 +1,7 @@
 """The widths campaign's small files, from its DEM runs as they land.
 
     python studies/widths/collect.py RESULTS [--config config/config.yaml --overlay config/widths.yaml]
+        [--out studies/widths] [--full-column studies/full_column]
 
 For every finished run RESULTS/runs/w*_t0_lid_free_s*.nc without one yet, the per-window
 coarse-grained profile of that run (the profile stage's `coarse_grain_run`, current code)
@@ -77,7 +78,7 @@ def collect_runs(results: Path, cfg: dict, out: Path,
     return new
 
 
-def assemble(cfg: dict, out: Path) -> dict:
+def assemble(cfg: dict, out: Path, full_fits: list[str] = ()) -> dict:
     """Group profiles, fits, beta_vs_width, seed variance and the split-half check."""
     groups: dict[str, list[Path]] = {}
     for f in sorted((out / "windows").glob("*.nc")):
@@ -94,7 +95,8 @@ def assemble(cfg: dict, out: Path) -> dict:
     if fit_paths:
         fit_stage.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
         (out / "figures").mkdir(exist_ok=True)
-        figures.make("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc")},
+        figures.make("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc"),
+                                    "full": list(full_fits)},
                      [str(out / "figures" / "fig06_beta.png")], {"dpi": 130})
         figures.make("fig_column", {"profiles": prof_paths},
                      [str(out / "figures" / "fig_column.png")], {"dpi": 110})
@@ -217,10 +219,14 @@ def main(argv=None):
     ap.add_argument("--config", type=Path, default=Path("config/config.yaml"))
     ap.add_argument("--overlay", type=Path, nargs="*", default=[Path("config/widths.yaml")])
     ap.add_argument("--out", type=Path, default=HERE)
+    ap.add_argument("--full-column", type=Path, default=None,
+                    help="a folder with fits/ of free-surface columns, drawn beside the lid "
+                         "scene in Fig. 6 (studies/full_column)")
     a = ap.parse_args(argv)
     cfg = load_config(a.config, *a.overlay)
     new = collect_runs(a.results, cfg, a.out)
-    seeds = assemble(cfg, a.out)
+    full = sorted(str(f) for f in (a.full_column / "fits").glob("*.nc")) if a.full_column else []
+    seeds = assemble(cfg, a.out, full)
     print(f"collected {len(new)} new runs; groups: "
           + ", ".join(f"{g} ({len(s)} seeds)" for g, s in seeds.items()))
     return 0

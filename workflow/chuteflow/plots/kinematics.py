@@ -63,9 +63,11 @@ def fig_beta(inp, outputs, cfg):
     err = d["beta_err"].values if "beta_err" in d else d["beta_se"].values
     fig, ax = plt.subplots(figsize=(4.2, 3.1))
     n = d["n_seeds"].values if "n_seeds" in d else np.full(len(w), np.nan)
+    seeds = (f"{int(np.nanmin(n))}" if np.nanmin(n) == np.nanmax(n) else
+             f"{int(np.nanmin(n))}–{int(np.nanmax(n))}") if np.isfinite(n).all() else ""
     ax.errorbar(w, beta, yerr=2 * err, fmt="o", color="k", mfc="none", capsize=3,
-                label=f"β, plug-parabola fit, lid scene ({int(np.nanmin(n))} seeds)"
-                if np.isfinite(n).all() else "β, plug-parabola fit, lid scene")
+                label=f"β, plug-parabola fit, lid scene ({seeds} seeds)" if seeds
+                else "β, plug-parabola fit, lid scene")
     # shape-free layer widths (no profile shape assumed): a parabolic layer of thickness
     # beta has delta_10 = 0.68 beta, so delta_10 / 0.68 is on beta's scale
     if "delta_10" in d:
@@ -81,6 +83,8 @@ def fig_beta(inp, outputs, cfg):
         for path in ([extra] if isinstance(extra, str) else (extra or [])):
             f = open_dataset(path, stage="fit")
             e = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
+            if lab and "n_seeds" in f.attrs:
+                lab += f" ({int(f.attrs['n_seeds'])} seed{'s' * (int(f.attrs['n_seeds']) > 1)})"
             ax.errorbar(float(f.attrs["width"]) - 0.8, float(f["beta"]), yerr=2 * e,
                         mfc="none", capsize=2, label=lab, **style)
             lab = None
