@@ -98,11 +98,16 @@ def test_mean_beta_gives_no_verdict_across_widths():
     assert "no verdict" in row.verdict and row.ours == pytest.approx(5.525)
 
 
-def test_momentum_balance_names_the_worst_bin():
-    profs = [profile(16, mb=0.02), profile(44, mb=-0.12)]
+def test_momentum_balance_names_the_bins_outside_or_undecided():
+    profs = [profile(16, mb=0.02, mb_se=0.004), profile(44, mb=-0.12, mb_se=0.01)]
     row = claims.momentum_vertical(profs)
-    assert row.ours == pytest.approx(0.12) and "exceeds 3% (worst 2b = 44)" in row.verdict
-    assert claims.momentum_vertical([profile(16, mb=0.03)]).verdict.startswith("within 3%")
+    assert row.ours == pytest.approx(0.12) and row.verdict.startswith("exceeds 3% at 2b = 44:")
+    ok = claims.momentum_vertical([profile(16, mb=0.02, mb_se=0.004)])
+    assert ok.verdict.startswith("within 3% at every width")
+    # -4.5 +- 2.1%: the interval straddles 3%, which more windows must decide
+    open_ = claims.momentum_vertical([profile(16, mb=0.005, mb_se=0.01),
+                                      profile(44, mb=-0.045, mb_se=0.021)])
+    assert open_.verdict.startswith("undecided at 2b = 44 (±2 se straddles 3%)")
     assert claims.momentum_tilted(profs) is None
 
 

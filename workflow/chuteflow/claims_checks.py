@@ -11,15 +11,31 @@ from .verdicts import MOMENTUM_TOL, Claim, label
 
 
 # --- checks of our own runs -------------------------------------------------------------
+def _within_tol(m: float, se: float, tol: float) -> str:
+    """'within' when m ± 2 se lies inside ±tol, 'exceeds' when wholly outside, else 'undecided'."""
+    se = se if math.isfinite(se) else 0.0
+    if abs(m) + 2 * se <= tol:
+        return "within"
+    return "exceeds" if abs(m) - 2 * se > tol else "undecided"
+
+
 def momentum_vertical(profs) -> Claim:
     vert = sorted((p for p in profs if float(p.attrs["tilt_deg"]) == 0),
                   key=lambda q: (q.attrs["width"], q.attrs["variant"]))
     worst = max(vert, key=lambda p: abs(float(p["momentum_balance"])))
     err = abs(float(worst["momentum_balance"]))
+    state = {label(p): _within_tol(float(p["momentum_balance"]),
+                                   float(p["momentum_balance_se"]), MOMENTUM_TOL) for p in vert}
+    bad = [k for k, v in state.items() if v == "exceeds"]
+    open_ = [k for k, v in state.items() if v == "undecided"]
+    if bad:
+        head = f"exceeds {MOMENTUM_TOL:.0%} at {', '.join(bad)}"
+    elif open_:
+        head = f"undecided at {', '.join(open_)} (±2 se straddles {MOMENTUM_TOL:.0%})"
+    else:
+        head = f"within {MOMENTUM_TOL:.0%} at every width (±2 se)"
     return Claim("momentum balance in the vertical bins: max |d tau/dy / cos theta - 1|",
-                 "0 (eq. 2)", err, float(worst["momentum_balance_se"]),
-                 (f"within {MOMENTUM_TOL:.0%}: " if err <= MOMENTUM_TOL
-                  else f"exceeds {MOMENTUM_TOL:.0%} (worst {label(worst)}): ") + ", ".join(
+                 "0 (eq. 2)", err, float(worst["momentum_balance_se"]), f"{head}: " + ", ".join(
                      f"2b={float(p.attrs['width']):g}: {float(p['momentum_balance']):+.3f}"
                      f"±{float(p['momentum_balance_se']):.3f}" for p in vert))
 
