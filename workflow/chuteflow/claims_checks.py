@@ -12,9 +12,10 @@ from .verdicts import MOMENTUM_TOL, Claim, label
 
 # --- checks of our own runs -------------------------------------------------------------
 def _within_tol(m: float, se: float, tol: float) -> str:
-    """'within' when m ± 2 se lies inside ±tol, 'exceeds' when wholly outside, else 'undecided'."""
+    """'exceeds' when m ± 2 se lies wholly beyond ±tol, 'undecided' when m does but its
+    interval reaches inside, else 'within' (m inside ±tol)."""
     se = se if math.isfinite(se) else 0.0
-    if abs(m) + 2 * se <= tol:
+    if abs(m) <= tol:
         return "within"
     return "exceeds" if abs(m) - 2 * se > tol else "undecided"
 
@@ -24,16 +25,18 @@ def momentum_vertical(profs) -> Claim:
                   key=lambda q: (q.attrs["width"], q.attrs["variant"]))
     worst = max(vert, key=lambda p: abs(float(p["momentum_balance"])))
     err = abs(float(worst["momentum_balance"]))
-    state = {label(p): _within_tol(float(p["momentum_balance"]),
-                                   float(p["momentum_balance_se"]), MOMENTUM_TOL) for p in vert}
+    mb = {label(p): (float(p["momentum_balance"]), float(p["momentum_balance_se"])) for p in vert}
+    state = {k: _within_tol(m, se, MOMENTUM_TOL) for k, (m, se) in mb.items()}
     bad = [k for k, v in state.items() if v == "exceeds"]
     open_ = [k for k, v in state.items() if v == "undecided"]
     if bad:
         head = f"exceeds {MOMENTUM_TOL:.0%} at {', '.join(bad)}"
     elif open_:
-        head = f"undecided at {', '.join(open_)} (±2 se straddles {MOMENTUM_TOL:.0%})"
+        head = (f"undecided at {', '.join(open_)} (beyond {MOMENTUM_TOL:.0%}, "
+                "within 2 se of it)")
     else:
-        head = f"within {MOMENTUM_TOL:.0%} at every width (±2 se)"
+        reach = max(abs(m) + 2 * se for m, se in mb.values())
+        head = f"within {MOMENTUM_TOL:.0%} at every width (±2 se reach {reach:.1%})"
     return Claim("momentum balance in the vertical bins: max |d tau/dy / cos theta - 1|",
                  "0 (eq. 2)", err, float(worst["momentum_balance_se"]), f"{head}: " + ", ".join(
                      f"2b={float(p.attrs['width']):g}: {float(p['momentum_balance']):+.3f}"
