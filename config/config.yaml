@@ -24,7 +24,8 @@ pack:
   damping: 0.5                  # velocity kept per time unit while raining down
   measure_height: 20            # height of the measured band (d)
   margin_min: 8                 # band-to-lid and band-to-plate distance: max(margin_min,
-  margin_widths: 1.0            #   margin_widths * 2b); 2b fixes momentum balance (trade study)
+  margin_widths: 2.0            #   margin_widths * 2b); 2 x 2b: the ends' imprint on sigma_x(y)
+                                #   has faded (studies/margins; 2b biases wall slip and beta)
   margin_max: 1.0e+6            # cap on the margin (d): none
   full_height: 480              # the experiment's column, for column: full with no Janssen sizing
   full_janssen_lengths: 4       # column: full = band + 4 Janssen lengths b/(K mu) above it
@@ -98,7 +99,7 @@ fit:
   bootstrap_seed: 0
   weighting: floored              # pooled noise + the misfit floor (chi2/dof = 1)
   smooth_bins: 5
-  seed_variance: studies/widths/seed_variance.nc  # the widths campaign's: few-seed runs report the error it implies
+  seed_variance: studies/margins/seed_variance.nc  # the widths campaign's (margins 2 x 2b): few-seed runs report the error it implies
 
 model:
   calibration_width: 16

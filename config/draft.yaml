@@ -1,6 +1,6 @@
 # Draft preset: one seed per scene, 4 measured windows (an overlay on config/config.yaml),
 #   snakemake --cores N --configfile config/draft.yaml
-# For trying a change end to end at about 60% of the default's DEM cost. Every figure is
+# For trying a change end to end at a fraction of the default's DEM cost. Every figure is
 # made; β's standard error rests on the windows of one seed only (no seed-to-seed part), and
 # 4 windows are the fewest that weight the model fits (model.MIN_WEIGHT_SAMPLES). What it
 # costs and achieves, measured: README "Accuracy on demand" (python -m chuteflow presets-table).
@@ -9,3 +9,7 @@ scenes:
   seeds: [1]
 simulate:
   measure_windows: 4
+pack:
+  margin_widths: 1.0            # the band 2b from plate and lid: about half the DEM cost, but the
+                                #   ends' imprint biases the wall slip (+0.03 V) and beta at 2b = 44
+                                #   (-0.7 d): studies/margins/compare.md

@@ -4,7 +4,8 @@
 # Its profiles give the seed-level variance (python -m chuteflow seed-variance) that the
 # few-seed presets' errors rest on, and its two seed halves the split-half check
 # (python -m chuteflow realisation-check).  Cost: README "Presets"; its small outputs are
-# committed under studies/widths/.
+# committed under studies/margins/ (the band 2 x 2b from the ends, the default since
+# 2026-12-15; studies/widths/ holds the same campaign with margins of 2b).
 run_name: widths                # results/widths/: beside the default run's results/
 scenes:
   widths: [10, 16, 28, 44]

@@ -11,8 +11,8 @@ README = (ROOT / "README.md").read_text()
 def test_the_widths_table_is_the_commands_output_on_the_committed_study():
     block = readme_block(README, "widths")
     assert block is not None, "README lacks the <!-- BEGIN widths --> block"
-    assert block == widths_table(ROOT / "studies" / "widths"), (
-        "README's widths table is stale: python -m chuteflow widths-table studies/widths")
+    assert block == widths_table(ROOT / "studies" / "margins"), (
+        "README's widths table is stale: python -m chuteflow widths-table studies/margins")
 
 
 def test_the_preset_costs_are_those_of_the_presets_table():

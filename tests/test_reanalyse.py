@@ -12,7 +12,8 @@ def widths_copy(tmp_path_factory):
     d = copy_workflow(tmp_path_factory.mktemp("reanalyse"))
     for sub in ("profiles", "fits"):
         shutil.copytree(ROOT / "studies/widths" / sub, d / "studies/widths" / sub)
-    shutil.copy2(ROOT / "studies/widths/study.yaml", d / "studies/widths/study.yaml")
+    for f in ("study.yaml", "overlay.yaml"):
+        shutil.copy2(ROOT / "studies/widths" / f, d / "studies/widths" / f)
     return d
 
 

@@ -5,3 +5,5 @@
 run_name: lammps_kn1e5
 simulate:
   lammps: {kn: 1.0e+5, dt: 1.6e-4}
+pack:
+  margin_widths: 1.0            # as these runs had (the default was 1.0 then; now 2.0)

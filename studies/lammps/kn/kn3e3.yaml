@@ -8,3 +8,5 @@ run_name: lammps_kn3e3
 simulate:
   lammps: {kn: 3.0e+3, dt: 5.0e-4}
   overlap_max: 0.08
+pack:
+  margin_widths: 1.0            # as these runs had (the default was 1.0 then; now 2.0)

@@ -5,3 +5,5 @@
 run_name: lammps_kn3e4
 simulate:
   lammps: {kn: 3.0e+4, dt: 2.9e-4}
+pack:
+  margin_widths: 1.0            # as these runs had (the default was 1.0 then; now 2.0)
