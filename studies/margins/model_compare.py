@@ -26,7 +26,7 @@ def _per_width(lines):
               "|---|---|---|---|---|---|---|---|"]
     for i in range(a.sizes["scene"]):
         w = float(a.width[i])
-        j = [k for k in range(b.sizes["scene"]) if float(b.width[k]) == w][0]
+        j = next(k for k in range(b.sizes["scene"]) if float(b.width[k]) == w)
         al = [float(x) for x in (a.alpha[i], a.alpha_se[i], b.alpha[j], b.alpha_se[j])]
         dt = [float(x) for x in (a.dtau[i], a.dtau_se[i], b.dtau[j], b.dtau_se[j])]
         lines.append(f"| {w:.0f} | {float(a.sigma_mean[i]):.1f} / {float(b.sigma_mean[j]):.1f} | "
@@ -36,21 +36,28 @@ def _per_width(lines):
               "| law | margins 2b | 2 × 2b |", "|---|---|---|"]
     for law, keys in (("one Δτ for every width", ("const_alpha", "const_dtau", "const_chi2_per_dof")),
                       ("Δτ ∝ σ̄ (κ)", ("prop_alpha", "prop_kappa", "prop_chi2_per_dof"))):
-        f = lambda d: (f"α {float(d[keys[0]]):.3f}, {keys[1].split('_')[1]} "   # noqa: E731
-                       f"{float(d[keys[1]]):.4g}, χ²/dof {float(d[keys[2]]):.1f}")
-        lines.append(f"| {law} | {f(a)} | {f(b)} |")
+        lines.append(f"| {law} | {_law(a, keys)} | {_law(b, keys)} |")
+
+
+def _law(d, keys) -> str:
+    return (f"α {float(d[keys[0]]):.3f}, {keys[1].split('_')[1]} {float(d[keys[1]]):.4g}, "
+            f"χ²/dof {float(d[keys[2]]):.1f}")
+
+
+def _claims(folder: Path) -> dict:
+    with open(folder / "summary.csv") as fh:
+        return {r["claim"]: r for r in csv.DictReader(fh)}
 
 
 def _verdicts(lines):
-    a = {r["claim"]: r for r in csv.DictReader(open(BEFORE / "summary.csv"))}
-    b = {r["claim"]: r for r in csv.DictReader(open(AFTER / "summary.csv"))}
+    a, b = _claims(BEFORE), _claims(AFTER)
     lines += ["", "Every claim whose value or verdict moved (the claims tables `summary.csv`):", "",
               "| claim | margins 2b | 2 × 2b |", "|---|---|---|"]
-    for k in a:
+    for k, ra in a.items():
         if k not in b:
             continue
         va, vb = (f"{r['ours']} ± {r['uncertainty']}: {r['verdict']}" if r["uncertainty"]
-                  else f"{r['ours']}: {r['verdict']}" for r in (a[k], b[k]))
+                  else f"{r['ours']}: {r['verdict']}" for r in (ra, b[k]))
         if va != vb:
             lines.append(f"| {k} | {va.replace('|', '/')} | {vb.replace('|', '/')} |")
 
@@ -58,15 +65,17 @@ def _verdicts(lines):
 def main():
     pa = xr.open_dataset(BEFORE / "model" / "params.nc")
     pb = xr.open_dataset(AFTER / "model" / "params.nc")
-    lines = ["# What the model inherits from the column (margins 2b against 2 × 2b)", "",
-             "Made by `python studies/margins/model_compare.py` from `studies/widths/post/` and "
-             "`studies/margins/post/` (each `snakemake studies/<study>/post/summary.csv --cores 1`). "
-             "Errors are the fits' own; z = (2 × 2b − 2b) / combined error, from independent packings.",
-             "", f"Calibration at 2b = {float(pa.attrs['calibration_half_width']) * 2:.0f} (eq. 4): "
-             f"α {float(pa.alpha):.3f} ± {float(pa.alpha_se):.3f} → {float(pb.alpha):.3f} ± "
-             f"{float(pb.alpha_se):.3f} (z {_z(float(pa.alpha), float(pa.alpha_se), float(pb.alpha), float(pb.alpha_se)):+.1f}); "
-             f"Δτ {float(pa.dtau):.3f} ± {float(pa.dtau_se):.3f} → {float(pb.dtau):.3f} ± "
-             f"{float(pb.dtau_se):.3f} ρgd.", "", "α and Δτ fitted per width (eq. 4 at each width's own σ̄):", ""]
+    za = _z(float(pa.alpha), float(pa.alpha_se), float(pb.alpha), float(pb.alpha_se))
+    head = ("Made by `python studies/margins/model_compare.py` from `studies/widths/post/` and "
+            "`studies/margins/post/` (each `snakemake studies/<study>/post/summary.csv --cores 1`). "
+            "Errors are the fits' own; z = (2 × 2b − 2b) / combined error, from independent packings.")
+    cal = (f"Calibration at 2b = {float(pa.attrs['calibration_half_width']) * 2:.0f} (eq. 4): "
+           f"α {float(pa.alpha):.3f} ± {float(pa.alpha_se):.3f} → {float(pb.alpha):.3f} ± "
+           f"{float(pb.alpha_se):.3f} (z {za:+.1f}); "
+           f"Δτ {float(pa.dtau):.3f} ± {float(pa.dtau_se):.3f} → {float(pb.dtau):.3f} ± "
+           f"{float(pb.dtau_se):.3f} ρgd.")
+    lines = ["# What the model inherits from the column (margins 2b against 2 × 2b)", "", head,
+             "", cal, "", "α and Δτ fitted per width (eq. 4 at each width's own σ̄):", ""]
     _per_width(lines)
     _verdicts(lines)
     (HERE / "model.md").write_text("\n".join(lines) + "\n")

@@ -67,26 +67,30 @@ def _values(folder: Path, var_ds) -> dict:
 
 
 def _runs(folder: Path) -> list[dict]:
-    return list(csv.DictReader(open(folder / "runs.csv")))
+    with open(folder / "runs.csv") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _pm(v: dict, q: str, scale: float = 1.0) -> str:
+    return f"{scale * v[q][0]:.3f} ± {scale * v[q][1]:.3f}"
 
 
 def report() -> int:
     var_ds = open_dataset(WIDTHS / "seed_variance.nc")
     kns = sorted((p.name[2:] for p in HERE.glob("kn*") if p.is_dir()), key=float)
     ref = _values(WIDTHS, None)      # pymunk, 8 seeds, its own between-seed errors
-    lines = ["| kn (m g/d) | dt | β (d) | δ₁₀ (d) | wall slip (V) | U∞ (V) | balance (%) | "
-             "overlap mean / median max / max (% of d) | CPU min a run | β z vs pymunk |",
+    lines = [("| kn (m g/d) | dt | β (d) | δ₁₀ (d) | wall slip (V) | U∞ (V) | balance (%) | "
+              "overlap mean / median max / max (% of d) | CPU min a run | β z vs pymunk |"),
              "|---|---|---|---|---|---|---|---|---|---|"]
     for kn in kns:
         v, runs = _values(HERE / f"kn{kn}", var_ds), _runs(HERE / f"kn{kn}")
-        f = lambda q, s=1.0: f"{s * v[q][0]:.3f} ± {s * v[q][1]:.3f}"   # noqa: E731
         ov = [100 * np.mean([float(r[k]) for r in runs]) if k != "overlap_max" else
               100 * max(float(r[k]) for r in runs) for k in ("overlap_mean", "overlap_max_p50",
                                                                "overlap_max")]
         dt = float(runs[0]["dt"])
         z = (v["beta"][0] - ref["beta"][0]) / math.hypot(v["beta"][1], ref["beta"][1])
-        lines.append(f"| {float(kn):.0e} | {dt:.1e} | {f('beta')} | {f('delta_10')} | "
-                     f"{f('u_wall')} | {f('u_inf')} | {f('momentum_balance', 100)} | "
+        lines.append(f"| {float(kn):.0e} | {dt:.1e} | {_pm(v, 'beta')} | {_pm(v, 'delta_10')} | "
+                     f"{_pm(v, 'u_wall')} | {_pm(v, 'u_inf')} | {_pm(v, 'momentum_balance', 100)} | "
                      f"{ov[0]:.2f} / {ov[1]:.2f} / {ov[2]:.2f} | "
                      f"{np.mean([float(r['cpu_seconds']) for r in runs]) / 60:.1f} | {z:+.2f} |")
     r = ref
