@@ -201,3 +201,22 @@ def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
     travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
     steps = travel / (sim["plate_speed"] * sim["numerics"]["dt"])
     return max(30, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))
+
+
+def lammps_ranks(sim: dict) -> int:
+    """MPI ranks of one run with this simulate section: simulate.lammps.ranks (default 1)
+    for the LAMMPS engine, always 1 for pymunk."""
+    if sim.get("engine", "pymunk") != "lammps":
+        return 1
+    return int((sim.get("lammps") or {}).get("ranks", 1))
+
+
+def mpi_launcher() -> str:
+    """The MPI starter of a run on several ranks: the `mpiexec` (Hydra) of the `mpich` wheel
+    beside this Python, which is the MPI liblammps and mpi4py load; inside a SLURM
+    allocation Hydra starts its ranks through SLURM itself.  `mpiexec` on PATH otherwise."""
+    import sys
+    from pathlib import Path
+
+    exe = Path(sys.executable).with_name("mpiexec")
+    return str(exe) if exe.exists() else "mpiexec"

@@ -7,10 +7,13 @@ and every later stage cannot tell which engine made a run.  The packings stay py
 
 One idea a module: `library` (loading the PyPI wheel), `params` (stiffness, damping and
 time step), `script` (the LAMMPS commands of a chute, pure functions), `export` (grain
-states and contact records from LAMMPS arrays), `chute` (LammpsChute).
+states and contact records from LAMMPS arrays), `chute` (LammpsChute), `parallel` (one
+instance over several MPI ranks: the communicator, whole arrays from the ranks' rows),
+`mpirun` (a scene's run on several ranks: `mpiexec -n N python -m chuteflow.dem_lammps run`).
 """
 from __future__ import annotations
 
+from . import mpirun  # noqa: F401 - a run on several ranks executes it (its code version)
 from .chute import LammpsChute
 from .library import LammpsUnavailable, load
 from .params import LammpsNumerics

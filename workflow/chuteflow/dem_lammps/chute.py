@@ -7,14 +7,16 @@ import math
 import numpy as np
 
 from ..dem.params import DEMError, Physics
-from . import export, script
+from . import export, parallel, script
 from .library import instance, load
 from .params import LammpsNumerics
 
 
 class LammpsChute:
     """Grains between two rows of touching wall rods, a bottom plate, optionally a lid, in
-    one serial LAMMPS instance (GRANULAR: gran/hooke/history)."""
+    one LAMMPS instance (GRANULAR: gran/hooke/history): serial, or spread over
+    `numerics.ranks` MPI ranks, each of which then builds and drives the same chute
+    (chuteflow.dem_lammps.parallel: every array it returns is the whole one, on every rank)."""
 
     engine = "lammps"
 
@@ -33,7 +35,8 @@ class LammpsChute:
         self.physics, self.numerics = physics, numerics
         self.steps_per_contact = numerics.check(float(self.radius.min()))
         self._lammps = load()
-        self.lmp = instance(self._lammps)
+        self._comm = parallel.world(numerics.ranks) if numerics.ranks > 1 else None
+        self.lmp = instance(self._lammps, self._comm)
         self.time, self._plate_v = 0.0, 0.0
         self._setup_needed = True
         self.wall_x_range = tuple(float(v) for v in wall_x_range)
@@ -67,12 +70,22 @@ class LammpsChute:
         ys = np.concatenate([y, bod["y"]])
         types = np.concatenate([np.full(self.n, script.GRAIN, np.int32), bod["type"]])
         pos = np.column_stack([xs, ys, np.zeros(n_all)]).ravel()
+        # on several ranks every rank passes all atoms and keeps those in its own slab
         self.lmp.create_atoms(n_all, list(range(1, n_all + 1)), types.tolist(), pos.tolist())
+        if int(self.lmp.get_natoms()) != n_all:
+            raise DEMError(f"LAMMPS created {int(self.lmp.get_natoms())} of {n_all} atoms")
+        if self._comm is not None:
+            owned = self._comm.allgather(int(self.lmp.extract_global("nlocal")))
+            if min(owned) == 0:
+                raise ValueError(f"simulate.lammps.ranks = {self._comm.size} cuts the "
+                                 f"{2 * self.b:g} d channel into slabs of which some hold "
+                                 f"no atom (atoms per rank {owned}): use fewer ranks")
         self.n_atoms = n_all
         self.radius_by_id = np.concatenate([[0.0], self.radius, 0.5 * bod["diameter"]])
+        self._types_by_id = np.concatenate([[0], types])
         self.codes = export.partner_codes(types)
         ids = self._ids()
-        self.lmp.numpy.extract_atom("radius")[:] = self.radius_by_id[ids]
+        self._atom("radius")[:] = self.radius_by_id[ids]
 
     def _input_commands(self, physics: Physics, numerics: LammpsNumerics, gravity,
                         rotation_blocked: bool) -> list[str]:
@@ -90,21 +103,33 @@ class LammpsChute:
         ids = self._ids()
         grain = ids <= self.n
         if velocity is not None:
-            v = self.lmp.numpy.extract_atom("v")
+            v = self._atom("v")
             v[grain, 0] = np.asarray(velocity[0], float)[ids[grain] - 1]
             v[grain, 1] = np.asarray(velocity[1], float)[ids[grain] - 1]
         if omega is not None and not self._build["rotation_blocked"]:
-            w = self.lmp.numpy.extract_atom("omega")
+            w = self._atom("omega")
             w[grain, 2] = np.asarray(omega, float)[ids[grain] - 1]
 
     # --- per-atom arrays ------------------------------------------------------------
+    def _atom(self, name: str) -> np.ndarray:
+        """This rank's own atoms' rows of a per-atom array (a view: writes reach LAMMPS).
+        The wrapper's arrays also hold the ghost atoms' rows, copies of other ranks' atoms
+        (none on one rank), for some properties."""
+        return self.lmp.numpy.extract_atom(name)[:self.lmp.extract_global("nlocal")]
+
     def _ids(self) -> np.ndarray:
-        return np.asarray(self.lmp.numpy.extract_atom("id"), np.int64)
+        return np.asarray(self._atom("id"), np.int64)
 
     def _by_id(self, name: str) -> np.ndarray:
-        """A per-atom array in id order (row 0 unused); LAMMPS sorts its atoms in memory."""
-        return export.by_id(self._ids(), np.asarray(self.lmp.numpy.extract_atom(name)),
-                            self.n_atoms)
+        """A per-atom array in id order (row 0 unused); LAMMPS sorts its atoms in memory.
+        On several ranks, the rows of all ranks (each rank holds its own atoms only)."""
+        ids, vals = self._ids(), np.asarray(self._atom(name))
+        if self._comm is not None:
+            ids, vals = parallel.rows(self._comm, ids), parallel.rows(self._comm, vals)
+            if len(ids) != self.n_atoms:   # every atom on exactly one rank
+                raise DEMError(f"LAMMPS at t = {self.time:.2f}: the ranks own {len(ids)} "
+                               f"atoms, not {self.n_atoms}")
+        return export.by_id(ids, vals, self.n_atoms)
 
     def _grain_array(self, name: str) -> np.ndarray:
         return self._by_id(name)[1:self.n + 1]
@@ -127,15 +152,17 @@ class LammpsChute:
                       lid_force=0.0 if lid is None else lid["force"])
         self.set_plate_velocity(state["plate"][1])
         if lid is not None:
-            v, types = self.lmp.numpy.extract_atom("v"), self._types_local()
+            v, types = self._atom("v"), self._types_local()
             v[types == script.LID_T, 0] = lid["vx"]
         self.time = state["time"]
 
     def _types_local(self) -> np.ndarray:
-        return np.asarray(self.lmp.numpy.extract_atom("type"))
+        return np.asarray(self._atom("type"))
 
     def _lid_vx(self) -> float:
-        v = np.asarray(self.lmp.numpy.extract_atom("v"))
+        if self._comm is not None:
+            return float(self._by_id("v")[self._types_by_id == script.LID_T, 0].mean())
+        v = np.asarray(self._atom("v"))
         return float(v[self._types_local() == script.LID_T, 0].mean())
 
     def close(self) -> None:
@@ -193,6 +220,12 @@ class LammpsChute:
         # step), so every extract, the row count included, happens at the velocities of the
         # last force evaluation; after a `run 0` those are the full-step ones it used.
         ctx = contextlib.nullcontext() if after_setup else self._half_step_velocities()
+        if self._comm is not None:
+            with ctx:
+                vals, ids = self._local_contact_rows()
+            vals, ids = parallel.rows(self._comm, vals), parallel.rows(self._comm, ids)
+            return export.contacts(vals, ids, self._by_id("x")[:, :2], self.radius_by_id,
+                                   self.codes)
         with ctx:
             # an empty local compute has no array: extracting it would dereference NULL
             if not self.lmp.extract_compute("pairs", L.LMP_STYLE_LOCAL, L.LMP_SIZE_ROWS):
@@ -204,6 +237,23 @@ class LammpsChute:
         pos = self._by_id("x")[:, :2]
         return export.contacts(vals, ids, pos, self.radius_by_id, self.codes)
 
+    def _local_contact_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """This rank's rows of pair/local and property/local (each touching pair is listed
+        on exactly one rank, the one that holds it in its neighbour list, its ghost partner
+        included; the velocities of ghost atoms are those LAMMPS sent at the last step,
+        already the half-step ones of its force evaluation)."""
+        L = self._lammps
+        if not self.lmp.extract_compute("pairs", L.LMP_STYLE_LOCAL, L.LMP_SIZE_ROWS):
+            return np.zeros((0, 5)), np.zeros((0, 2))
+        vals = np.array(self.lmp.numpy.extract_compute("pairs", L.LMP_STYLE_LOCAL,
+                                                       L.LMP_TYPE_ARRAY)).reshape(-1, 5)
+        ids = np.array(self.lmp.numpy.extract_compute("pair_ids", L.LMP_STYLE_LOCAL,
+                                                      L.LMP_TYPE_ARRAY)).reshape(-1, 2)
+        if len(vals) != len(ids):   # rank by rank, before the rows are joined
+            raise RuntimeError(f"LAMMPS pair/local ({len(vals)}) and property/local "
+                               f"({len(ids)}) list different pairs on one rank")
+        return vals, ids
+
     @contextlib.contextmanager
     def _half_step_velocities(self):
         """Velocities and spins of the last force evaluation while pair/local reads the
@@ -212,9 +262,8 @@ class LammpsChute:
         misstates the damping part of a contact force by ~10% (measured on a grain sliding
         on the plate).  Going back half a kick, v - dt f / 2m (and spin, torque / I),
         reproduces the applied forces; the velocities are restored afterwards."""
-        np_ = self.lmp.numpy
-        v, f, m = np_.extract_atom("v"), np_.extract_atom("f"), np_.extract_atom("rmass")
-        w, tq, rad = np_.extract_atom("omega"), np_.extract_atom("torque"), np_.extract_atom("radius")
+        v, f, m = self._atom("v"), self._atom("f"), self._atom("rmass")
+        w, tq, rad = self._atom("omega"), self._atom("torque"), self._atom("radius")
         types = self._types_local()
         moving = (types == script.GRAIN) | (types == script.LID_T)
         v0, w0 = v[moving].copy(), w.copy()
@@ -240,7 +289,9 @@ class LammpsChute:
         self._setup_needed = True
 
     def _mean_x(self, atom_type: int) -> float:
-        x = np.asarray(self.lmp.numpy.extract_atom("x"))
+        if self._comm is not None:
+            return float(self._by_id("x")[self._types_by_id == atom_type, 0].mean())
+        x = np.asarray(self._atom("x"))
         return float(x[self._types_local() == atom_type, 0].mean())
 
     @property

@@ -34,9 +34,23 @@ def load():
     return lammps
 
 
-def instance(lammps_module):
-    """A quiet serial LAMMPS instance (no screen output, no log file)."""
-    lmp = lammps_module.lammps(cmdargs=["-screen", "none", "-log", "none", "-nocite"])
+def instance(lammps_module, comm=None):
+    """A quiet LAMMPS instance (no screen output, no log file): serial, or spanning the
+    ranks of the mpi4py communicator `comm` (every rank calls this, and every later
+    command, together)."""
+    args = ["-screen", "none", "-log", "none", "-nocite"]
+    if comm is None:
+        lmp = lammps_module.lammps(cmdargs=args)
+        # LAMMPS without a communicator takes MPI_COMM_WORLD: under `mpiexec -n N` with
+        # ranks left at 1, every process would hold a slice of one shared instance while
+        # this code treats its arrays as whole
+        world = lmp.extract_setting("world_size")
+        if world != 1:
+            lmp.close()
+            raise ValueError(f"LAMMPS runs on {world} MPI ranks but simulate.lammps.ranks is "
+                             f"1: set simulate.lammps.ranks: {world}, or start one process")
+    else:
+        lmp = lammps_module.lammps(comm=comm, cmdargs=args)
     if not lmp.has_package("GRANULAR"):
         lmp.close()
         raise LammpsUnavailable("this LAMMPS build lacks the GRANULAR package")

@@ -29,12 +29,14 @@ class LammpsNumerics:
     restitution: float       # head-on, two mean grains
     skin: float = 0.2        # neighbour-list skin (d)
     min_steps_per_contact: float = 10.0
+    ranks: int = 1           # MPI ranks the one LAMMPS instance spans (chuteflow.dem_lammps.mpirun)
 
     @classmethod
     def from_params(cls, q: dict) -> "LammpsNumerics":
         return cls(dt=float(q["dt"]), kn=float(q["kn"]), kt_ratio=float(q["kt_ratio"]),
                    restitution=float(q["restitution"]), skin=float(q.get("skin", 0.2)),
-                   min_steps_per_contact=float(q.get("min_steps_per_contact", 10.0)))
+                   min_steps_per_contact=float(q.get("min_steps_per_contact", 10.0)),
+                   ranks=int(q.get("ranks", 1)))
 
     @property
     def gamma_n(self) -> float:

@@ -49,9 +49,18 @@ def bodies(half_width: float, wall_x_range, plate_x: float, lid_x: float | None)
 
 
 def box_commands(x_lo: float, x_hi: float, y_half: float) -> list[str]:
-    """2D box, fixed in x and y (an atom leaving it is an error), periodic in z."""
+    """2D box, fixed in x and y (an atom leaving it is an error), periodic in z.
+
+    x runs down the channel (gravity, plate and lid travel), y across it (the wall rods
+    at +-(b + 1/2)).  On several MPI ranks (simulate.lammps.ranks) the box is cut across
+    the channel only, `processors 1 * 1`: slabs side by side, each spanning the whole
+    column, which the channel's mirror symmetry keeps equally loaded for as long as the
+    run lasts.  Cut along x, the slabs would hold unequal parts of a column that is not
+    uniform along its height, and the column moves down the box with the plate (the box
+    spans the plate's whole travel), from one rank's slab into the next one's.  On one
+    rank it is the single 1 x 1 x 1 grid either way."""
     return ["units lj", "dimension 2", "atom_style sphere", "atom_modify map array",
-            "boundary f f p", "comm_modify vel yes", "processors * 1 1",
+            "boundary f f p", "comm_modify vel yes", "processors 1 * 1",
             f"region box block {x_lo:.6g} {x_hi:.6g} {-y_half:.6g} {y_half:.6g} -0.5 0.5",
             "create_box 4 box"]
 
