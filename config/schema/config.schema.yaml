@@ -151,7 +151,7 @@ properties:
       lammps:
         type: object
         additionalProperties: false
-        description: "the LAMMPS engine's contacts and time step (used only with engine: lammps; one serial process)"
+        description: "the LAMMPS engine's contacts, time step and MPI ranks (used only with engine: lammps)"
         required: [kn, kt_ratio, restitution, dt]
         properties:
           kn: {type: number, exclusiveMinimum: 0,
@@ -164,6 +164,8 @@ properties:
                description: "time step (sqrt(d/g)); the run refuses one that resolves the contact of two small grains in fewer than 10 steps"}
           skin: {type: number, exclusiveMinimum: 0, maximum: 1,
                  description: "neighbour-list skin (d)"}
+          ranks: {type: integer, minimum: 1,
+                  description: "MPI ranks of one run (default 1: one serial process). Above 1 the Snakemake rule starts every run as an MPI job of that many ranks (that many threads; on SLURM --ntasks; started by resources.mpi, the mpich wheel's mpiexec) and LAMMPS cuts the box across the channel into that many slabs side by side, each spanning the whole column; needs mpi4py. The run file has the same variables and attributes as one rank's; its numbers are another realisation (forces summed in another order)"}
       wide_numerics:
         type: object
         additionalProperties: false

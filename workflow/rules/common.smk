@@ -9,6 +9,8 @@ from chuteflow.config import (
     groups,
     calibration_group,
     code_version,
+    lammps_ranks,
+    mpi_launcher,
     results_root,
     scene_group,
     simulate_runtime_minutes,
@@ -82,6 +84,44 @@ def simulate_params(wildcards):
         ),
         "physics": config["physics"],
     }
+
+
+def simulate_ranks(wildcards):
+    """MPI ranks of this scene's run (simulate.lammps.ranks for the LAMMPS engine, else 1)."""
+    return lammps_ranks(simulate_params(wildcards)["simulate"])
+
+
+def simulate_threads(wildcards):
+    """Cores of one run: its MPI ranks, or the pymunk solver's threads."""
+    ranks = simulate_ranks(wildcards)
+    return ranks if ranks > 1 else config["simulate"]["numerics"]["threads"]
+
+
+def simulate_mem_mb(wildcards, attempt):
+    return attempt * 1000 * simulate_ranks(wildcards)
+
+
+def simulate_tasks(wildcards):
+    ranks = simulate_ranks(wildcards)
+    return ranks if ranks > 1 else None  # None: no such resource
+
+
+def simulate_mpi(wildcards):
+    return mpi_launcher() if simulate_ranks(wildcards) > 1 else None
+
+
+def simulate_cpus_per_task(wildcards):
+    return 1 if simulate_ranks(wildcards) > 1 else None
+
+
+# A run on several ranks starts them from its script (simulate_mpi.py); every other run is
+# the one in-process script, unchanged (an edited script would rerun every run).  The ranks
+# are one config value for all scenes, so one script serves the whole workflow.
+SIMULATE_SCRIPT = (
+    "../scripts/simulate_mpi.py"
+    if lammps_ranks(config["simulate"]) > 1
+    else "../scripts/simulate.py"
+)
 
 
 def simulate_runtime(wildcards, attempt):

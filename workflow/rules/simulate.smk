@@ -8,15 +8,22 @@ rule simulate:
         f"{RESULTS}logs/simulate/{{scene}}.log",
     benchmark:
         f"{RESULTS}benchmarks/simulate/{{scene}}.tsv"
-    # Chipmunk's threaded solver (simulate.numerics.threads: 2) uses a second core
-    threads: config["simulate"]["numerics"]["threads"]
+    # Chipmunk's threaded solver (simulate.numerics.threads: 2) uses a second core; a LAMMPS
+    # run on simulate.lammps.ranks MPI ranks one core a rank (simulate_threads)
+    threads: simulate_threads
     resources:
         # sized from the run's grains and steps (config.simulate_runtime_minutes): lid
         # scenes get the 30-min floor, a full column at 2b = 28-44 a few hours
         runtime=simulate_runtime,
-        mem_mb=per_attempt(1000),
+        # every rank holds the whole run's records
+        mem_mb=simulate_mem_mb,
+        # a run on N > 1 ranks is an MPI job (N tasks of one core: the SLURM executor asks
+        # sbatch for --ntasks=N --cpus-per-task=1) started by `mpi`; unset otherwise
+        tasks=simulate_tasks,
+        mpi=simulate_mpi,
+        cpus_per_task=simulate_cpus_per_task,
     params:
         cfg=simulate_params,
         code=simulate_code,
     script:
-        "../scripts/simulate.py"
+        SIMULATE_SCRIPT
