@@ -2,7 +2,6 @@
 up to round-off, Newton grain by grain, the run file of a one-rank run, and the Snakemake
 job of that many cores (and SLURM tasks).  Tiny scene (2b = 8, 112 grains); skipped, with
 the reason, where mpi4py or MPICH's mpiexec cannot start 2 ranks."""
-import copy
 import io
 import json
 import os
@@ -14,7 +13,7 @@ import numpy as np
 import pytest
 from chuteflow import pack, simulate
 from chuteflow.io import open_dataset, provenance, write_dataset
-from chuteflow.scene import Scene, scene_params
+from chuteflow.scene import Scene
 from conftest import ROOT, copy_workflow, run_snakemake
 
 try:
@@ -47,13 +46,14 @@ def mpi():
     except ImportError as exc:
         pytest.skip(f"mpi4py cannot be imported (pinned in environment.txt): {exc}")
     try:
-        res = _mpiexec("-c", "from mpi4py import MPI; c = MPI.COMM_WORLD; "
-                       "print(c.allreduce(1), c.rank)", timeout=60)
+        # rank 0 alone prints (two ranks' prints into one pipe interleave)
+        res = _mpiexec("-c", "from mpi4py import MPI; c = MPI.COMM_WORLD; n = c.allreduce(1); "
+                       "c.rank or print(n)", timeout=60)
     except (OSError, subprocess.TimeoutExpired) as exc:
         pytest.skip(f"{mpi_launcher()} cannot start {RANKS} ranks: {exc}")
-    if res.returncode != 0 or sorted(res.stdout.split()) != ["0", "1", "2", "2"]:
+    if res.returncode != 0 or res.stdout.split() != [str(RANKS)]:
         pytest.skip(f"{mpi_launcher()} -n {RANKS} with mpi4py does not work here "
-                    f"(exit {res.returncode}): {res.stderr[-500:]}")
+                    f"(exit {res.returncode}): {res.stdout[-300:]!r} {res.stderr[-500:]}")
 
 
 @pytest.fixture(scope="module")
@@ -65,18 +65,6 @@ def packing_file(smoke_config, tmp_path_factory):
     path = tmp_path_factory.mktemp("pack") / "w8_lid_s1.nc"
     write_dataset(pk, path)
     return path
-
-
-def _cfg(smoke_config, ranks):
-    """The rule's params.cfg of the LAMMPS smoke scene, with tests/test_lammps.py's
-    tolerances (112 soft grains are stick-slip)."""
-    sim = {**copy.deepcopy(smoke_config["simulate"]), "engine": "lammps"}
-    sim.update(steady_flux_tol=0.1, steady_profile_tol=0.3, steady_loss_tol=0.15,
-               lid_servo={**sim["lid_servo"], "balance_tol": 0.25})
-    sim["lammps"] = {**sim["lammps"], "ranks": ranks}
-    sc = Scene.parse(SCENE)
-    return {"physics": smoke_config["physics"],
-            "simulate": scene_params(sim, sc.width, 1, sc.column)}
 
 
 @pytest.fixture(scope="module")
@@ -140,23 +128,35 @@ def test_checkpoint_round_trip_on_two_ranks(chute_on_ranks):
     assert float(got["back_lid"]) == pytest.approx(float(got["lid"]))
 
 
+LAMMPS_SMOKE = """simulate:
+  engine: lammps
+  steady_flux_tol: 0.1
+  steady_profile_tol: 0.3
+  steady_loss_tol: 0.15
+  lid_servo: {gain: 1.0, balance_tol: 0.25, max_change: 0.5}
+"""
+
+
 @pytest.fixture(scope="module")
-def run_files(mpi, smoke_config, packing_file, tmp_path_factory):
-    """The smoke scene's run file on 2 ranks (python -m chuteflow.dem_lammps run) and on
-    one (the stage's own edge, driver.run)."""
-    d = tmp_path_factory.mktemp("runs")
-    params = d / "params.json"
-    params.write_text(json.dumps(_cfg(smoke_config, RANKS)))
-    two = d / "two.nc"
-    res = _mpiexec("-m", "chuteflow.dem_lammps", "run", SCENE, str(packing_file), str(params),
-                   str(two))
-    assert res.returncode == 0, res.stderr[-3000:]
-    assert "[simulate w8_t0_lid_free_s1] done" in res.stderr
-    assert res.stderr.count("] done:") == 1   # rank 0 alone logs
-    one = d / "one.nc"
-    simulate.run(SCENE, str(packing_file), _cfg(smoke_config, 1), str(one), log=io.StringIO())
-    assert not list(d.glob(".*checkpoint"))   # removed once the runs were complete
-    return open_dataset(one), open_dataset(two)
+def run_files(mpi, tmp_path_factory):
+    """The smoke scene's run file on 2 ranks, end to end through Snakemake (pack, then the
+    simulate job, which starts `mpiexec -n 2 python -m chuteflow.dem_lammps run`), and on
+    one rank from the same packing and settings (the stage's own edge, driver.run)."""
+    wd = copy_workflow(tmp_path_factory.mktemp("wf"))
+    (wd / "lammps.yaml").write_text(LAMMPS_SMOKE)   # tests/test_lammps.py's tolerances
+    (wd / "ranks.yaml").write_text("simulate:\n  lammps: {ranks: 2}\n")
+    target = f"results/runs/{SCENE}.nc"
+    run_snakemake(wd, target, "--configfile", "config/smoke.yaml", "lammps.yaml", "ranks.yaml")
+    log = (wd / f"results/logs/simulate/{SCENE}.log").read_text()
+    assert f"mpiexec -n {RANKS} " in log and log.count("] done:") == 1, log  # rank 0 logs
+    assert not list((wd / "results/runs").glob(".*"))   # no checkpoint or params left
+    two = open_dataset(wd / target)
+    cfg = json.loads(two.attrs["params_json"])
+    assert cfg["simulate"]["lammps"]["ranks"] == RANKS
+    cfg["simulate"]["lammps"]["ranks"] = 1
+    one = tmp_path_factory.mktemp("one") / f"{SCENE}.nc"
+    simulate.run(SCENE, str(wd / two.attrs["packing"]), cfg, str(one), log=io.StringIO())
+    return open_dataset(one), two
 
 
 def test_two_rank_run_file_has_the_one_rank_contract(run_files):
@@ -169,7 +169,6 @@ def test_two_rank_run_file_has_the_one_rank_contract(run_files):
         assert set(two[name].attrs) == set(one[name].attrs), name
     assert set(two.attrs) == set(one.attrs)
     assert two.attrs["engine"] == "lammps"
-    assert json.loads(two.attrs["params_json"])["simulate"]["lammps"]["ranks"] == RANKS
     # grains conserved: all of them in the run, every recorded one finite
     assert two.attrs["n_grains"] == one.attrs["n_grains"] == 112
     assert two.sizes["grain"] == 112
