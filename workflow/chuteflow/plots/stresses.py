@@ -290,13 +290,16 @@ def fig_column(inp, outputs, cfg):
         low.axhline(1.0, color="C1", lw=0.8)
         for ax in (top, low):
             ax.axvspan(d.attrs["band_h_lo"], d.attrs["band_h_hi"], color="C0", alpha=0.12, lw=0)
-        top.set_title(f"{label(d)}: the walls carry\n{f_band:.3f} "
+        kind = (", free surface" if d.attrs.get("column") == "full" else ", lid scene") \
+            if any(q.attrs.get("column") == "full" for q in profs) else ""
+        top.set_title(f"{label(d)}{kind}: the walls carry\n{f_band:.3f} "
                       f"± {float(d['budget_wall_se']):.3f} of the band's weight", fontsize=8)
         low.set_xlabel("height above the plate h (d)")
         low.set_ylim(0, 2)
     axes[0, 0].set_ylabel("σ_x (ρ g d)")
     axes[1, 0].set_ylabel("walls' share of\nthe slice's weight")
     axes[0, 0].legend(fontsize=6, loc="lower left")
-    fig.suptitle("The column from plate (h = 0) to lid (blue: the measured band; grey: ±2 se)",
+    fig.suptitle("The column from plate (h = 0) to lid or free surface (blue: the measured band; "
+                 "grey: ±2 se)",
                  fontsize=8)
     save(fig, outputs, cfg["dpi"])
