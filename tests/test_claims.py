@@ -107,9 +107,12 @@ def test_momentum_balance_names_the_bins_outside_or_undecided():
     # -4.5 +- 2.1%: the interval straddles 3%, which more windows must decide
     open_ = claims.momentum_vertical([profile(16, mb=0.005, mb_se=0.01),
                                       profile(44, mb=-0.045, mb_se=0.021)])
-    assert open_.verdict.startswith("undecided at 2b = 44 (beyond 3%, within 2 se of it)")
+    assert open_.verdict.startswith("undecided at 2b = 44 (±2 se straddle 3%)")
+    # a value inside 3% whose interval reaches beyond it is not decided either
     inside = claims.momentum_vertical([profile(28, mb=-0.026, mb_se=0.017)])
-    assert inside.verdict.startswith("within 3% at every width (±2 se reach 6.0%)")
+    assert inside.verdict.startswith("undecided at 2b = 28")
+    nan = claims.momentum_vertical([profile(28, mb=-0.01, mb_se=float("nan"))])
+    assert nan.verdict.startswith("undecided at 2b = 28")
     assert claims.momentum_tilted(profs) is None
 
 

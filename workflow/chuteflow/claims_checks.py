@@ -12,10 +12,11 @@ from .verdicts import MOMENTUM_TOL, Claim, label
 
 # --- checks of our own runs -------------------------------------------------------------
 def _within_tol(m: float, se: float, tol: float) -> str:
-    """'exceeds' when m ± 2 se lies wholly beyond ±tol, 'undecided' when m does but its
-    interval reaches inside, else 'within' (m inside ±tol)."""
-    se = se if math.isfinite(se) else 0.0
-    if abs(m) <= tol:
+    """As verdicts.verdict: 'within' when m ± 2 se lies inside ±tol, 'exceeds' when wholly
+    beyond it, else (or without a finite se) 'undecided'."""
+    if not math.isfinite(se):
+        return "undecided"
+    if abs(m) + 2 * se <= tol:
         return "within"
     return "exceeds" if abs(m) - 2 * se > tol else "undecided"
 
@@ -32,11 +33,9 @@ def momentum_vertical(profs) -> Claim:
     if bad:
         head = f"exceeds {MOMENTUM_TOL:.0%} at {', '.join(bad)}"
     elif open_:
-        head = (f"undecided at {', '.join(open_)} (beyond {MOMENTUM_TOL:.0%}, "
-                "within 2 se of it)")
+        head = f"undecided at {', '.join(open_)} (±2 se straddle {MOMENTUM_TOL:.0%})"
     else:
-        reach = max(abs(m) + 2 * se for m, se in mb.values())
-        head = f"within {MOMENTUM_TOL:.0%} at every width (±2 se reach {reach:.1%})"
+        head = f"within {MOMENTUM_TOL:.0%} at every width (±2 se)"
     return Claim("momentum balance in the vertical bins: max |d tau/dy / cos theta - 1|",
                  "0 (eq. 2)", err, float(worst["momentum_balance_se"]), f"{head}: " + ", ".join(
                      f"2b={float(p.attrs['width']):g}: {float(p['momentum_balance']):+.3f}"

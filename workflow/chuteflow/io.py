@@ -65,11 +65,10 @@ def _git_state(start: Path | None = None) -> dict:
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
                                 text=True, timeout=10).stdout.strip()
-        # dirty: the code or config differ from the commit (a study's results being
-        # rewritten, e.g. studies/<study>/post/ by its reanalysis target, are not code)
+        # dirty: a tracked file differs from the commit, except a study's post/ folder,
+        # which its reanalysis target (workflow/rules/studies.smk) is rewriting
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
-                                ":/workflow", ":/config", ":/Snakefile", ":/environment.txt",
-                                ":/pyproject.toml"],
+                                ":/", ":(top,exclude)studies/*/post"],
                                cwd=here, capture_output=True, text=True,
                                timeout=10).stdout.strip() != ""
     except (OSError, subprocess.SubprocessError):
