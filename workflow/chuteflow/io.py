@@ -68,7 +68,7 @@ def _git_state(start: Path | None = None) -> dict:
         # dirty: a tracked file differs from the commit, except a study's post/ folder,
         # which its reanalysis target (workflow/rules/studies.smk) is rewriting
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
-                                ":/", ":(top,exclude)studies/*/post"],
+                                ":/", ":(top,exclude,glob)studies/*/post/**"],
                                cwd=here, capture_output=True, text=True,
                                timeout=10).stdout.strip() != ""
     except (OSError, subprocess.SubprocessError):
