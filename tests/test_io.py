@@ -78,3 +78,25 @@ def test_every_scale_parses_to_a_dimensionless_unit_and_its_si_value_parses():
     # why: UDUNITS reads a bare "d" as days, so it must never reach a file
     assert cf_units.Unit("d").is_convertible("s")
     assert "d" not in io.REAL_UNITS
+
+
+def test_git_dirty_ignores_only_a_studys_post_folder(tmp_path):
+    import subprocess
+
+    from chuteflow import io as cio
+
+    def git(*a):
+        subprocess.run(["git", *a], cwd=tmp_path, check=True, capture_output=True)
+
+    (tmp_path / "studies/x/post").mkdir(parents=True)
+    (tmp_path / "studies/x/post/summary.csv").write_text("a\n")
+    (tmp_path / "studies/x/overlay.yaml").write_text("pack: {}\n")
+    git("init", "-q")
+    git("-c", "user.email=t@t", "-c", "user.name=t", "add", ".")
+    git("-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "x")
+    here = tmp_path / "studies/x/overlay.yaml"      # _git_state looks from this file's folder
+    assert cio._git_state(here)["dirty"] is False
+    (tmp_path / "studies/x/post/summary.csv").write_text("b\n")   # the reanalysis rewrites it
+    assert cio._git_state(here)["dirty"] is False
+    (tmp_path / "studies/x/overlay.yaml").write_text("pack: {margin_widths: 3}\n")
+    assert cio._git_state(here)["dirty"] is True
