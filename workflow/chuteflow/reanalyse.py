@@ -45,14 +45,28 @@ def _paths(inp: dict) -> list[str]:
     return [p for v in inp.values() for p in ([v] if isinstance(v, str) else v)]
 
 
-def merged_config(configfiles) -> dict:
-    """config.yaml and overlays, merged as Snakemake merges --configfile."""
+def _config_text(path, commit: str | None) -> str:
+    """A config file's text, at `commit` when given (and the file existed there)."""
+    if commit:
+        import subprocess
+
+        res = subprocess.run(["git", "show", f"{commit}:{Path(path).as_posix()}"],
+                             capture_output=True, text=True)
+        if res.returncode == 0:
+            return res.stdout
+    return Path(path).read_text()
+
+
+def merged_config(configfiles, commit: str | None = None) -> dict:
+    """config.yaml and overlays, merged as Snakemake merges --configfile.  With `commit`
+    (the one a study's runs ran at), each file as it was then, merged over today's
+    config/config.yaml, which supplies the keys added since."""
     configfiles = list(configfiles)
     if not configfiles:
         raise ValueError("reanalysis needs at least one config file (config/config.yaml)")
-    cfg = yaml.safe_load(Path(configfiles[0]).read_text())
-    for overlay in configfiles[1:]:
-        cfg = _merge(cfg, yaml.safe_load(Path(overlay).read_text()) or {})
+    cfg = yaml.safe_load(Path(configfiles[0]).read_text()) if commit else {}
+    for f in configfiles:
+        cfg = _merge(cfg, yaml.safe_load(_config_text(f, commit)) or {})
     return cfg
 
 
@@ -99,9 +113,10 @@ def run(src, out, cfg: dict, from_runs: bool = False, log=sys.stderr) -> None:
 
 
 
-def study_post(study_dir, staging, configfiles, log=sys.stderr) -> None:
-    """A committed study's post/ folder (model, figures, claims) from its profiles and fits:
-    computed in `staging` (a results folder), then moved into STUDY/post/."""
+def study_post(study_dir, staging, configfiles, log=sys.stderr, commit: str | None = None) -> None:
+    """A committed study's post/ folder (model, figures, claims) from its profiles and fits,
+    with the configs its runs used (at `commit`): computed in `staging` (a results folder),
+    then moved into STUDY/post/."""
     study_dir, staging = Path(study_dir), Path(staging)
     for sub in ("profiles", "fits"):
         if not any((study_dir / sub).glob("*.nc")):
@@ -109,7 +124,7 @@ def study_post(study_dir, staging, configfiles, log=sys.stderr) -> None:
                                     "(a study folder holds profiles/ and fits/ from collect.py)")
     if staging.exists():
         shutil.rmtree(staging)
-    run(study_dir, staging, merged_config(configfiles), log=log)
+    run(study_dir, staging, merged_config(configfiles, commit), log=log)
     post = study_dir / "post"
     post.mkdir(exist_ok=True)
     for name in POST:

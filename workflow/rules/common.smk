@@ -204,14 +204,15 @@ def study_inputs(wildcards):
     }
 
 
-def study_configfiles(wildcards):
-    """The config files a study's runs used, in --configfile order (its study.yaml)."""
+def study_manifest(wildcards):
+    """A study's study.yaml: the config files its runs used, in --configfile order, and the
+    commit they ran at (its configs are read as they were then)."""
     import yaml
 
     d = Path("studies") / wildcards.study
-    files = (yaml.safe_load((d / "study.yaml").read_text()) or {}).get("configfiles")
-    if not files:
+    m = yaml.safe_load((d / "study.yaml").read_text()) or {}
+    if not m.get("configfiles"):
         raise ValueError(
             f"{d / 'study.yaml'}: expected `configfiles: [config/config.yaml, ...]`"
         )
-    return files
+    return {"configfiles": m["configfiles"], "commit": m.get("commit")}

@@ -1,7 +1,7 @@
 # A committed study's post-fit stages with the current code: `snakemake
 # studies/<study>/post/summary.csv --cores 1` re-runs eq. 4, NGF, the dtau laws, the claims
 # and the figures on studies/<study>/profiles and fits/ (no DEM run), with the configs its
-# study.yaml names, and replaces studies/<study>/post/.  Study list: STUDIES (common.smk).
+# study.yaml names as they were at its commit, and replaces studies/<study>/post/.  Study list: STUDIES (common.smk).
 
 
 rule reanalyse_study:
@@ -17,7 +17,7 @@ rule reanalyse_study:
     wildcard_constraints:
         study="|".join(STUDIES) or "no-study",
     params:
-        configfiles=study_configfiles,
+        manifest=study_manifest,
         staging=f"{RESULTS}studies/{{study}}",
         code=code_version("reanalyse"),
     script:
