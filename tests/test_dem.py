@@ -366,8 +366,16 @@ def test_checkpoint_round_trip_restores_the_state_and_resumes_deterministically(
 
 def test_overlap_guard_passes_one_spike_and_stops_a_sustained_overlap():
     where = "simulate w28_t0_lid_free_s7 (t=1105.0)"
-    dem.check_sustained_overlap(None, 0.042, 0.03, where)        # the first sample
-    dem.check_sustained_overlap(0.007, 0.042, 0.03, where)       # one collision, resolved
-    dem.check_sustained_overlap(0.042, 0.007, 0.03, where)       # the sample after it
+    quiet = [0.007] * 220
+    assert dem.check_sustained_overlap([], 0.042, 0.03, where) == 1       # the first sample
+    assert dem.check_sustained_overlap(quiet, 0.042, 0.03, where) == 1    # one collision
+    assert dem.check_sustained_overlap(quiet + [0.042], 0.008, 0.03, where) == 1   # the next
     with pytest.raises(dem.DEMError, match=r"w28_t0_lid_free_s7.*0\.035.*two consecutive"):
-        dem.check_sustained_overlap(0.031, 0.035, 0.03, where)
+        dem.check_sustained_overlap(quiet + [0.031], 0.035, 0.03, where)
+    # dt 0.05 at 2b = 16: isolated samples above 3%, 2 in 100, are too many
+    spiky = [0.013] * 38 + [0.037] + [0.013] * 30
+    with pytest.raises(dem.DEMError, match=r"at 2 of 70 samples \(more than 1%\)"):
+        dem.check_sustained_overlap(spiky, 0.034, 0.03, where)
+    # ... while a long quiet run may have one in a hundred
+    assert dem.check_sustained_overlap([0.01] * 150 + [0.04] + [0.01] * 48, 0.032, 0.03,
+                                       where) == 2

@@ -296,6 +296,9 @@ def fit_variables(res: dict) -> dict:
     return data
 
 
+BAND_ATTRS = ("band_h_lo", "band_h_hi", "column")   # where the band sat (Fig. 6 says so)
+
+
 def fit_dataset(prof, res: dict, p: dict, seed_variance=None, group: str = "") -> xr.Dataset:
     """A scene's fit (results/fits/{group}.nc): the fit result `res` of its profile
     `prof`, the errors of every quantity (_error_model_variables, with the seed-level
@@ -315,7 +318,7 @@ def fit_dataset(prof, res: dict, p: dict, seed_variance=None, group: str = "") -
                              "n_seeds": len(np.unique(prof["seed"].values)),
                              "n_windows": int(prof.sizes["window"]),
                              **{k: v for k, v in prof.attrs.items()
-                                if k.startswith("precision_")}})
+                                if k.startswith("precision_") or k in BAND_ATTRS}})
 
 
 # Quantities whose reported error covers another realisation (chuteflow.errors)
@@ -449,6 +452,8 @@ def beta_vs_width(fits: list[xr.Dataset]) -> xr.Dataset:
                                 f"beta with the {w} weighting") for w in WEIGHTINGS},
             "n_seeds": var(np.array([f.attrs["n_seeds"] for f in fits], np.int32), ("width",),
                            "1", "seeds of the fit"),
+            "band_h_lo": var(np.array([float(f.attrs.get("band_h_lo", np.nan)) for f in fits]),
+                             ("width",), "d", "the band's lower end above the plate"),
             "n_windows": var(np.array([f.attrs["n_windows"] for f in fits], np.int32),
                              ("width",), "1", "measured windows of all seeds"),
             "merged": var(get("merged").astype(int), ("width",), "flag", "1: layers merge"),

@@ -5,7 +5,7 @@
 Each setting (2b = 16, seed 1, the default config otherwise) runs with the overlap guard off
 (overlap_max 1) for `travel` d of plate travel; its per-sample largest overlaps are then put
 through the guard rules: the old one (one sample above 3%) and today's (two consecutive
-samples above 3%, or one above 2 x 3%), and the fraction of samples above 3%.  Writes
+samples above 3%, more than 1% of the samples above 3%, or one above 2 x 3%).  Writes
 replay.md beside this script.
 """
 from __future__ import annotations
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import pack, simulate
+from chuteflow import dem, pack, simulate
 from chuteflow.scene import Scene, scene_params
 
 HERE = Path(__file__).resolve().parent
@@ -28,12 +28,18 @@ CASES = {"production (dt 0.02, 20 iterations, V 0.05)": {},
 
 
 def first_stop(om: np.ndarray, tol: float, factor: float, rule: str) -> int | None:
-    """The first sample index at which `rule` stops the run (None: it never does)."""
+    """The first sample index at which `rule` stops the run (None: it never does); "new" is
+    the simulate stage's own guard (dem.check_sustained_overlap and the one-sample limit)."""
     for i, v in enumerate(om):
         if rule == "old" and v > tol:
             return i
-        if rule == "new" and (v > factor * tol or (i > 0 and v > tol and om[i - 1] > tol)):
-            return i
+        if rule == "new":
+            if v > factor * tol:
+                return i
+            try:
+                dem.check_sustained_overlap(om[:i], float(v), tol, "replay")
+            except dem.DEMError:
+                return i
     return None
 
 
@@ -45,8 +51,8 @@ def main(argv=None) -> int:
     sc = Scene(16, 0, 1)
     packing = pack.make_packing(sc, cfg["pack"], cfg["physics"])
     tol, factor = cfg["simulate"]["overlap_max"], cfg["simulate"]["overlap_spike_factor"]
-    rows = ["| setting | samples | largest overlap: median / max (% of d) | samples above 3% | "
-            "old guard stops at sample | today's guard stops at sample |", "|---|---|---|---|---|---|"]
+    rows = [("| setting | samples | largest overlap: median / max (% of d) | samples above 3% | "
+             "old guard stops at sample | today's guard stops at sample |"), "|---|---|---|---|---|---|"]
     for name, over in CASES.items():
         p = copy.deepcopy(scene_params(cfg["simulate"], sc.width, n_seeds=1, column="lid"))
         for k, v in over.items():
@@ -56,7 +62,7 @@ def main(argv=None) -> int:
         try:
             ds = simulate.run_scene(sc, packing, cfg["physics"], p, log=sys.stderr)
             om = ds["overlap_max"].values
-        except Exception as exc:   # a blow-up even without the overlap guard
+        except dem.DEMError as exc:   # a blow-up even without the overlap guard
             rows.append(f"| {name} | — | — | — | — | stopped by another guard: {exc} |")
             continue
         above = int((om > tol).sum())

@@ -41,16 +41,26 @@ def check_state(st: dict, contacts: dict, chute: Chute, where: str, overlap_max:
             "n_contacts": int(len(ov))}
 
 
-def check_sustained_overlap(overlap_prev: float | None, overlap_now: float, overlap_max: float,
-                            where: str) -> None:
-    """The overlap guard over time: a largest overlap above `overlap_max` at two consecutive
-    samples means contacts too soft for the time step, and stops the run.  One sample above
-    it is a single collision the impulse solver resolves within steps (a 2b = 28 run at
-    2 x 2b margins: one contact at 4.2% of d in one sample, the next sample's largest 0.7%,
-    99.9th percentile 0.65-0.9% throughout; studies/margins/README.md); check_state's limit
-    (`overlap_spike_factor` x overlap_max) still stops any single sample beyond it."""
-    if overlap_prev is not None and overlap_prev > overlap_max and overlap_now > overlap_max:
+SPIKE_FRACTION = 0.01   # samples above overlap_max the guard tolerates: one in a hundred
+
+
+def check_sustained_overlap(history, overlap_now: float, overlap_max: float, where: str) -> int:
+    """The overlap guard over time: stop when the largest overlap exceeds `overlap_max` at two
+    consecutive samples, or at more than max(1, 1%) of the samples so far (contacts too soft
+    for the time step).  One sample above it is a single collision the solver resolves within
+    steps (2b = 28 at 2 x 2b margins: one contact at 4.2% of d, the next sample's largest
+    0.78%, 1 of 240 samples above 3%); dt 0.05 at 2b = 16 (whose u(y) is wrong) has 2% of its
+    samples above 3% and is stopped (studies/speed/guard/replay.md).  check_state's limit
+    (`overlap_spike_factor` x overlap_max) stops any single sample beyond it.  Returns the
+    number of samples above `overlap_max`, this one included."""
+    history = list(history)
+    above = sum(v > overlap_max for v in history) + (overlap_now > overlap_max)
+    n = len(history) + 1
+    consecutive = bool(history) and history[-1] > overlap_max and overlap_now > overlap_max
+    if consecutive or (overlap_now > overlap_max and above > max(1, SPIKE_FRACTION * n)):
+        why = ("at two consecutive samples (previous " f"{history[-1]:.3g})" if consecutive else
+               f"at {above} of {n} samples (more than {SPIKE_FRACTION:.0%})")
         raise DEMError(f"{where}: grain overlap {overlap_now:.3g} of a diameter exceeds the guard "
-                       f"overlap_max = {overlap_max:g} at two consecutive samples (previous "
-                       f"{overlap_prev:.3g}; contacts too soft: smaller dt, more iterations or "
-                       "smaller collision_slop)")
+                       f"overlap_max = {overlap_max:g} {why}; contacts too soft: smaller dt, "
+                       "more iterations or smaller collision_slop")
+    return above

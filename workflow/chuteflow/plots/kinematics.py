@@ -65,9 +65,12 @@ def fig_beta(inp, outputs, cfg):
     n = d["n_seeds"].values if "n_seeds" in d else np.full(len(w), np.nan)
     seeds = (f"{int(np.nanmin(n))}" if np.nanmin(n) == np.nanmax(n) else
              f"{int(np.nanmin(n))}–{int(np.nanmax(n))}") if np.isfinite(n).all() else ""
+    up = d["band_h_lo"].values / w if "band_h_lo" in d else np.full(len(w), np.nan)
+    where = (f", band {up[0]:.2g} × 2b up" if np.isfinite(up).all() and np.allclose(up, up[0])
+             else "")
     ax.errorbar(w, beta, yerr=2 * err, fmt="o", color="k", mfc="none", capsize=3,
-                label=f"β, plug-parabola fit, lid scene ({seeds} seeds)" if seeds
-                else "β, plug-parabola fit, lid scene")
+                label=f"β, plug-parabola fit, lid scene{where} ({seeds} seeds)" if seeds
+                else f"β, plug-parabola fit, lid scene{where}")
     # shape-free layer widths (no profile shape assumed): a parabolic layer of thickness
     # beta has delta_10 = 0.68 beta, so delta_10 / 0.68 is on beta's scale
     if "delta_10" in d:
@@ -83,6 +86,8 @@ def fig_beta(inp, outputs, cfg):
         for path in ([extra] if isinstance(extra, str) else (extra or [])):
             f = open_dataset(path, stage="fit")
             e = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
+            if lab and "band_h_lo" in f.attrs:   # how far from the plate its band sat
+                lab += f", band {float(f.attrs['band_h_lo']) / float(f.attrs['width']):.2g} × 2b up"
             if lab and "n_seeds" in f.attrs:
                 lab += f" ({int(f.attrs['n_seeds'])} seed{'s' * (int(f.attrs['n_seeds']) > 1)})"
             ax.errorbar(float(f.attrs["width"]) - 0.8, float(f["beta"]), yerr=2 * e,

@@ -162,8 +162,11 @@ class SceneRun:
                             overlap_max=p["overlap_spike_factor"] * p["overlap_max"],
                             ke_max=p["ke_max"], x_top=chute.lid_x,
                             overlap_name="overlap_spike_factor x overlap_max")
-        prev = rs.diag["overlap_max"][-1] if rs.diag["overlap_max"] else None
-        dem.check_sustained_overlap(prev, d["overlap_max"], p["overlap_max"], tag)
+        dem.check_sustained_overlap(rs.diag["overlap_max"], d["overlap_max"], p["overlap_max"], tag)
+        if d["overlap_max"] > p["overlap_max"]:
+            print(f"[{tag}] one sample's largest overlap {d['overlap_max']:.3g} > overlap_max "
+                  f"{p['overlap_max']:g} (the guard stops at two in a row or more than 1% of "
+                  "samples)", file=self.log, flush=True)
         dxs = st["x"] - rs.st_prev["x"]
         flux_inst = float(np.sum(mass * dxs) / (np.sum(mass) * sched.sample_travel))
         band = (chute.plate_x - st["x"] >= h_lo) & (chute.plate_x - st["x"] <= h_hi)
