@@ -99,7 +99,7 @@ fit:
   bootstrap_seed: 0
   weighting: floored              # pooled noise + the misfit floor (chi2/dof = 1)
   smooth_bins: 5
-  seed_variance: studies/margins/seed_variance.nc  # the widths campaign's (margins 2 x 2b): few-seed runs report the error it implies
+  seed_variance: studies/margins/seed_variance.nc  # the widths campaign's at the default's 2 x 2b margins: few-seed runs report the error it implies
 
 model:
   calibration_width: 16
@@ -164,7 +164,7 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
     # same inertial number) against 2b = 16 at the same dt; rigid grains: same beta
     - {name: pressure_ref_w16, width: 16, seeds: [1, 2, 3, 4], overrides: {simulate.numerics.dt: 0.01, simulate.measure_windows: 6}}
     - {name: pressure_x2.75_w16, width: 16, seeds: [1, 2, 3, 4], overrides: {simulate.numerics.dt: 0.01, simulate.measure_windows: 6, simulate.gravity_scale: 2.75, simulate.plate_speed: 0.0829}}
-    # margins converged: 3b against the production 2b
+    # margins: 3b against 2b (the default before 2 x 2b; studies/margins has 2 x 2b against 2b)
     - {name: margins_3b_w16, width: 16, seeds: [1, 2], overrides: {pack.margin_widths: 1.5}}
     - {name: margins_3b_w44, width: 44, seeds: [1, 2], overrides: {pack.margin_widths: 1.5}}
 
