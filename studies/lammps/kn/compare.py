@@ -7,7 +7,7 @@ pymunk's rigid contacts beside them.  Is the soft engine at the rigid limit?
 
 Each KN's runs: `snakemake results/lammps_kn<KN>/fits/w10_t0_lid_free.nc --cores 1
 --configfile config/lammps.yaml studies/lammps/kn/kn<KN>.yaml` (kn 1e4: config/lammps.yaml
-itself, results/lammps/).  `collect` copies the group profile, fit and simulate benchmarks
+with studies/widths/overlay.yaml, results/lammps/).  `collect` copies the group profile, fit and simulate benchmarks
 and writes runs.csv (per run: overlaps, steps, CPU time) from the run files.
 """
 from __future__ import annotations
