@@ -1,6 +1,6 @@
 """The band 2 x 2b from plate and lid (this study) against 2b (the widths campaign before it).
 
-    python studies/margins/compare.py
+    python studies/margins/compare.py [--after DIR --before DIR --labels A B --out DIR]
 
 Reads the two studies' committed fits and profiles (studies/margins/{fits,profiles} made by
 `python studies/widths/collect.py RESULTS --overlay config/widths.yaml
@@ -46,16 +46,17 @@ def _groups(study: Path) -> dict[str, Path]:
     return {p.stem: p for p in sorted((study / "fits").glob("w*_t0_lid_free.nc"))}
 
 
-def table(after: dict, before: dict) -> str:
-    head = ("| 2b | seeds × windows (2 × 2b / 2b) | quantity | band 2 × 2b from the ends | "
-            "band 2b from the ends | z |")
+def table(after: dict, before: dict, after_dir: Path = HERE, before_dir: Path = BEFORE,
+          labels=("2 × 2b", "2b")) -> str:
+    head = (f"| 2b | seeds × windows ({labels[0]} / {labels[1]}) | quantity | band {labels[0]} "
+            f"from the ends | band {labels[1]} from the ends | z |")
     rows = [head, "|---|---|---|---|---|---|"]
     for g in sorted(after, key=lambda s: int(s[1:].split("_")[0])):
         if g not in before:
             continue
         fa, fb = open_dataset(after[g]), open_dataset(before[g])
-        pa = open_dataset(HERE / "profiles" / f"{g}.nc")
-        pb = open_dataset(BEFORE / "profiles" / f"{g}.nc")
+        pa = open_dataset(after_dir / "profiles" / f"{g}.nc")
+        pb = open_dataset(before_dir / "profiles" / f"{g}.nc")
         n = (f"{len(set(pa['seed'].values))} × {pa.sizes['window'] // len(set(pa['seed'].values))}"
              f" / {len(set(pb['seed'].values))} × "
              f"{pb.sizes['window'] // len(set(pb['seed'].values))}")
@@ -69,25 +70,37 @@ def table(after: dict, before: dict) -> str:
     return "\n".join(rows) + "\n"
 
 
-def figure(groups: list[str], out: Path) -> None:
-    u_side_by_side(groups, [(HERE, "band 2 × 2b from the ends", "-"),
-                            (BEFORE, "band 2b from the ends", "--")], out,
+def figure(groups: list[str], out: Path, after_dir: Path = HERE, before_dir: Path = BEFORE,
+           labels=("2 × 2b", "2b")) -> None:
+    u_side_by_side(groups, [(after_dir, f"band {labels[0]} from the ends", "-"),
+                            (before_dir, f"band {labels[1]} from the ends", "--")], out,
                    "Velocity profiles u(y) across the bin (bands: ±2 s.e. of windows and seeds)")
 
 
-def main() -> int:
-    after, before = _groups(HERE), _groups(BEFORE)
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--after", type=Path, default=HERE)
+    ap.add_argument("--before", type=Path, default=BEFORE)
+    ap.add_argument("--labels", nargs=2, default=["2 × 2b", "2b"])
+    ap.add_argument("--out", type=Path, default=HERE)
+    a = ap.parse_args(argv)
+    after, before = _groups(a.after), _groups(a.before)
     common = [g for g in sorted(after, key=lambda s: int(s[1:].split("_")[0])) if g in before]
     if not common:
         print("no width in both studies yet", file=sys.stderr)
         return 1
-    text = ("The band 2 × 2b from plate and lid against 2b (the widths campaign), from the "
-            "two studies' committed fits (`python studies/margins/compare.py`). Errors are "
-            "the fits' reported errors (the largest of bootstrap, between-seed and model); z "
-            "= (2 × 2b − 2b) / combined error, independent packings.\n\n"
-            + table(after, before))
-    (HERE / "compare.md").write_text(text)
-    figure(common, HERE / "figures" / "u_before_after.png")
+    la, lb = a.labels
+    text = (f"The band {la} from plate and lid against {lb}, from the two studies' committed "
+            f"fits (`python studies/margins/compare.py`{'' if a.after == HERE else ' --after ' + str(a.after.relative_to(HERE.parents[1]))}"
+            f"{'' if a.before == BEFORE else ' --before ' + str(a.before.relative_to(HERE.parents[1]))}). "
+            "Errors are the fits' reported errors (the largest of bootstrap, between-seed and "
+            f"model); z = ({la} − {lb}) / combined error, independent packings.\n\n"
+            + table(after, before, a.after, a.before, (la, lb)))
+    (a.out / "compare.md").write_text(text)
+    (a.out / "figures").mkdir(exist_ok=True)
+    figure(common, a.out / "figures" / "u_before_after.png", a.after, a.before, (la, lb))
     print(text)
     return 0
 

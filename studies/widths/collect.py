@@ -78,14 +78,15 @@ def collect_runs(results: Path, cfg: dict, out: Path,
     return new
 
 
-def assemble(cfg: dict, out: Path, full_fits: list[str] = ()) -> dict:
+def assemble(cfg: dict, out: Path, full_fits: list[str] = (), seed_variance=None) -> dict:
     """Group profiles, fits, beta_vs_width, seed variance and the split-half check."""
     groups: dict[str, list[Path]] = {}
     for f in sorted((out / "windows").glob("*.nc")):
         groups.setdefault(f.stem.rsplit("_s", 1)[0], []).append(f)
     for sub in ("profiles", "fits"):
         (out / sub).mkdir(exist_ok=True)
-    p_fit = {**cfg["fit"], "seed_variance": None}
+    # a campaign's errors are its own; a small check may borrow a campaign's seed variance
+    p_fit = {**cfg["fit"], "seed_variance": str(seed_variance) if seed_variance else None}
     fit_paths, prof_paths, seeds_of = [], [], {}
     for g, files in sorted(groups.items()):
         pp, fp, seeds = assemble_group(cfg, out, g, files, p_fit)
@@ -219,6 +220,8 @@ def main(argv=None):
     ap.add_argument("--config", type=Path, default=Path("config/config.yaml"))
     ap.add_argument("--overlay", type=Path, nargs="*", default=[Path("config/widths.yaml")])
     ap.add_argument("--out", type=Path, default=HERE)
+    ap.add_argument("--seed-variance", type=Path, default=None,
+                    help="fit errors from this campaign's seed-level variance (few seeds)")
     ap.add_argument("--full-column", type=Path, default=None,
                     help="a folder with fits/ of free-surface columns, drawn beside the lid "
                          "scene in Fig. 6 (studies/full_column)")
@@ -226,7 +229,7 @@ def main(argv=None):
     cfg = load_config(a.config, *a.overlay)
     new = collect_runs(a.results, cfg, a.out)
     full = sorted(str(f) for f in (a.full_column / "fits").glob("*.nc")) if a.full_column else []
-    seeds = assemble(cfg, a.out, full)
+    seeds = assemble(cfg, a.out, full, a.seed_variance)
     print(f"collected {len(new)} new runs; groups: "
           + ", ".join(f"{g} ({len(s)} seeds)" for g, s in seeds.items()))
     return 0
