@@ -86,6 +86,7 @@ def main(argv=None) -> int:
     ap.add_argument("--labels", nargs=2, default=["2 × 2b", "2b"])
     ap.add_argument("--out", type=Path, default=HERE)
     a = ap.parse_args(argv)
+    a.after, a.before, a.out = a.after.resolve(), a.before.resolve(), a.out.resolve()
     after, before = _groups(a.after), _groups(a.before)
     common = [g for g in sorted(after, key=lambda s: int(s[1:].split("_")[0])) if g in before]
     if not common:
