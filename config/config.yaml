@@ -25,7 +25,7 @@ pack:
   measure_height: 20            # height of the measured band (d)
   margin_min: 8                 # band-to-lid and band-to-plate distance: max(margin_min,
   margin_widths: 2.0            #   margin_widths * 2b); 2 x 2b: the ends' imprint on sigma_x(y)
-                                #   has faded (studies/margins; 2b biases wall slip and beta)
+                                #   fades (studies/margins: 2b moves the balance at 28, 44, beta at 44)
   margin_max: 1.0e+6            # cap on the margin (d): none
   full_height: 480              # the experiment's column, for column: full with no Janssen sizing
   full_janssen_lengths: 4       # column: full = band + 4 Janssen lengths b/(K mu) above it

@@ -11,7 +11,7 @@ simulate:
   measure_windows: 4
 pack:
   margin_widths: 1.0            # the band 2b from plate and lid: about half the DEM cost, but the
-                                #   ends' imprint biases the wall slip (+0.03 V) and beta at 2b = 44
-                                #   (-0.7 d): studies/margins/compare.md
+                                #   ends' imprint moves beta at 2b = 44 (-0.7 d) and the balance at
+                                #   28 and 44: studies/margins/compare.md
 fit:
   seed_variance: studies/widths/seed_variance.nc  # the campaign with the same 2b margins
