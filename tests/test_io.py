@@ -80,7 +80,7 @@ def test_every_scale_parses_to_a_dimensionless_unit_and_its_si_value_parses():
     assert "d" not in io.REAL_UNITS
 
 
-def test_git_dirty_ignores_only_a_studys_post_folder(tmp_path):
+def test_git_dirty_follows_code_configs_and_overlays_not_result_files(tmp_path):
     import subprocess
 
     from chuteflow import io as cio
@@ -90,6 +90,8 @@ def test_git_dirty_ignores_only_a_studys_post_folder(tmp_path):
 
     (tmp_path / "studies/x/post").mkdir(parents=True)
     (tmp_path / "studies/x/post/summary.csv").write_text("a\n")
+    (tmp_path / "studies/x/fits").mkdir()
+    (tmp_path / "studies/x/fits/w10.nc").write_text("a\n")
     (tmp_path / "studies/x/overlay.yaml").write_text("pack: {}\n")
     git("init", "-q")
     git("-c", "user.email=t@t", "-c", "user.name=t", "add", ".")
@@ -97,6 +99,7 @@ def test_git_dirty_ignores_only_a_studys_post_folder(tmp_path):
     here = tmp_path / "studies/x/overlay.yaml"      # _git_state looks from this file's folder
     assert cio._git_state(here)["dirty"] is False
     (tmp_path / "studies/x/post/summary.csv").write_text("b\n")   # the reanalysis rewrites it
+    (tmp_path / "studies/x/fits/w10.nc").write_text("b\n")       # collect.py rewrites it
     assert cio._git_state(here)["dirty"] is False
     (tmp_path / "studies/x/overlay.yaml").write_text("pack: {margin_widths: 3}\n")
     assert cio._git_state(here)["dirty"] is True

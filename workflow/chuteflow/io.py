@@ -65,10 +65,12 @@ def _git_state(start: Path | None = None) -> dict:
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
                                 text=True, timeout=10).stdout.strip()
-        # dirty: a tracked file differs from the commit, except a study's post/ folder,
-        # which its reanalysis target (workflow/rules/studies.smk) is rewriting
+        # dirty: the code, the configs or a study's scripts and overlays differ from the
+        # commit; result files being rewritten (a study's profiles, fits, post/) are not
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
-                                ":/", ":(top,exclude,glob)studies/*/post/**"],
+                                ":/workflow", ":/config", ":/Snakefile", ":/environment.txt",
+                                ":/pyproject.toml", ":(top,glob)studies/**/*.py",
+                                ":(top,glob)studies/**/*.yaml"],
                                cwd=here, capture_output=True, text=True,
                                timeout=10).stdout.strip() != ""
     except (OSError, subprocess.SubprocessError):
