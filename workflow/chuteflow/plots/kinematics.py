@@ -104,7 +104,7 @@ def fig_beta(inp, outputs, cfg):
     ax.set_xlim(0, max(50, w.max() + 5))
     top = np.nanmax(beta + 2 * err) if np.isfinite(beta + 2 * err).any() else 10
     ax.set_ylim(0, max(12, top + 1))
-    ax.legend(loc="lower right", fontsize=6)
+    ax.legend(loc="upper left", fontsize=6, framealpha=0.9)   # the data rise to the right
     ax.set_title("β against 2b (cf. paper Fig. 6); bars: ±2 standard errors", fontsize=8)
     save(fig, outputs, cfg["dpi"])
 
