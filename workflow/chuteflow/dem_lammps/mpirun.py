@@ -55,29 +55,9 @@ class RankCheckpoint(Checkpoint):
             with atomic_path(self.path) as tmp:
                 Path(tmp).write_bytes(blob)
 
-    def load(self, log=sys.stderr):
-        blob = None
-        if self.comm.rank == 0 and self.path.exists():
-            try:
-                blob = self.path.read_bytes()
-            except OSError:
-                blob = b""  # unreadable: discarded below, as a damaged one
-        blob = self.comm.bcast(blob, root=0)
-        if blob is None:
-            return None
-        try:
-            saved = pickle.loads(blob)
-        except Exception as exc:  # noqa: BLE001 - a damaged checkpoint is discarded, never trusted
-            print(f"[simulate] checkpoint {self.path} unreadable ({type(exc).__name__}); "
-                  "starting afresh", file=log, flush=True)
-            self.remove()
-            return None
-        if saved.get("fingerprint") != self.fingerprint:
-            print(f"[simulate] checkpoint {self.path} was written with other settings; "
-                  "starting afresh", file=log, flush=True)
-            self.remove()
-            return None
-        return saved["state"]
+    def read(self) -> bytes | None:
+        """Rank 0 reads, every rank gets the same bytes (Checkpoint.load validates them)."""
+        return self.comm.bcast(super().read() if self.comm.rank == 0 else None, root=0)
 
     def remove(self) -> None:
         if self.comm.rank == 0:

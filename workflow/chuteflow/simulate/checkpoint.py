@@ -43,12 +43,21 @@ class Checkpoint:
             pickle.dump({"fingerprint": self.fingerprint, "state": state}, fh,
                         protocol=pickle.HIGHEST_PROTOCOL)
 
-    def load(self, log=sys.stderr) -> "RunState | None":
+    def read(self) -> bytes | None:
+        """The saved bytes (None: no checkpoint; b"": unreadable, discarded by load)."""
         if not self.path.exists():
             return None
         try:
-            with open(self.path, "rb") as fh:
-                saved = pickle.load(fh)
+            return self.path.read_bytes()
+        except OSError:
+            return b""
+
+    def load(self, log=sys.stderr) -> "RunState | None":
+        blob = self.read()
+        if blob is None:
+            return None
+        try:
+            saved = pickle.loads(blob)
         except Exception as exc:  # noqa: BLE001 - a damaged checkpoint is discarded, never trusted
             print(f"[simulate] checkpoint {self.path} unreadable ({type(exc).__name__}); "
                   "starting afresh", file=log, flush=True)
