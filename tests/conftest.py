@@ -79,3 +79,15 @@ def dry_run_outputs(workdir: Path, *args) -> set[str]:
         if line.strip().startswith("output:"):
             outs |= {f.strip() for f in line.split(":", 1)[1].split(",")}
     return outs
+
+
+def assert_same_run_contract(a, b, names) -> None:
+    """Two run files with the same variables, coordinates and attributes (names: which of
+    b's variables to compare dims, dtypes and attributes of)."""
+    assert set(a.data_vars) == set(b.data_vars)
+    assert set(a.coords) == set(b.coords)
+    for name in names:
+        assert a[name].dims == b[name].dims, name
+        assert a[name].dtype == b[name].dtype, name
+        assert set(a[name].attrs) == set(b[name].attrs), name
+    assert set(a.attrs) == set(b.attrs)

@@ -12,6 +12,7 @@ from chuteflow import dem, pack, simulate
 from chuteflow.io import provenance, write_dataset
 from chuteflow.scene import Scene
 from chuteflow.stages import profile as profile_stage
+from conftest import assert_same_run_contract
 
 try:
     from chuteflow import dem_lammps
@@ -57,13 +58,7 @@ def _numerics(smoke_config):
 
 def test_lammps_run_file_has_pymunks_variables_and_attributes(runs):
     lmp, pym = runs
-    assert set(lmp.data_vars) == set(pym.data_vars)
-    assert set(lmp.coords) == set(pym.coords)
-    for name in pym.data_vars:
-        assert lmp[name].dims == pym[name].dims, name
-        assert lmp[name].dtype == pym[name].dtype, name
-        assert set(lmp[name].attrs) == set(pym[name].attrs), name
-    assert set(lmp.attrs) == set(pym.attrs)
+    assert_same_run_contract(lmp, pym, pym.data_vars)
     assert lmp.attrs["engine"] == "lammps" and pym.attrs["engine"] == "pymunk"
 
 

@@ -14,7 +14,7 @@ import pytest
 from chuteflow import pack, simulate
 from chuteflow.io import open_dataset, provenance, write_dataset
 from chuteflow.scene import Scene
-from conftest import ROOT, copy_workflow, run_snakemake
+from conftest import ROOT, assert_same_run_contract, copy_workflow, run_snakemake
 
 try:
     from chuteflow import dem_lammps
@@ -161,13 +161,7 @@ def run_files(mpi, tmp_path_factory):
 
 def test_two_rank_run_file_has_the_one_rank_contract(run_files):
     one, two = run_files
-    assert set(two.data_vars) == set(one.data_vars)
-    assert set(two.coords) == set(one.coords)
-    for name in one.variables:
-        assert two[name].dims == one[name].dims, name
-        assert two[name].dtype == one[name].dtype, name
-        assert set(two[name].attrs) == set(one[name].attrs), name
-    assert set(two.attrs) == set(one.attrs)
+    assert_same_run_contract(two, one, one.variables)
     assert two.attrs["engine"] == "lammps"
     # grains conserved: all of them in the run, every recorded one finite
     assert two.attrs["n_grains"] == one.attrs["n_grains"] == 112
