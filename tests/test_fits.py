@@ -132,7 +132,8 @@ def test_floored_fit_does_not_follow_its_weights_on_a_profile_it_cannot_fit():
     for r in range(20):
         y, U, b = _exponential_layers(rng)
         # the bootstrap error of a quarter of the replicas is enough (cost)
-        f = fits.bootstrap_fit(y, U, b, np.repeat([1, 2], 4), True, 30 if r % 4 == 0 else 0, r)
+        f = fits.bootstrap_fit(y, U, b, np.repeat([1, 2], 4), True, 30 if r % 4 == 0 else 0, r,
+                               weighting="floored")
         betas.append(f["beta"])
         if r % 4 == 0:
             se.append(f["beta_se"])
@@ -149,6 +150,55 @@ def test_floored_fit_does_not_follow_its_weights_on_a_profile_it_cannot_fit():
     assert np.std(old) > 1.3 * np.std(betas)
     # and the bootstrap error covers the replica-to-replica scatter
     assert 0.6 < np.std(betas) / np.mean(se) < 1.6
+
+
+def test_equal_weight_fit_is_unbiased_with_few_windows_where_weights_from_them_are_not():
+    """Why fit.weighting defaults to equal weights: on a profile the plug-parabola cannot fit
+    (exponential layers, noise 6x larger at the walls), 6 windows at a time, the fit weighted
+    by those windows' own noise and floor reads beta high against its many-window limit
+    (studies/margins/weighting.md measures +0.18 d at 2b = 44 with 2 seeds), while the
+    equal-weight fit stays within its Monte Carlo error and scatters less."""
+    rng = np.random.default_rng(7)
+    b = 14.0
+    y = np.arange(-b + 0.5, b, 1.0)
+    dist = b - np.abs(y)
+    true = 1.1 - 0.6 * np.exp(-dist / 3.0)
+    sig = 0.01 + 0.05 * np.exp(-dist / 2.0)
+    big = true + rng.normal(0, 1, (4000, len(y))) * sig
+    limit = {w: fits.fit_shear_zone(y, big.mean(0), b, fits.fit_errors(y, big, b, True, w)[0],
+                                    True)["beta"] for w in ("none", "floored")}
+    got = {w: [] for w in limit}
+    for _ in range(120):
+        U = true + rng.normal(0, 1, (6, len(y))) * sig
+        for w in limit:
+            got[w].append(fits.fit_shear_zone(y, U.mean(0), b,
+                                              fits.fit_errors(y, U, b, True, w)[0],
+                                              True)["beta"])
+    bias = {w: np.mean(got[w]) - limit[w] for w in limit}
+    mc = {w: np.std(got[w], ddof=1) / np.sqrt(len(got[w])) for w in limit}
+    assert abs(bias["none"]) < 3 * mc["none"] + 0.02
+    assert bias["floored"] > 0.15 and bias["floored"] > 5 * mc["floored"]
+    assert np.std(got["none"]) < np.std(got["floored"])
+
+
+def test_equal_weight_fit_records_its_misfit_against_the_noise():
+    """The default fit uses no weights but its file still says how far the model is from the
+    data: chi2/dof against the pooled noise (> 1 on a profile it cannot fit) and the floor
+    that would bring it to 1."""
+    rng = np.random.default_rng(3)
+    y, U, b = _exponential_layers(rng)
+    f = fits.bootstrap_fit(y, U, b, np.repeat([1, 2], 4), True, 0, 0)
+    assert f["weighting"] == "none"
+    assert f["chi2_per_dof"] == f["chi2_per_dof_noise"] > 2
+    se = fits.pooled_se(U, True)
+    floored = fits.fit_shear_zone(y, U.mean(0), b, np.hypot(se, f["error_floor"]), True)
+    assert f["error_floor"] > 0
+    # the floor is what makes chi2/dof = 1 for the equal-weight fit's residuals
+    model = fits.plug_parabola(y, b, f["u_inf"], f["us_lower"], f["beta_lower"],
+                               f["us_upper"], f["beta_upper"])
+    dof = len(y) - 3
+    chi = np.sum((model - U.mean(0)) ** 2 / (se ** 2 + f["error_floor"] ** 2)) / dof
+    assert abs(chi - 1.0) < 1e-3 and np.isfinite(floored["beta"])
 
 
 def test_reported_values_are_what_the_fit_file_reports():

@@ -49,3 +49,29 @@ def test_a_manifest_without_configfiles_is_refused(widths_copy, tmp_path):
     res = run_snakemake(d, "-n", "studies/bad/post/summary.csv", check=False)
     assert res.returncode != 0
     assert "studies/bad/study.yaml: expected `configfiles" in res.stdout + res.stderr
+
+
+def test_refit_changes_only_the_fit_setting_asked_for(tmp_path):
+    """`python -m chuteflow refit STUDY --set weighting=...`: a study's fits redone from its
+    own profiles with one fit setting changed.  Refitting with the weighting a file already
+    records beside its own (beta_<weighting>) gives that beta, and the file says so."""
+    from chuteflow.__main__ import main
+    from chuteflow.io import open_dataset
+
+    study = tmp_path / "study"
+    for sub in ("profiles", "fits"):
+        (study / sub).mkdir(parents=True)
+        shutil.copy(ROOT / "studies/margins" / sub / "w10_t0_lid_free.nc", study / sub)
+    before = open_dataset(study / "fits/w10_t0_lid_free.nc")
+    other = "floored" if before.attrs["weighting"] != "floored" else "none"
+    expected = float(before[f"beta_{other}"])
+    before.close()
+    assert main(["refit", str(study), "--set", f"weighting={other}"]) == 0
+    after = open_dataset(study / "fits/w10_t0_lid_free.nc")
+    assert after.attrs["weighting"] == other
+    assert abs(float(after["beta"]) - expected) < 1e-9
+    # a study folder whose fit has no profile beside it is refused, naming the file
+    (study / "profiles/w10_t0_lid_free.nc").unlink()
+    with pytest.raises(FileNotFoundError, match="w10_t0_lid_free.nc"):
+        reanalyse.refit(study, {})
+    assert main(["refit", str(study), "--set", "weighting"]) == 2

@@ -275,9 +275,9 @@ properties:
       bootstrap_seed: {type: integer, minimum: 0,
                        description: "seed of the bootstrap's random numbers (reproducible intervals)"}
       weighting: {type: string, enum: [floored, pooled, window, none],
-                  description: "errors the plug-parabola fit is weighted by: floored = pooled noise (window variance folded about y = 0, smoothed over smooth_bins) plus the error floor that makes chi2/dof = 1 (default); pooled = the pooled noise alone; window = each bin's own window scatter (follows the noise of its weights); none = unweighted"}
+                  description: "errors the plug-parabola fit is weighted by: none = equal weights, ordinary least squares (default: the misfit dominates the noise, and weights from a run's own windows bias beta upward when the windows are few, studies/margins/weighting.md); floored = pooled noise (window variance folded about y = 0, smoothed over smooth_bins) plus the error floor that makes chi2/dof = 1; pooled = the pooled noise alone; window = each bin's own window scatter (follows the noise of its weights)"}
       smooth_bins: {type: integer, minimum: 1, maximum: 21,
-                    description: "bins the pooled noise variance is averaged over"}
+                    description: "bins the pooled noise variance is averaged over (the weighted fits, and the equal-weight fit's chi2 record)"}
       seed_variance: {type: [string, "null"],
                       description: "a seed-level variance file (python -m chuteflow seed-variance; the widths campaign's is studies/widths/seed_variance.nc): runs of few seeds report the error it implies where it exceeds the bootstrap's; null: bootstrap (and, with >= 6 seeds, between-seed) errors only"}
   model:

@@ -23,12 +23,14 @@ import matplotlib
 
 matplotlib.use("Agg")
 import numpy as np
+import yaml
 from chuteflow import errors, fits
 from chuteflow.io import open_dataset
 from chuteflow.plots.studies import u_side_by_side
 
 HERE = Path(__file__).resolve().parent
 WIDTHS = HERE.parent / "widths"
+ROOT = HERE.parents[1]
 QUANTITIES = ("beta", "delta_10", "u_wall", "u_inf", "momentum_balance")
 LABELS = {"beta": "β (d)", "delta_10": "δ₁₀ (d)", "u_wall": "wall slip (V)",
           "u_inf": "U∞ (V)", "momentum_balance": "momentum balance"}
@@ -60,7 +62,8 @@ def _cost(group: str) -> str:
 
 def main() -> int:
     var_ds = open_dataset(WIDTHS / "seed_variance.nc")
-    p_fit = {"n_boot": 200, "bootstrap_seed": 0, "weighting": "floored", "smooth_bins": 5,
+    # today's fit settings (config/config.yaml), the errors from the seed-variance model here
+    p_fit = {**yaml.safe_load((ROOT / "config/config.yaml").read_text())["fit"],
              "seed_variance": None}
     head = ("| 2b | quantity | LAMMPS (2 seeds × 4) | pymunk, same packings (seeds 1–2) | z | "
             "pymunk, 8 seeds | z |")

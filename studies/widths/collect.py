@@ -109,7 +109,7 @@ def assemble(cfg: dict, out: Path, full_fits: list[str] = (), seed_variance=None
     full = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 8]
     if full:
         default_fits = default_preset(cfg, out, full)
-        text, _ = errors.realisation_check(full, [[1, 2, 3, 4], [5, 6, 7, 8]], p_fit,
+        text, _ = errors.realisation_check(full, None, p_fit,
                                             str(out / "seed_variance.nc"), default_fits)
         (out / "realisation.md").write_text(text)
     return seeds_of
@@ -139,28 +139,53 @@ def assemble_group(cfg: dict, out: Path, g: str, files: list[Path], p_fit: dict)
     return pp, fp, seeds
 
 
+def subset_bias(y, U, b, seeds, sym: bool, weighting: str, k: int = 2) -> float:
+    """Mean beta over every k-seed subset of a profile (each fitted with its own windows'
+    weights, as a k-seed run would be) minus beta of all seeds: the estimator's bias at
+    k seeds (beta is near-linear in the data, so an unbiased estimator gives ~0)."""
+    import itertools
+
+    def one(rows):
+        se = fits.fit_errors(y, U[rows], b, sym, weighting)[0]
+        return fits.fit_shear_zone(y, np.nanmean(U[rows], axis=0), b, se, sym)["beta"]
+
+    full = one(np.ones(len(seeds), bool))
+    subs = [one(np.isin(seeds, c)) for c in itertools.combinations(sorted(set(seeds)), k)]
+    return float(np.mean(subs) - full)
+
+
 def weighting_table(prof_paths, fit_paths, p_fit: dict) -> str:
-    """beta of every production profile under other ways of estimating the fit's noise
-    (smoothing over 3 or 9 bins, each bin's own window scatter under the floor) and under the
-    other weightings, against the reported error: the noise variants must stay within half
-    of it; the unweighted fit measures the plug-parabola's own ambiguity."""
-    rows = [("| 2b | β floored (d) | ± err | smooth 3 | smooth 9 | window noise + floor | "
-            "max noise-variant change / err | pooled (no floor) | unweighted |"),
-            "|---|---|---|---|---|---|---|---|---|"]
+    """beta of every production profile under each weighting against the reported error,
+    and each estimator's bias at 2 seeds (the default preset's): weights estimated from a
+    run's own few windows bias beta upward (fits.WEIGHTINGS says why the default is equal
+    weights)."""
+    rows = [("| 2b | β reported (d) | ± err | weighting | χ²/dof vs noise | equal | floored "
+             "| pooled | window | max change / err (equal, floored) | bias at 2 seeds: equal "
+             "| floored |"),
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for pp, fp in zip(prof_paths, fit_paths):
         prof, f = open_dataset(pp), open_dataset(fp)
         y, U = prof["y_bin"].values, prof["u_window"].values
         b = float(prof.attrs["half_width"])
         sym = float(prof.attrs["tilt_deg"]) == 0
-        variants = fits.noise_variant_betas(y, U, b, sym)
+        seeds = prof["seed"].values
         beta, err = float(f["beta"]), float(f["beta_err"])
-        worst = max(abs(v - beta) for v in variants) / err
-        rows.append(f"| {2 * b:g} | {beta:.2f} | {err:.2f} | " + " | ".join(
-            f"{v:.2f}" for v in variants) + f" | {worst:.2f} | {float(f['beta_pooled']):.2f} | "
-            f"{float(f['beta_none']):.2f} |")
-    return ("β of the campaign's profiles under other estimates of the fit's noise (the "
-            "estimator's robustness: should stay below 0.5 of the error) and under the other "
-            "weightings (`python studies/widths/collect.py`).\n\n" + "\n".join(rows) + "\n")
+        other = {w: float(f[f"beta_{w}"]) for w in fits.WEIGHTINGS}
+        worst = max(abs(other[w] - beta) for w in ("none", "floored")) / err
+        bias = ([subset_bias(y, U, b, seeds, sym, w) for w in ("none", "floored")]
+                if len(set(seeds)) >= 3 else [np.nan, np.nan])
+        rows.append(f"| {2 * b:g} | {beta:.2f} | {err:.2f} | {f.attrs.get('weighting', '?')} | "
+                    f"{float(f['chi2_per_dof_noise']):.1f} | "
+                    + " | ".join(f"{other[w]:.2f}" for w in fits.WEIGHTINGS)
+                    + f" | {worst:.2f} | {bias[0]:+.2f} | {bias[1]:+.2f} |")
+    return ("β of the campaign's profiles under each weighting of the plug-parabola fit "
+            "(`fits.WEIGHTINGS`; equal = ordinary least squares, the default), the largest "
+            "change between the equal-weight and floored fits in units of the reported error, "
+            "and each estimator's bias at 2 seeds: the mean β over every 2-seed subset (each "
+            "fitted with its own windows' weights, as the default preset's 2 seeds are) minus "
+            "β of all seeds (`python studies/widths/collect.py`). The pooled and window fits "
+            "weight the plug's small noise and follow the model's misfit there "
+            "(χ²/dof against the noise alone ≫ 1).\n\n" + "\n".join(rows) + "\n")
 
 
 def cost_table(groups: dict) -> str:

@@ -83,6 +83,27 @@ def realisation(args):
     return 0 if ok else 1
 
 
+def refit(args):
+    from . import reanalyse
+
+    over = {}
+    for a in args.set:
+        k, sep, v = a.partition("=")
+        if not (sep and k):
+            print(f"error: --set {a!r}: expected KEY=VALUE of the fit section, e.g. "
+                  "weighting=none", file=sys.stderr)
+            return 2
+        over[k] = int(v) if v.isdigit() else v
+    try:
+        for d in args.studies:
+            for f in reanalyse.refit(d, over):
+                print(f"wrote {f}")
+    except (ResultFileError, OSError, KeyError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def _name_value(arg: str) -> tuple[str, str]:
     from .presets import PresetError
 
@@ -127,6 +148,11 @@ def _parser() -> argparse.ArgumentParser:
     wt = sub.add_parser("widths-table", help="the README's beta(2b) table from a folder with "
                         "fits/beta_vs_width.nc (results/ or studies/widths/)")
     wt.add_argument("folder")
+    rf = sub.add_parser("refit", help="refit a study folder's fits from its profiles with "
+                        "changed fit settings (and rebuild its beta_vs_width.nc)")
+    rf.add_argument("studies", nargs="+", help="folders with profiles/ and fits/")
+    rf.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a fit-section setting, e.g. weighting=none (repeatable)")
     return ap
 
 
@@ -143,6 +169,8 @@ def main(argv=None):
         return 0
     if args.cmd in ("seed-variance", "realisation-check"):
         return realisation(args)
+    if args.cmd == "refit":
+        return refit(args)
     if args.cmd == "presets-table":
         return presets_table(args)
     if args.cmd == "config-doc":

@@ -61,7 +61,7 @@ def per_seed_values(prof: xr.Dataset, p_fit: dict, wall_exclusion: float,
     b = float(prof.attrs["half_width"])
     symmetric = float(prof.attrs["tilt_deg"]) == 0.0
     U = prof["u_window"].values
-    se, _ = fits.fit_errors(y, U, b, symmetric, p_fit.get("weighting", "floored"),
+    se, _ = fits.fit_errors(y, U, b, symmetric, p_fit.get("weighting", fits.DEFAULT_WEIGHTING),
                             p_fit.get("smooth_bins", 5))
     seeds = prof["seed"].values
     mb = window_balance(prof, wall_exclusion)
@@ -227,6 +227,21 @@ def write_seed_variance(profile_paths, p_fit: dict, out_path: str) -> xr.Dataset
     return ds
 
 
+def seed_halves(seeds) -> list[list[int]]:
+    """A profile's seeds in two disjoint halves of equal size, lower and upper (an odd seed
+    out goes to the upper half)."""
+    s = sorted(set(int(x) for x in np.asarray(seeds).tolist()))
+    if len(s) < 2:
+        raise ValueError(f"a split-half test needs >= 2 seeds, the profile has {s}")
+    return [s[:len(s) // 2], s[len(s) // 2:]]
+
+
+def _seed_list(seeds) -> str:
+    s = sorted(seeds)
+    return (f"{s[0]}-{s[-1]}" if len(s) > 2 and s == list(range(s[0], s[-1] + 1))
+            else ",".join(map(str, s)))
+
+
 def realisation_check(profile_paths, halves, p_fit: dict, var_path: str | None = None,
                       default_fits: str | None = None) -> tuple[str, bool]:
     """Markdown: split-half agreement per width (beta, delta_10, momentum balance) and, with
@@ -235,18 +250,20 @@ def realisation_check(profile_paths, halves, p_fit: dict, var_path: str | None =
     from .io import open_dataset
 
     var_ds = open_dataset(var_path) if var_path else None
-    lines = ["| 2b | half | seeds | beta (d) | delta_10 (d) | balance (%) |",
+    lines = ["| 2b | half | seeds x windows | beta (d) | delta_10 (d) | balance (%) |",
              "|---|---|---|---|---|---|"]
     zlines = ["| 2b | z(beta) | z(delta_10) | z(balance) | verdict |", "|---|---|---|---|---|"]
     ok_all = True
     whole = {}
     for prof in _load_profiles(profile_paths):
         w = float(prof.attrs["width"])
-        res = split_half(prof, halves, p_fit, float(prof.attrs.get("wall_exclusion", 2.0)),
+        these = halves or seed_halves(prof["seed"].values)
+        res = split_half(prof, these, p_fit, float(prof.attrs.get("wall_exclusion", 2.0)),
                          var_ds)
-        for tag in ("a", "b"):
+        for tag, h_seeds in zip(("a", "b"), these):
             h = res[tag]
-            lines.append(f"| {w:g} | {tag} | {h['n_seeds']} x {h['n_windows'] / h['n_seeds']:.0f} "
+            lines.append(f"| {w:g} | {tag}: {_seed_list(h_seeds)} | {h['n_seeds']} x "
+                         f"{h['n_windows'] / h['n_seeds']:.0f} "
                          f"| {h['beta']:.2f} ± {h['beta_se']:.2f} | {h['delta_10']:.2f} ± "
                          f"{h['delta_10_se']:.2f} | {100 * h['momentum_balance']:+.1f} ± "
                          f"{100 * h['momentum_balance_se']:.1f} |")
@@ -256,8 +273,10 @@ def realisation_check(profile_paths, halves, p_fit: dict, var_path: str | None =
         ok_all &= res["agree"]
         whole[w] = half_summary(prof, sorted(set(prof["seed"].values.tolist())), p_fit,
                                 float(prof.attrs.get("wall_exclusion", 2.0)), None)
-    text = ("Split halves: seeds " + ",".join(map(str, halves[0])) + " (a) against "
-            + ",".join(map(str, halves[1])) + " (b); errors are the larger of the bootstrap's "
+    which = (("seeds " + ",".join(map(str, halves[0])) + " (a) against "
+              + ",".join(map(str, halves[1])) + " (b)") if halves else
+             "each width's seeds in two halves, the lower half (a) against the upper (b)")
+    text = ("Split halves: " + which + "; errors are the larger of the bootstrap's "
             "and the seed-level variance model's; agree means |z| <= 2 for all three.\n\n"
             + "\n".join(lines) + "\n\n" + "\n".join(zlines) + "\n")
     if default_fits:

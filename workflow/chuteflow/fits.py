@@ -83,10 +83,16 @@ def window_se(u_windows):
     return np.nanstd(u_windows, axis=0, ddof=1) / math.sqrt(n) if n > 1 else None
 
 
-# Weightings of the shear-zone fit: `floored` (default) = pooled noise plus the misfit
-# floor; `pooled` = pooled noise alone; `window` = each bin's own window scatter (the old
-# fit, which follows the noise of its weights); `none` = ordinary least squares.
-WEIGHTINGS = ("floored", "pooled", "window", "none")
+# Weightings of the shear-zone fit: `none` (default) = equal weights, ordinary least squares;
+# `floored` = pooled noise plus the misfit floor; `pooled` = pooled noise alone; `window` =
+# each bin's own window scatter (follows the noise of its weights).  Why equal weights: the
+# plug-parabola's misfit dominates the noise (chi2/dof against the noise alone 3.6-8 in the
+# widths campaign), and weights estimated from a run's own windows bias beta upward when the
+# windows are few (the floored fit by +0.18 d at 2b = 44 with 2 seeds x 4 windows, +0.33 d on
+# a synthetic profile with 6 windows; the equal-weight fit by < 0.02 d, with the smaller
+# scatter: studies/margins/weighting.md, tests/test_fits.py).
+WEIGHTINGS = ("none", "floored", "pooled", "window")
+DEFAULT_WEIGHTING = "none"
 
 
 def pooled_se(u_windows, symmetric: bool, smooth_bins: int = 5):
@@ -144,15 +150,40 @@ def misfit_floor(y, u, half_width, se, symmetric: bool, iterations: int = 4
     return floor, chi0
 
 
-def fit_errors(y, u_windows, half_width, symmetric: bool, weighting: str = "floored",
+def _ols_noise_record(y, mean, u_windows, half_width, symmetric: bool,
+                      smooth_bins: int) -> dict:
+    """For the equal-weight fit, what its residuals are against the pooled noise: chi2/dof
+    and the floor that, added in quadrature to the noise, would make it 1 (a record of the
+    misfit; the fit itself uses neither)."""
+    se = np.maximum(pooled_se(u_windows, symmetric, smooth_bins), lsq.SE_FLOOR)
+    fit = fit_shear_zone(y, mean, half_width, None, symmetric)
+    model = plug_parabola(y, half_width, fit["u_inf"], fit["us_lower"], fit["beta_lower"],
+                          fit["us_upper"], fit["beta_upper"])
+    ok = np.isfinite(mean) & np.isfinite(se)
+    r2, s2 = ((model - mean) ** 2)[ok], (se ** 2)[ok]
+    dof = max(1, int(ok.sum()) - (3 if symmetric else 5))
+    chi0 = float(np.sum(r2 / s2)) / dof
+    floor = 0.0
+    if chi0 > 1.0:
+        from scipy.optimize import brentq
+
+        floor = float(brentq(_chi2_excess, 0.0, float(np.sqrt(r2.sum())) + 1e-9,
+                             args=(r2, s2, dof), xtol=1e-7))
+    return {"error_floor": floor, "chi2_per_dof_noise": chi0}
+
+
+def fit_errors(y, u_windows, half_width, symmetric: bool, weighting: str = DEFAULT_WEIGHTING,
                smooth_bins: int = 5) -> tuple[np.ndarray | None, dict]:
-    """The per-bin errors a weighting gives the fit of the window-mean profile, and what
-    it chose (chi2/dof with the noise alone, the floor)."""
+    """The per-bin errors a weighting gives the fit of the window-mean profile (None: equal
+    weights), and what it chose or, for equal weights, measured (chi2/dof with the noise
+    alone, the floor)."""
     if weighting not in WEIGHTINGS:
         raise ValueError(f"fit.weighting must be one of {WEIGHTINGS}, got {weighting!r}")
     mean = np.nanmean(np.asarray(u_windows, float), axis=0)
-    if weighting == "none" or np.asarray(u_windows).shape[0] < 2:
+    if np.asarray(u_windows).shape[0] < 2:
         return None, {"error_floor": math.nan, "chi2_per_dof_noise": math.nan}
+    if weighting == "none":
+        return None, _ols_noise_record(y, mean, u_windows, half_width, symmetric, smooth_bins)
     if weighting == "window":
         se = window_se(u_windows)
     else:
@@ -183,7 +214,7 @@ BOOT_KEYS = ("beta", "beta_lower", "beta_upper", "u_inf", "u_wall_lower", "u_wal
 
 
 def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, seed=0,
-                  weighting: str = "floored", smooth_bins: int = 5):
+                  weighting: str = DEFAULT_WEIGHTING, smooth_bins: int = 5):
     """Fit the mean profile; its uncertainty from a two-level bootstrap: resample the
     seeds (independent runs), then the windows within each drawn seed.  With only two
     seeds a seed-only bootstrap has three distinct resamples and understates the error
@@ -201,6 +232,9 @@ def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, 
     central = fit_shear_zone(y, mean, half_width, se, symmetric)
     central.update(defect_widths(y, mean, half_width, symmetric))
     central.update(chosen, weighting=weighting)
+    if se is None and np.isfinite(chosen["chi2_per_dof_noise"]):
+        # equal weights: the fit's chi2 is against the pooled noise (not in units of d^2)
+        central["chi2_per_dof"] = chosen["chi2_per_dof_noise"]
     for other in WEIGHTINGS:
         se_o = se if other == weighting else fit_errors(y, u_windows, half_width, symmetric,
                                                         other, smooth_bins)[0]
@@ -241,7 +275,7 @@ def fit_profile(prof, p: dict) -> dict:
     return bootstrap_fit(prof["y_bin"].values, prof["u_window"].values,
                          float(prof.attrs["half_width"]), prof["seed"].values,
                          float(prof.attrs["tilt_deg"]) == 0.0, p["n_boot"], p["bootstrap_seed"],
-                         p.get("weighting", "floored"), p.get("smooth_bins", 5))
+                         p.get("weighting", DEFAULT_WEIGHTING), p.get("smooth_bins", 5))
 
 
 # --- the fit dataset --------------------------------------------------------------
@@ -268,7 +302,8 @@ FIT_NAMES = {
     "us_upper": "U_s at y = +b",
     "u_wall_lower": "fitted velocity at the wall y = -b (slip)",
     "u_wall_upper": "fitted velocity at the wall y = +b (slip)",
-    "chi2_per_dof": "reduced chi-square of the fit (with the error floor: 1)",
+    "chi2_per_dof": ("reduced chi-square of the fit against its errors (floored: 1; equal "
+                     "weights: against the pooled noise)"),
     "rms": "rms residual of the fit",
     "chi2_per_dof_noise": "reduced chi-square of the fit against the pooled noise alone",
     "error_floor": "error floor added in quadrature to the pooled noise (chi2/dof = 1)",

@@ -12,6 +12,7 @@ study's profiles with the configs its `study.yaml` names.
 """
 from __future__ import annotations
 
+import json
 import shutil
 import sys
 from pathlib import Path
@@ -134,3 +135,54 @@ def study_post(study_dir, staging, configfiles, log=sys.stderr, commit: str | No
         elif dst.exists():
             dst.unlink()
         shutil.move(str(staging / name), str(dst))
+
+
+def _rebased(path: str, study_dir: Path) -> str:
+    """A path recorded in a study's file, as it is from the current folder: recorded paths
+    are either relative to the repository root or absolute in some checkout; both are
+    rebased on the part from `studies/` on (the repository's own layout)."""
+    p = Path(path)
+    if p.exists():
+        return str(p)
+    parts = p.parts
+    if "studies" in parts:
+        cand = Path(*parts[parts.index("studies"):])
+        if cand.exists():
+            return str(cand)
+    raise FileNotFoundError(f"{path} (recorded in {study_dir}/fits) not found here")
+
+
+def refit(study_dir, overrides: dict, log=sys.stderr) -> list[str]:
+    """Refit every fit file of a committed study folder from its own profiles, with the fit
+    settings the file records changed by `overrides` (e.g. {"weighting": "none"}), and
+    rebuild its beta_vs_width.nc from the same fits: a fit-setting change reaches a study
+    without its DEM runs, as `snakemake` reruns only the fits for a user.  Returns the paths
+    written."""
+    study_dir = Path(study_dir)
+    fit_dir = study_dir / "fits"
+    files = sorted(f for f in fit_dir.glob("*.nc") if f.name != "beta_vs_width.nc")
+    if not files:
+        raise FileNotFoundError(f"{fit_dir}: no fit files to refit")
+    from .io import open_dataset
+
+    written = []
+    for fp in files:
+        with open_dataset(fp) as old:
+            params = json.loads(old.attrs["params_json"])["fit"]
+        prof = study_dir / "profiles" / fp.name
+        if not prof.exists():
+            raise FileNotFoundError(f"{prof}: the profile of {fp} (a study folder keeps both)")
+        p = {**params, **overrides}
+        if p.get("seed_variance"):
+            p["seed_variance"] = _rebased(p["seed_variance"], study_dir)
+        fits.run_scene(str(prof), {"fit": p}, str(fp), log=log)
+        written.append(str(fp))
+    bvw = fit_dir / "beta_vs_width.nc"
+    if bvw.exists():
+        with open_dataset(bvw) as old:
+            members = [fit_dir / Path(f).name for f in json.loads(old.attrs["fits_json"])]
+            params = json.loads(old.attrs["params_json"])["fit"]
+        fits.run_beta_vs_width([str(f) for f in members], {"fit": {**params, **overrides}},
+                               str(bvw))
+        written.append(str(bvw))
+    return written

@@ -22,6 +22,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import numpy as np
+import yaml
 from chuteflow import fits
 from chuteflow.io import open_dataset
 from chuteflow.plots.studies import u_side_by_side
@@ -30,7 +31,8 @@ HERE = Path(__file__).resolve().parent
 LAMMPS, WIDTHS = HERE.parent, HERE.parents[1] / "widths"
 GROUP = "w10_t0_lid_free"
 QUANTITIES = ("beta", "delta_10", "u_wall", "u_inf", "momentum_balance")
-P_FIT = {"n_boot": 200, "bootstrap_seed": 0, "weighting": "floored", "smooth_bins": 5,
+# today's fit settings (config/config.yaml); errors from the seed-variance model here
+P_FIT = {**yaml.safe_load((HERE.parents[2] / "config/config.yaml").read_text())["fit"],
          "seed_variance": None}
 
 
