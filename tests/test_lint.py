@@ -35,3 +35,22 @@ def test_snakefmt_is_clean():
     res = subprocess.run([str(snakefmt), "--check", "Snakefile", "workflow/rules"], cwd=ROOT,
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stdout + res.stderr   # 1: would reformat, 2+: cannot parse
+
+
+def test_the_package_keeps_the_house_limits():
+    """No package module above 500 lines and no function above 60 (docstring included):
+    each module one idea, each function one step a newcomer can read."""
+    import ast
+
+    too_long = []
+    for path in sorted((ROOT / "workflow" / "chuteflow").rglob("*.py")):
+        text = path.read_text()
+        rel = path.relative_to(ROOT)
+        if text.count("\n") > 500:
+            too_long.append(f"{rel}: {text.count(chr(10))} lines")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > 60:
+                    too_long.append(f"{rel}:{node.lineno} {node.name}: {n} lines")
+    assert not too_long, "over the house limits:\n" + "\n".join(too_long)

@@ -230,7 +230,7 @@ def write_seed_variance(profile_paths, p_fit: dict, out_path: str) -> xr.Dataset
 def seed_halves(seeds) -> list[list[int]]:
     """A profile's seeds in two disjoint halves of equal size, lower and upper (an odd seed
     out goes to the upper half)."""
-    s = sorted(set(int(x) for x in np.asarray(seeds).tolist()))
+    s = sorted({int(x) for x in np.asarray(seeds).tolist()})
     if len(s) < 2:
         raise ValueError(f"a split-half test needs >= 2 seeds, the profile has {s}")
     return [s[:len(s) // 2], s[len(s) // 2:]]
