@@ -66,3 +66,17 @@ def test_unknown_seeds_and_bad_halves_are_refused(tmp_path, capsys):
     assert "two disjoint seed lists" in capsys.readouterr().err
     assert main(["realisation-check", str(tmp_path / "missing.nc"), "--halves", "1/2"]) == 2
     assert "missing.nc" in capsys.readouterr().err
+
+
+def test_a_preset_nested_in_its_study_is_compared_with_the_nested_error():
+    """The default preset's runs are the first windows of the campaign's seeds 1-2: preset
+    and study share data, so their difference scatters less than two independent estimates
+    would; errors.difference_se(nested=True) is that scatter (Monte Carlo of means)."""
+    from chuteflow.errors import difference_se
+
+    rng = np.random.default_rng(0)
+    x = rng.normal(0.0, 1.0, (20000, 8))
+    preset, study = x[:, :2].mean(1), x.mean(1)
+    se_p, se_s = 1 / np.sqrt(2), 1 / np.sqrt(8)
+    assert abs(np.std(preset - study) / difference_se(se_p, se_s, True) - 1) < 0.03
+    assert difference_se(se_p, se_s, False) > 1.25 * np.std(preset - study)

@@ -152,32 +152,39 @@ def test_floored_fit_does_not_follow_its_weights_on_a_profile_it_cannot_fit():
     assert 0.6 < np.std(betas) / np.mean(se) < 1.6
 
 
-def test_equal_weight_fit_is_unbiased_with_few_windows_where_weights_from_them_are_not():
-    """Why fit.weighting defaults to equal weights: on a profile the plug-parabola cannot fit
-    (exponential layers, noise 6x larger at the walls), 6 windows at a time, the fit weighted
-    by those windows' own noise and floor reads beta high against its many-window limit
-    (studies/margins/weighting.md measures +0.18 d at 2b = 44 with 2 seeds), while the
-    equal-weight fit stays within its Monte Carlo error and scatters less."""
+def test_equal_weight_fit_estimates_the_same_beta_at_every_number_of_windows():
+    """Why fit.weighting defaults to equal weights.  On a profile the plug-parabola cannot fit
+    (exponential layers, noise 6x larger at the walls), the floored fit's target moves with
+    the number of windows n: even with the exact noise sigma/sqrt(n) and its floor, the noise-
+    free profile's floored beta at n = 6 is not that at n = 32 (the weights shrink towards the
+    walls' noise as n falls), so runs of few windows estimate a larger beta than a campaign.
+    The equal-weight fit's target is one number, and with 6 noisy windows it finds it within
+    its Monte Carlo error, scattering less than the floored fit (studies/margins/weighting.md
+    measures +0.18 d at 2b = 44 for 2 seeds)."""
     rng = np.random.default_rng(7)
     b = 14.0
     y = np.arange(-b + 0.5, b, 1.0)
     dist = b - np.abs(y)
     true = 1.1 - 0.6 * np.exp(-dist / 3.0)
     sig = 0.01 + 0.05 * np.exp(-dist / 2.0)
-    big = true + rng.normal(0, 1, (4000, len(y))) * sig
-    limit = {w: fits.fit_shear_zone(y, big.mean(0), b, fits.fit_errors(y, big, b, True, w)[0],
-                                    True)["beta"] for w in ("none", "floored")}
-    got = {w: [] for w in limit}
+
+    def floored_target(n):
+        se = sig / np.sqrt(n)
+        floor, _ = fits.misfit_floor(y, true, b, se, True)
+        return fits.fit_shear_zone(y, true, b, np.hypot(se, floor), True)["beta"]
+
+    target = fits.fit_shear_zone(y, true, b, None, True)["beta"]
+    assert floored_target(6) - floored_target(32) > 0.2
+    got = {w: [] for w in ("none", "floored")}
     for _ in range(120):
         U = true + rng.normal(0, 1, (6, len(y))) * sig
-        for w in limit:
-            got[w].append(fits.fit_shear_zone(y, U.mean(0), b,
-                                              fits.fit_errors(y, U, b, True, w)[0],
-                                              True)["beta"])
-    bias = {w: np.mean(got[w]) - limit[w] for w in limit}
-    mc = {w: np.std(got[w], ddof=1) / np.sqrt(len(got[w])) for w in limit}
-    assert abs(bias["none"]) < 3 * mc["none"] + 0.02
-    assert bias["floored"] > 0.15 and bias["floored"] > 5 * mc["floored"]
+        for w, betas in got.items():
+            betas.append(fits.fit_shear_zone(y, U.mean(0), b,
+                                             fits.fit_errors(y, U, b, True, w)[0],
+                                             True)["beta"])
+    mc = np.std(got["none"], ddof=1) / np.sqrt(len(got["none"]))
+    assert abs(np.mean(got["none"]) - target) < 3 * mc + 0.02
+    assert np.mean(got["floored"]) - target > 0.15
     assert np.std(got["none"]) < np.std(got["floored"])
 
 

@@ -70,6 +70,9 @@ def test_refit_changes_only_the_fit_setting_asked_for(tmp_path):
     after = open_dataset(study / "fits/w10_t0_lid_free.nc")
     assert after.attrs["weighting"] == other
     assert abs(float(after["beta"]) - expected) < 1e-9
+    # a mistyped setting is refused before anything is written, naming the key
+    with pytest.raises(KeyError, match="fit.weighing"):
+        reanalyse.refit(study, {"weighing": "none"})
     # a study folder whose fit has no profile beside it is refused, naming the file
     (study / "profiles/w10_t0_lid_free.nc").unlink()
     with pytest.raises(FileNotFoundError, match="w10_t0_lid_free.nc"):

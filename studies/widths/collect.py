@@ -110,7 +110,8 @@ def assemble(cfg: dict, out: Path, full_fits: list[str] = (), seed_variance=None
     if full:
         default_fits = default_preset(cfg, out, full)
         text, _ = errors.realisation_check(full, None, p_fit,
-                                            str(out / "seed_variance.nc"), default_fits)
+                                            str(out / "seed_variance.nc"), default_fits,
+                                            preset_nested=True)
         (out / "realisation.md").write_text(text)
     return seeds_of
 

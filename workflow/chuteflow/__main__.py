@@ -75,7 +75,7 @@ def realisation(args):
             raise ValueError(f"--halves {args.halves!r}: expected two disjoint seed lists "
                              "such as 1,2,3,4/5,6,7,8")
         text, ok = errors.realisation_check(args.profiles, halves, p_fit, args.seed_variance,
-                                            args.preset_fits)
+                                            args.preset_fits, args.preset_nested)
     except (ResultFileError, ValueError, OSError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -93,7 +93,9 @@ def refit(args):
             print(f"error: --set {a!r}: expected KEY=VALUE of the fit section, e.g. "
                   "weighting=none", file=sys.stderr)
             return 2
-        over[k] = int(v) if v.isdigit() else v
+        import yaml
+
+        over[k] = yaml.safe_load(v)   # numbers, null, true/false as in a config file
     try:
         for d in args.studies:
             for f in reanalyse.refit(d, over):
@@ -144,6 +146,9 @@ def _parser() -> argparse.ArgumentParser:
     rc.add_argument("--halves", required=True, metavar="1,2,3,4/5,6,7,8")
     rc.add_argument("--seed-variance")
     rc.add_argument("--preset-fits", help="beta_vs_width.nc of a few-seed preset")
+    rc.add_argument("--preset-nested", action="store_true",
+                    help="the preset's windows are a subset of the study's (its first windows "
+                         "of the same seeds): the difference's error is sqrt(se_p^2 - se_s^2)")
     rc.add_argument("--config", default="config/config.yaml", help="for its fit section")
     wt = sub.add_parser("widths-table", help="the README's beta(2b) table from a folder with "
                         "fits/beta_vs_width.nc (results/ or studies/widths/)")

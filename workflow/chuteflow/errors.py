@@ -242,8 +242,19 @@ def _seed_list(seeds) -> str:
             else ",".join(map(str, s)))
 
 
+def difference_se(se_a: float, se_b: float, nested: bool) -> float:
+    """Standard error of a - b: independent estimates add in quadrature; when a's data are a
+    subset of b's (a few-seed preset made of the first windows of a campaign's runs), they
+    share b's part, Var(a - b) = se_a^2 - se_b^2 (for means; floored at se_a^2 / 4 where the
+    two errors come from different models)."""
+    if not nested:
+        return math.hypot(se_a, se_b)
+    return math.sqrt(max(se_a ** 2 - se_b ** 2, 0.25 * se_a ** 2))
+
+
 def realisation_check(profile_paths, halves, p_fit: dict, var_path: str | None = None,
-                      default_fits: str | None = None) -> tuple[str, bool]:
+                      default_fits: str | None = None,
+                      preset_nested: bool = False) -> tuple[str, bool]:
     """Markdown: split-half agreement per width (beta, delta_10, momentum balance) and, with
     `default_fits` (a beta_vs_width.nc of a few-seed preset), the preset against the study.
     Returns (text, all agree)."""
@@ -287,10 +298,14 @@ def realisation_check(profile_paths, halves, p_fit: dict, var_path: str | None =
             if not len(i):
                 continue
             bd, ed = float(d["beta"].values[i[0]]), float(d["beta_err"].values[i[0]])
-            z = (bd - ref["beta"]) / math.hypot(ed, ref["beta_se"])
+            z = (bd - ref["beta"]) / difference_se(ed, ref["beta_se"], preset_nested)
             ok_all &= abs(z) <= 2.0
             rows.append(f"| {w:g} | {bd:.2f} ± {ed:.2f} | {ref['beta']:.2f} ± "
                         f"{ref['beta_se']:.2f} | {z:+.2f} | "
                         f"{'agree' if abs(z) <= 2 else 'DIFFER'} |")
-        text += f"\nThe preset {default_fits} against the study (all its seeds):\n\n" + "\n".join(rows) + "\n"
+        how = ("its windows are a subset of the study's, so the difference's error is "
+               "sqrt(se_preset^2 - se_study^2)" if preset_nested else
+               "independent runs: the difference's error is hypot(se_preset, se_study)")
+        text += (f"\nThe preset {default_fits} against the study (all its seeds; {how}):\n\n"
+                 + "\n".join(rows) + "\n")
     return text, ok_all

@@ -107,8 +107,9 @@ def bootstrap_fit(y, u_windows, half_width, groups, symmetric=True, n_boot=200, 
     central = fit_shear_zone(y, mean, half_width, se, symmetric)
     central.update(defect_widths(y, mean, half_width, symmetric))
     central.update(chosen, weighting=weighting)
-    if se is None and np.isfinite(chosen["chi2_per_dof_noise"]):
-        # equal weights: the fit's chi2 is against the pooled noise (not in units of d^2)
+    if se is None:
+        # equal weights: the fit's chi2 is against the pooled noise, not a sum of squares in
+        # units of V^2 (one window: no noise estimate, NaN)
         central["chi2_per_dof"] = chosen["chi2_per_dof_noise"]
     for other in WEIGHTINGS:
         se_o = se if other == weighting else fit_errors(y, u_windows, half_width, symmetric,
@@ -181,7 +182,8 @@ FIT_NAMES = {
                      "weights: against the pooled noise)"),
     "rms": "rms residual of the fit",
     "chi2_per_dof_noise": "reduced chi-square of the fit against the pooled noise alone",
-    "error_floor": "error floor added in quadrature to the pooled noise (chi2/dof = 1)",
+    "error_floor": ("error floor that, in quadrature with the pooled noise, gives chi2/dof = 1 "
+                    "(floored: added to the weights; equal weights: a record of the misfit)"),
     **{f"beta_{w}": f"beta fitted with the {w} weighting (fits.WEIGHTINGS)" for w in WEIGHTINGS},
     **_defect_names(),
 }

@@ -165,16 +165,24 @@ def refit(study_dir, overrides: dict, log=sys.stderr) -> list[str]:
         raise FileNotFoundError(f"{fit_dir}: no fit files to refit")
     from .io import open_dataset
 
-    written = []
+    # check every file first, so that a bad study or key leaves no study half refitted
+    jobs = []
     for fp in files:
         with open_dataset(fp) as old:
             params = json.loads(old.attrs["params_json"])["fit"]
+        unknown = sorted(set(overrides) - set(params))
+        if unknown:
+            raise KeyError(f"fit.{unknown[0]}: not a setting of the fit section (those of "
+                           f"{fp.name}: {', '.join(sorted(params))})")
         prof = study_dir / "profiles" / fp.name
         if not prof.exists():
             raise FileNotFoundError(f"{prof}: the profile of {fp} (a study folder keeps both)")
         p = {**params, **overrides}
         if p.get("seed_variance"):
             p["seed_variance"] = _rebased(p["seed_variance"], study_dir)
+        jobs.append((prof, p, fp))
+    written = []
+    for prof, p, fp in jobs:
         fits.run_scene(str(prof), {"fit": p}, str(fp), log=log)
         written.append(str(fp))
     bvw = fit_dir / "beta_vs_width.nc"
