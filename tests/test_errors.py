@@ -80,3 +80,27 @@ def test_a_preset_nested_in_its_study_is_compared_with_the_nested_error():
     se_p, se_s = 1 / np.sqrt(2), 1 / np.sqrt(8)
     assert abs(np.std(preset - study) / difference_se(se_p, se_s, True) - 1) < 0.03
     assert difference_se(se_p, se_s, False) > 1.25 * np.std(preset - study)
+
+
+def test_every_balanced_split_of_the_campaign_is_covered_by_the_variance_model():
+    """All 35 splits of the margins campaign's 8 seeds at 2b = 16 and 44: the halves' beta
+    differ by what the seed-level variance model says (rms z within 0.7-1.4), and at 2b = 10,
+    where the seed level is largest against the windows', a model without it (window scatter
+    only) is too small (rms z 1.3)."""
+    import yaml
+    from chuteflow import errors
+    from chuteflow.io import open_dataset
+    from conftest import ROOT
+
+    p_fit = yaml.safe_load((ROOT / "config/config.yaml").read_text())["fit"]
+    var = open_dataset(ROOT / "studies/margins/seed_variance.nc")
+    for w in (16, 44):
+        prof = open_dataset(ROOT / f"studies/margins/profiles/w{w}_t0_lid_free.nc")
+        z = errors.all_splits(prof, p_fit, var)["beta"]
+        assert len(z) == 35 and 0.7 < np.sqrt(np.mean(z ** 2)) < 1.4
+    prof = open_dataset(ROOT / "studies/margins/profiles/w10_t0_lid_free.nc")
+    no_seed_level = var.copy()
+    no_seed_level["beta_sigma_s"] = no_seed_level["beta_sigma_s"] * 0.0
+    with_seed = np.sqrt(np.mean(errors.all_splits(prof, p_fit, var)["beta"] ** 2))
+    without = np.sqrt(np.mean(errors.all_splits(prof, p_fit, no_seed_level)["beta"] ** 2))
+    assert abs(with_seed - 1) < 0.15 and without > with_seed + 0.2

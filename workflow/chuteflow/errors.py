@@ -242,6 +242,37 @@ def _seed_list(seeds) -> str:
             else ",".join(map(str, s)))
 
 
+def all_splits(prof: xr.Dataset, p_fit: dict, var_ds: xr.Dataset | None,
+               max_seeds: int = 8) -> dict:
+    """Every balanced split of a profile's first `max_seeds` seeds into two halves (35 for 8
+    seeds), beta and delta_10 of each half's window-mean profile (central fits, no
+    bootstrap) and z = (a - b) / (sqrt(2) x the variance model's error for a half): with
+    errors that cover another realisation, rms z ~ 1 and |z| > 2 in ~5% of splits (the
+    splits share seeds, so the count is not binomial).  The model was estimated from these
+    seeds: this checks the model's form (seed plus window level), not an independent
+    calibration."""
+    import itertools
+
+    y, U = prof["y_bin"].values, prof["u_window"].values
+    b = float(prof.attrs["half_width"])
+    symmetric = float(prof.attrs["tilt_deg"]) == 0.0
+    seeds_all = prof["seed"].values
+    seeds = sorted(set(seeds_all.tolist()))[:max_seeds]
+    n = len(seeds) // 2
+    m = float(np.mean([np.sum(seeds_all == s) for s in seeds]))
+    se, _ = fits.fit_errors(y, U, b, symmetric, p_fit.get("weighting", fits.DEFAULT_WEIGHTING),
+                            p_fit.get("smooth_bins", 5))
+    z = {"beta": [], "delta_10": []}
+    for half in itertools.combinations(seeds[1:], n - 1):
+        a = [seeds[0], *half]
+        other = [s for s in seeds if s not in a][:n]
+        va, vb = (_fit_values(y, np.nanmean(U[np.isin(seeds_all, h)], axis=0), b, se,
+                              symmetric) for h in (a, other))
+        for q, zq in z.items():
+            zq.append((va[q] - vb[q]) / (math.sqrt(2) * model_se_for(var_ds, 2 * b, q, n, m)))
+    return {q: np.array(v) for q, v in z.items()}
+
+
 def difference_se(se_a: float, se_b: float, nested: bool) -> float:
     """Standard error of a - b: independent estimates add in quadrature; when a's data are a
     subset of b's (a few-seed preset made of the first windows of a campaign's runs), they
@@ -290,6 +321,22 @@ def realisation_check(profile_paths, halves, p_fit: dict, var_path: str | None =
     text = ("Split halves: " + which + "; errors are the larger of the bootstrap's "
             "and the seed-level variance model's; agree means |z| <= 2 for all three.\n\n"
             + "\n".join(lines) + "\n\n" + "\n".join(zlines) + "\n")
+    if var_ds is not None:
+        rows = [("| 2b | splits | rms z(beta) | splits with abs(z) > 2 | rms z(delta_10) | "
+                 "splits with abs(z) > 2 |"), "|---|---|---|---|---|---|"]
+        for prof in _load_profiles(profile_paths):
+            if len(set(prof["seed"].values.tolist())) < 4:
+                continue
+            zz = all_splits(prof, p_fit, var_ds)
+            rows.append(f"| {float(prof.attrs['width']):g} | {len(zz['beta'])} | "
+                        + " | ".join(f"{np.sqrt(np.nanmean(zz[q] ** 2)):.2f} | "
+                                     f"{int(np.sum(np.abs(zz[q]) > 2))}"
+                                     for q in ("beta", "delta_10")) + " |")
+        text += ("\nEvery balanced split of the first 8 seeds (4 against 4), central fits, z "
+                 "against the seed-level variance model's error for 4 seeds x their windows "
+                 "(`errors.all_splits`): errors that cover another realisation give rms z ≈ 1. "
+                 "The model was estimated from these seeds, so this tests its form (seed plus "
+                 "window level), not an independent calibration.\n\n" + "\n".join(rows) + "\n")
     if default_fits:
         d = open_dataset(default_fits, stage="fit", require=("beta", "beta_err"))
         rows = ["| 2b | preset beta (d) | study beta (d) | z | verdict |", "|---|---|---|---|---|"]
