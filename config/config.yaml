@@ -48,7 +48,7 @@ simulate:
   lammps: {kn: 1.0e+4, kt_ratio: 0.2857, restitution: 0.1, dt: 5.0e-4, skin: 0.2}
   # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
   numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001,
-             # memory order along the channel; spatial hash above 2,000 grains (issue 14)
+             # memory order along the channel; spatial hash above 2,000 grains (studies/speed/)
              spatial_order: true, spatial_hash_above: 2000, threads: 1,
              # drop a separated contact at once: re-formed contacts otherwise report (and
              # may apply) stale impulses, and the band's force budget does not close
@@ -70,9 +70,11 @@ simulate:
   steady_bin_width: 1.0
   jam_top_speed: 0.1            # column top slower than this (x V) after min_travel ...
   jam_windows: 3                #   ... for this many windows: arched and jammed, the run stops
-  janssen_k_mu: 0.35            # K tan(delta_eff): the lid's first load (README, issue 3)
+  janssen_k_mu: 0.35            # K tan(delta_eff): the lid's first load (measured at 2b = 16:
+                                #   studies/archive/README_2026-12-14.md)
   # the lid servo moves the lid load to the plate's reaction (saturated Janssen column) while
-  # not measuring: K mu_eff is 0.30-0.31 at 2b = 16, not 0.35, and smaller at 2b = 44 (issue 13)
+  # not measuring: K mu_eff is 0.30-0.31 at 2b = 16, not 0.35, and smaller at 2b = 44
+  # (the lid K mu_eff column of studies/beta_width/checks.md)
   lid_servo: {gain: 1.0, balance_tol: 0.06, max_change: 0.5}
   gravity_scale: 1.0            # pressure-scaling check only (tradeoff point); keep 1
   precision: {beta_se: 0.0, u_se: 0.0}  # measure until these standard errors (0: off; presets: config/paper.yaml)
@@ -106,16 +108,16 @@ model:
   calibration_width: 16
   calibration_tilt: 0
   phi_source: measured          # measured: the DEM's own wall friction angle (16-17 deg); config: phi_deg
-                                # (18 = the paper's value, the variant); issue 18
+                                # (18 = the paper's value, the variant)
   phi_deg: 18.0
   global_fit: false
 
-ngf:                            # nonlocal granular fluidity, beside eq. 4 (issue 9)
+ngf:                            # nonlocal granular fluidity, beside eq. 4
   phi_deg: 18.0
   stresses: closed_form         # closed_form (eq. 3/8) or measured (DEM profiles)
   grid_points: 801
 
-tradeoff:                       # speed against accuracy (issue 7): snakemake results/figures/fig_tradeoff.png
+tradeoff:                       # speed against accuracy: snakemake results/figures/fig_tradeoff.png
   reference: reference          # errors of each point against `reference` or `reference_*` of its scene
   points:
     # 2b = 16, numerics reference: dt 0.005, 40 iterations, plate 0.025 (2 seeds, 3 windows each)
@@ -153,7 +155,7 @@ tradeoff:                       # speed against accuracy (issue 7): snakemake re
     # same inertial number as 2b = 16 at V = 0.05 needs a faster plate (P grows with b)
     - {name: V_0.1_w44, width: 44, seeds: [1, 2, 3], overrides: {simulate.numerics.dt: 0.01, simulate.plate_speed: 0.1}}
     - {name: margins_b_w44, width: 44, seeds: [1, 2], overrides: {simulate.numerics.dt: 0.02, pack.margin_widths: 0.5}}
-    # --- issue 13: beta(2b) against solver, lid, fit and noise (lid servo on) ---------------
+    # --- beta(2b) against solver, lid, fit and noise (lid servo on; studies/beta_width/) ---
     # 2b = 44 at the production numerics (dt 0.01, 20 iterations, V 0.1), seeds 3 and 4: with
     # the production runs (seeds 1, 2) four seeds at 20 iterations
     - {name: default_w44, width: 44, seeds: [3, 4]}

@@ -40,7 +40,7 @@ simulate:
   engine: pymunk
   lammps: {kn: 1.0e+4, kt_ratio: 0.2857, restitution: 0.1, dt: 5.0e-4, skin: 0.2}
   numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001,
-             # memory order along the channel; spatial hash above 2,000 grains (issue 14)
+             # memory order along the channel; spatial hash above 2,000 grains (studies/speed/)
              spatial_order: true, spatial_hash_above: 2000, threads: 1,
              # drop a separated contact at once: re-formed contacts otherwise report (and
              # may apply) stale impulses, and the band's force budget does not close
@@ -92,7 +92,7 @@ model:
   phi_deg: 18.0
   global_fit: false
 
-ngf:                            # nonlocal granular fluidity, beside eq. 4 (issue 9)
+ngf:                            # nonlocal granular fluidity, beside eq. 4
   phi_deg: 18.0
   stresses: closed_form         # closed_form (eq. 3/8) or measured (DEM profiles)
   grid_points: 801

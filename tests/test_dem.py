@@ -288,7 +288,7 @@ def test_gravity_scale_scales_the_lid_and_the_contact_forces(small_packing, cfg)
     assert 1.0 < run["window_plate_load"].values[-1] / base < 4.0
 
 
-# --- speed settings (issue 14): they may change the solver's order, never the physics ---
+# --- speed settings (studies/speed/): they may change the solver's order, never the physics
 
 FAST = dem.Numerics(dt=0.01, iterations=20, collision_slop=0.005, collision_bias=0.001,
                     spatial_order=True, spatial_hash_above=0)

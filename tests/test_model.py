@@ -179,7 +179,7 @@ def test_fit_weights_come_from_at_least_four_windows():
 
 
 def test_two_sample_weights_inflate_the_scatter_of_fitted_dtau():
-    """Issue 18.6: the same data (2 seeds x 4 windows) fitted with weights from the 2 seed
+    """The same data (2 seeds x 4 windows) fitted with weights from the 2 seed
     means scatter far more than with weights from the 8 windows (fit_weights_se): the
     inverse variance of a 2-sample standard error is itself wildly noisy."""
     import xarray as xr

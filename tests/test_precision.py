@@ -1,4 +1,4 @@
-"""Runs that measure until a stated precision of beta and u(y) (issue 15)."""
+"""Runs that measure until a stated precision of beta and u(y) (`simulate.precision`)."""
 import copy
 import math
 

@@ -220,7 +220,7 @@ def test_beta_checks_table_and_tracked_copies(smoke_run, tmp_path):
     assert (out / "fits" / "beta_vs_width.nc").exists()
     assert any((out / "profiles").glob("w8_t0_lid_free.nc"))
     assert not list(out.rglob("runs"))  # never the raw runs
-# One file of every stage, CF-checked (issue 16); tradeoff files need the study target.
+# One file of every stage, CF-checked; tradeoff files need the study target.
 CF_FILES = ("packings/w8_lid_s1.nc", "runs/w8_t0_lid_free_s1.nc", "profiles/w8_t0_lid_free.nc",
             "fits/w8_t0_lid_free.nc", "fits/beta_vs_width.nc", "model/params.nc",
             "model/predictions.nc", "model/ngf_params.nc", "model/ngf_predictions.nc",

@@ -225,7 +225,7 @@ properties:
           beta_se: {type: number, minimum: 0, maximum: 10, description: "target standard error of beta of a scene (d), all seeds combined; 0: no target"}
           u_se: {type: number, minimum: 0, maximum: 1, description: "target rms standard error of u(y) of a scene (units of the plate speed), all seeds combined; 0: no target"}
       gravity_scale: {type: number, exclusiveMinimum: 0, maximum: 100,
-                      description: "multiplies gravity (and the lid load): every stress scales with it; with V ~ sqrt(g) the inertial number is unchanged, so u(y) must not move (pressure-scaling check, issue 13)"}
+                      description: "multiplies gravity (and the lid load): every stress scales with it; with V ~ sqrt(g) the inertial number is unchanged, so u(y) must not move (pressure-scaling check: studies/beta_width/checks.md)"}
       overlap_max: {type: number, exclusiveMinimum: 0, maximum: 1,
                     description: "guard: largest contact overlap (fraction of a diameter); beyond it at two consecutive samples the run stops with an error naming scene and time"}
       overlap_spike_factor: {type: number, minimum: 1, maximum: 10,
@@ -299,7 +299,7 @@ properties:
   ngf:
     type: object
     additionalProperties: false
-    description: "the nonlocal granular fluidity model beside eq. 4 (issue 9)"
+    description: "the nonlocal granular fluidity model beside eq. 4"
     required: [phi_deg, stresses, grid_points]
     properties:
       phi_deg: {type: number, minimum: 0, exclusiveMaximum: 90,

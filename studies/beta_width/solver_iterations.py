@@ -1,4 +1,4 @@
-"""Solver-iteration convergence of one scene (issues 13 and 18): for each iteration count,
+"""Solver-iteration convergence of one scene: for each iteration count,
 coarse-grain its DEM runs (seeds of one scene) with the current code and report the momentum
 balance, β and the layer widths, the wall slip, and the column-wide and local stress
 fluctuations, as a markdown table.

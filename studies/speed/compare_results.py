@@ -5,8 +5,9 @@ rms of the combined standard errors, the momentum balance, the mean and largest 
 
     python studies/speed/compare_results.py OLD_RESULTS NEW_RESULTS [--out FILE.md]
 
-For a change that touches the DEM (issue 14's speed settings): results must agree within
-their errors; for a pure refactor they must be bit-identical (`cmp` the files instead).
+For a change that touches the DEM (e.g. the speed settings: studies/speed/equivalence.md):
+results must agree within their errors; for a pure refactor they must be bit-identical (`cmp`
+the files instead).
 """
 import argparse
 import math

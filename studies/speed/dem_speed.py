@@ -110,7 +110,7 @@ def scaling_from_packings(args, cfg):
 
 
 # The speed settings compared by --compare (simulate.numerics overrides); the first is the
-# behaviour before issue 14, the second today's default.
+# behaviour before the speed settings (studies/speed/README.md), the second today's default.
 VARIANTS = {
     "before (tree, grain order)": {"spatial_order": False, "spatial_hash_above": None},
     "default (channel order, hash > 2,000)": {"spatial_order": True, "spatial_hash_above": 2000},
@@ -196,7 +196,7 @@ def markdown(rows, exps, cfg, args):
             f"{n / t[k] / 1e6:.3f}" + ("" if k == base else f" ({t[base] / t[k]:.2f}x)")
             for k in names) + " |")
     out.append("| cost exponent | " + " | ".join(f"N^{exps[k]:.2f}" for k in names) + " |")
-    # full column at 2b = 44: the experiment's 480 d (issue 13), at the default's rate
+    # full column at 2b = 44: the experiment's 480 d (`pack.full_height`), at the default's rate
     big = [(n, t) for n, t in rows if n > 15000]
     if big:
         n, t = min(big, key=lambda r: abs(r[0] - 20700))

@@ -123,8 +123,8 @@ def _parser() -> argparse.ArgumentParser:
     pv.add_argument("files", nargs="+")
     tt = sub.add_parser("tradeoff-table", help="print a trade-study summary as a markdown table")
     tt.add_argument("summary")
-    bc = sub.add_parser("beta-checks", help="the beta(2b) checks of issue 13 as tables "
-                        "(and, with --out, the small files behind them)")
+    bc = sub.add_parser("beta-checks", help="the beta(2b) checks as tables (studies/beta_width/"
+                        "checks.md; with --out, also the small files behind them)")
     bc.add_argument("results", help="a results folder (fits/, profiles/, tradeoff/points/)")
     bc.add_argument("--out", help="folder to write checks.md, checks.csv and copies to")
     sub.add_parser("config-doc", help="print config/README.md from the schema and config.yaml")

@@ -1,4 +1,4 @@
-"""beta against the bin width, check by check (issue 13): one table from the results.
+"""beta against the bin width, check by check: one table from the results.
 
 Reads only small derived files: results/fits/beta_vs_width.nc and the vertical bins' fits
 and profiles of a reproduction, the trade-study points (results/tradeoff/points/*.nc) and,

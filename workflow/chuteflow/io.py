@@ -91,7 +91,8 @@ def versions() -> dict:
 
 
 def provenance(stage: str, params: dict, wall_seconds: float, **extra) -> dict:
-    """Global attributes recording where a dataset came from (DESIGN section 3)."""
+    """Global attributes recording where a dataset came from: commit, params, versions, wall
+    time (`python -m chuteflow provenance FILE` prints them)."""
     v = versions()
     git = _git_state()
     attrs = {
@@ -184,7 +185,7 @@ def _cell_bounds(centres: np.ndarray) -> np.ndarray:
 
 
 def to_cf(ds: xr.Dataset) -> xr.Dataset:
-    """A CF-1.11 copy of a dataset as the stages build it (DESIGN section 3): CF units
+    """A CF-1.11 copy of a dataset as the stages build it (README "Results map"): CF units
     with their scale, int8 flags, `ancillary_variables` from each x_se/x_lo/x_hi to x,
     cell bounds for coordinates that name a missing `bounds` variable, no _FillValue
     on coordinates."""

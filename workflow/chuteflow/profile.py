@@ -8,7 +8,7 @@ over the samples of each steady window, with a 1D kernel in y (Goldhirsch 2010):
 with f the force on grain a and l = r_a - r_b (grain pairs) or r_a - contact point
 (walls, Weinhart et al. 2012), so the stress is compressive-positive and momentum
 balance d tau/dy = rho g cos(theta) holds up to the walls.  Stresses are reported
-in units of rho g d with rho the measured bulk density of the band (DESIGN 1).
+in units of rho g d with rho the measured bulk density of the band.
 The velocity profile u(y) is the experiment's: binned relative displacement of
 grains over the plate displacement (section II).  Pure functions of run datasets; the
 stage's reading and writing is chuteflow.stages.profile, the kernels chuteflow.kernels.
@@ -273,7 +273,7 @@ def shepard_corrected(A: dict, band: dict) -> dict:
 
 
 def bulk_density(rho: np.ndarray, band: dict) -> float:
-    """rho_bulk: the band's mean density more than a grain from the walls (DESIGN 1)."""
+    """rho_bulk: the band's mean density more than a grain from the walls."""
     return float(np.mean(rho[:, np.abs(band["yg"]) <= band["half_width"] - 1]))
 
 
@@ -424,7 +424,7 @@ def momentum_balance(ds: xr.Dataset, seed_w: np.ndarray, core: np.ndarray, tilt:
 
 
 def add_checks(ds: xr.Dataset, seed_w: np.ndarray, b: float, tilt: float, p: dict) -> bool:
-    """The checks written into the dataset (DESIGN / issue: eq. 1, eq. 2/7, eq. 3), the
+    """The checks written into the dataset (the paper's eq. 1, eq. 2/7, eq. 3), the
     wall friction angle and int u dy / 2b; returns whether the flux condition holds."""
     flux_ok = abs(float(ds["flux"]) - 1.0) <= p["flux_tol"]
     core = np.abs(ds["y"].values) <= b - p["wall_exclusion"]

@@ -1,6 +1,6 @@
 """Scenes: what one DEM run is, how it is named, and the geometry it implies.
 
-Channel frame (DESIGN section 1): x along the channel axis pointing down the flow,
+Channel frame: x along the channel axis pointing down the flow,
 y across, walls at y = -b and y = +b.  For a bin tilted by theta from the vertical,
 gravity is g (cos theta, -sin theta), so the wall at y = -b is the lower one.
 """

@@ -153,7 +153,7 @@ def figure_inputs(wildcards):
     return FIGURE_INPUTS[wildcards.name]
 
 
-# --- tradeoff study (issue 7) ---------------------------------------------------------
+# --- tradeoff study: speed against accuracy (rules: tradeoff.smk) ----------------------
 TRADEOFF = config.get("tradeoff", {"points": [], "reference": "reference"})
 TRADEOFF_POINTS = [p["name"] for p in TRADEOFF["points"]]
 

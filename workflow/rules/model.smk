@@ -56,7 +56,7 @@ rule dtau_laws:
 
 
 rule ngf_fit:
-    """Nonlocal granular fluidity fitted at the same calibration scene (issue 9)."""
+    """Nonlocal granular fluidity fitted at the same calibration scene."""
     input:
         calibration=f"{RESULTS}profiles/{CALIBRATION}.nc",
     output:

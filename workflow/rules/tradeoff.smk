@@ -1,4 +1,4 @@
-# Speed against accuracy (issue 7). Not part of `rule all`:
+# Speed against accuracy. Not part of `rule all`:
 #   snakemake --cores 2 results/figures/fig_tradeoff.png
 # Helpers (point lookup, run sharing): common.smk.
 

@@ -283,7 +283,7 @@ def _dtau_limits(axes, d, xw, sig):
 def fig_dtau(inp, outputs, cfg):
     """alpha and dtau fitted to each scene alone, against 2b and against the mean stress,
     with the paper's values and the two global laws, each with one shared alpha: dtau
-    constant and dtau proportional to the stress (issue 18: is dtau independent of 2b?)."""
+    constant and dtau proportional to the stress (is dtau independent of 2b?)."""
     d = open_dataset(inp["dtau"], stage="model")
     sig = d["sigma_mean"].values
     xw, tilts = _dtau_x(d)

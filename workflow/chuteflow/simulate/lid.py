@@ -22,7 +22,7 @@ def lid_force(half_width: float, area_fraction: float, janssen_k_mu: float,
 
 
 class LidServo:
-    """Brings the lid load to the column's own saturated Janssen stress (issue 13).
+    """Brings the lid load to the column's own saturated Janssen stress.
 
     In a column at saturation the walls carry the whole weight and the plate pushes back
     exactly the lid's load; with an under-loaded lid the stress still grows towards the

@@ -20,7 +20,7 @@ def window_profile(y, dx, travel, half_width, bin_width):
 
 
 class PrecisionTarget:
-    """Measure until a stated precision (issue 15): the run keeps measuring windows until
+    """Measure until a stated precision: the run keeps measuring windows until
     the standard errors of its own beta and u(y), from the window-to-window scatter
     (consecutive 10-d windows are uncorrelated, lag-1 0.02), reach its share of the
     target, capped by max_travel.  Targets of 0 are off."""
