@@ -283,6 +283,50 @@ def difference_se(se_a: float, se_b: float, nested: bool) -> float:
     return math.sqrt(max(se_a ** 2 - se_b ** 2, 0.25 * se_a ** 2))
 
 
+def _all_splits_table(profile_paths, p_fit: dict, var_ds) -> str:
+    """Markdown: rms z of every balanced split per width (all_splits)."""
+    rows = [("| 2b | splits | rms z(beta) | splits with abs(z) > 2 | rms z(delta_10) | "
+             "splits with abs(z) > 2 |"), "|---|---|---|---|---|---|"]
+    for prof in _load_profiles(profile_paths):
+        if len(set(prof["seed"].values.tolist())) < 4:
+            continue
+        zz = all_splits(prof, p_fit, var_ds)
+        rows.append(f"| {float(prof.attrs['width']):g} | {len(zz['beta'])} | "
+                    + " | ".join(f"{np.sqrt(np.nanmean(zz[q] ** 2)):.2f} | "
+                                 f"{int(np.sum(np.abs(zz[q]) > 2))}"
+                                 for q in ("beta", "delta_10")) + " |")
+    return ("\nEvery balanced split of the first 8 seeds (4 against 4), central fits, z "
+            "against the seed-level variance model's error for 4 seeds x their windows "
+            "(`errors.all_splits`): errors that cover another realisation give rms z ≈ 1. "
+            "The model was estimated from these seeds, so this tests its form (seed plus "
+            "window level), not an independent calibration.\n\n" + "\n".join(rows) + "\n")
+
+
+def _preset_table(default_fits: str, whole: dict, preset_nested: bool) -> tuple[str, bool]:
+    """Markdown: a few-seed preset's beta against the study's per width, and whether all agree."""
+    from .io import open_dataset
+
+    ok_all = True
+    d = open_dataset(default_fits, stage="fit", require=("beta", "beta_err"))
+    rows = ["| 2b | preset beta (d) | study beta (d) | z | verdict |", "|---|---|---|---|---|"]
+    for w, ref in whole.items():
+        i = np.nonzero(np.isclose(d["width"].values, w))[0]
+        if not len(i):
+            continue
+        bd, ed = float(d["beta"].values[i[0]]), float(d["beta_err"].values[i[0]])
+        z = (bd - ref["beta"]) / difference_se(ed, ref["beta_se"], preset_nested)
+        ok_all &= abs(z) <= 2.0
+        rows.append(f"| {w:g} | {bd:.2f} ± {ed:.2f} | {ref['beta']:.2f} ± "
+                    f"{ref['beta_se']:.2f} | {z:+.2f} | "
+                    f"{'agree' if abs(z) <= 2 else 'DIFFER'} |")
+    how = ("its windows are a subset of the study's, so the difference's error is "
+           "sqrt(se_preset^2 - se_study^2)" if preset_nested else
+           "independent runs: the difference's error is hypot(se_preset, se_study)")
+    text = (f"\nThe preset {default_fits} against the study (all its seeds; {how}):\n\n"
+            + "\n".join(rows) + "\n")
+    return text, ok_all
+
+
 def realisation_check(profile_paths, halves, p_fit: dict, var_path: str | None = None,
                       default_fits: str | None = None,
                       preset_nested: bool = False) -> tuple[str, bool]:
@@ -322,37 +366,9 @@ def realisation_check(profile_paths, halves, p_fit: dict, var_path: str | None =
             "and the seed-level variance model's; agree means |z| <= 2 for all three.\n\n"
             + "\n".join(lines) + "\n\n" + "\n".join(zlines) + "\n")
     if var_ds is not None:
-        rows = [("| 2b | splits | rms z(beta) | splits with abs(z) > 2 | rms z(delta_10) | "
-                 "splits with abs(z) > 2 |"), "|---|---|---|---|---|---|"]
-        for prof in _load_profiles(profile_paths):
-            if len(set(prof["seed"].values.tolist())) < 4:
-                continue
-            zz = all_splits(prof, p_fit, var_ds)
-            rows.append(f"| {float(prof.attrs['width']):g} | {len(zz['beta'])} | "
-                        + " | ".join(f"{np.sqrt(np.nanmean(zz[q] ** 2)):.2f} | "
-                                     f"{int(np.sum(np.abs(zz[q]) > 2))}"
-                                     for q in ("beta", "delta_10")) + " |")
-        text += ("\nEvery balanced split of the first 8 seeds (4 against 4), central fits, z "
-                 "against the seed-level variance model's error for 4 seeds x their windows "
-                 "(`errors.all_splits`): errors that cover another realisation give rms z ≈ 1. "
-                 "The model was estimated from these seeds, so this tests its form (seed plus "
-                 "window level), not an independent calibration.\n\n" + "\n".join(rows) + "\n")
+        text += _all_splits_table(profile_paths, p_fit, var_ds)
     if default_fits:
-        d = open_dataset(default_fits, stage="fit", require=("beta", "beta_err"))
-        rows = ["| 2b | preset beta (d) | study beta (d) | z | verdict |", "|---|---|---|---|---|"]
-        for w, ref in whole.items():
-            i = np.nonzero(np.isclose(d["width"].values, w))[0]
-            if not len(i):
-                continue
-            bd, ed = float(d["beta"].values[i[0]]), float(d["beta_err"].values[i[0]])
-            z = (bd - ref["beta"]) / difference_se(ed, ref["beta_se"], preset_nested)
-            ok_all &= abs(z) <= 2.0
-            rows.append(f"| {w:g} | {bd:.2f} ± {ed:.2f} | {ref['beta']:.2f} ± "
-                        f"{ref['beta_se']:.2f} | {z:+.2f} | "
-                        f"{'agree' if abs(z) <= 2 else 'DIFFER'} |")
-        how = ("its windows are a subset of the study's, so the difference's error is "
-               "sqrt(se_preset^2 - se_study^2)" if preset_nested else
-               "independent runs: the difference's error is hypot(se_preset, se_study)")
-        text += (f"\nThe preset {default_fits} against the study (all its seeds; {how}):\n\n"
-                 + "\n".join(rows) + "\n")
+        preset_text, preset_ok = _preset_table(default_fits, whole, preset_nested)
+        text += preset_text
+        ok_all &= preset_ok
     return text, ok_all
