@@ -36,9 +36,12 @@ def band_sigma_x(prof) -> tuple[float, float]:
     return float(np.mean(v)), float(np.std(v, ddof=1) / math.sqrt(len(v)))
 
 
-def compare(full_fit, lid_fit, full_prof, lid_prof) -> tuple[str, bool]:
+def compare(full_fit, lid_fit, full_prof, lid_prof) -> tuple[str, bool, bool]:
+    """The table, whether the kinematics and the balance agree within 2 sigma, and whether the
+    band's stresses (the walls' share of its weight, sigma_x in it) do."""
     rows = ["| quantity | lid scene | free-surface column | z |", "|---|---|---|---|"]
     equal = True
+    stresses_equal = True
     def value(f, q):
         if q == "u_wall":
             return 0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"]))
@@ -53,12 +56,15 @@ def compare(full_fit, lid_fit, full_prof, lid_prof) -> tuple[str, bool]:
     for name, get in (("walls carry (of band weight)",
                        lambda f: (-float(f["budget_wall"]), float(f["budget_wall_se"]))),):
         (a, ea), (b, eb) = get(lid_fit), get(full_fit)
-        rows.append(f"| {name} | {a:.3f} ± {ea:.3f} | {b:.3f} ± {eb:.3f} | "
-                    f"{(b - a) / math.hypot(ea, eb):+.2f} |")
+        z = (b - a) / math.hypot(ea, eb)
+        stresses_equal &= abs(z) <= 2
+        rows.append(f"| {name} | {a:.3f} ± {ea:.3f} | {b:.3f} ± {eb:.3f} | {z:+.2f} |")
     (a, ea), (b, eb) = band_sigma_x(lid_prof), band_sigma_x(full_prof)
+    z = (b - a) / math.hypot(ea, eb)
+    stresses_equal &= abs(z) <= 2
     rows.append(f"| σ_x in the band (ρgd) | {a:.2f} ± {ea:.2f} | {b:.2f} ± {eb:.2f} | "
-                f"{(b - a) / math.hypot(ea, eb):+.2f} |")
-    return "\n".join(rows) + "\n", equal
+                f"{z:+.2f} ({100 * (b / a - 1):+.1f}%) |")
+    return "\n".join(rows) + "\n", equal, stresses_equal
 
 
 def main(argv=None):
@@ -84,11 +90,16 @@ def main(argv=None):
         full_prof = open_dataset(HERE / "profiles" / f"{g}.nc")
         lid_fit = open_dataset(a.lid / "fits" / f"{lid_group}.nc")
         lid_prof = open_dataset(a.lid / "profiles" / f"{lid_group}.nc")
-        table, equal = compare(full_fit, lid_fit, full_prof, lid_prof)
-        n = full_fit.attrs["n_seeds"]
+        table, equal, stresses_equal = compare(full_fit, lid_fit, full_prof, lid_prof)
+        n = int(full_fit.attrs["n_seeds"])
+        kin = ("β, δ₁₀, u_wall, U∞ and the balance agree within 2σ" if equal else
+               "β, δ₁₀, u_wall, U∞ or the balance differ (|z| > 2 above)")
+        st = ("the band's stresses agree within 2σ" if stresses_equal else
+              "the band's stresses differ (|z| > 2 above; with one seed their errors are the "
+              "windows' only)" if n < 2 else "the band's stresses differ (|z| > 2 above)")
         text.append(f"\n## 2b = {full_fit.attrs['width']:g}: {n} seed(s) of the full column "
                     f"against {lid_fit.attrs['n_seeds']} of the lid scene\n\n{table}\n"
-                    f"Verdict: {'the lid scene equals the full column within 2σ' if equal else 'they differ (|z| > 2 above)'}"
+                    f"Verdict: {kin}; {st}"
                     f"{' — one seed only: not a verdict yet' if n < 2 else ''}.\n")
         (HERE / "figures").mkdir(exist_ok=True)
         figures.make("fig_column", {"profiles": [str(HERE / "profiles" / f"{g}.nc"),

@@ -83,13 +83,17 @@ def fig_beta(inp, outputs, cfg):
                                "β, free-surface column"),
                               (inp.get("blocked"), dict(fmt="^", color="C4", ms=5),
                                "β, rotation blocked")):
-        for path in ([extra] if isinstance(extra, str) else (extra or [])):
-            f = open_dataset(path, stage="fit")
+        series = [open_dataset(p, stage="fit")
+                  for p in ([extra] if isinstance(extra, str) else (extra or []))]
+        if series and "band_h_lo" in series[0].attrs:   # how far from the plate its band sat
+            f = series[0]
+            lab += f", band {float(f.attrs['band_h_lo']) / float(f.attrs['width']):.2g} × 2b up"
+        n_s = sorted({int(f.attrs["n_seeds"]) for f in series if "n_seeds" in f.attrs})
+        if n_s:   # the seeds of every point of the series (they may differ)
+            lab += (f" ({n_s[0]}" + (f"–{n_s[-1]}" if len(n_s) > 1 else "")
+                    + f" seed{'s' * (n_s[-1] > 1)})")
+        for f in series:
             e = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
-            if lab and "band_h_lo" in f.attrs:   # how far from the plate its band sat
-                lab += f", band {float(f.attrs['band_h_lo']) / float(f.attrs['width']):.2g} × 2b up"
-            if lab and "n_seeds" in f.attrs:
-                lab += f" ({int(f.attrs['n_seeds'])} seed{'s' * (int(f.attrs['n_seeds']) > 1)})"
             ax.errorbar(float(f.attrs["width"]) - 0.8, float(f["beta"]), yerr=2 * e,
                         mfc="none", capsize=2, label=lab, **style)
             lab = None
