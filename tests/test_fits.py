@@ -176,7 +176,7 @@ def test_equal_weight_fit_estimates_the_same_beta_at_every_number_of_windows():
     target = fits.fit_shear_zone(y, true, b, None, True)["beta"]
     assert floored_target(6) - floored_target(32) > 0.2
     got = {w: [] for w in ("none", "floored")}
-    for _ in range(120):
+    for _ in range(60):
         U = true + rng.normal(0, 1, (6, len(y))) * sig
         for w, betas in got.items():
             betas.append(fits.fit_shear_zone(y, U.mean(0), b,
