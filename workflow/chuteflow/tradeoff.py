@@ -120,8 +120,9 @@ def _per_seed(runs, c, keep, b, symmetric):
         per.append(pr)
         attrs.append(dict(r.attrs))
         seeds.append(int(r.attrs["seed"]))
-        # weighted like the production fit (window standard errors): the weighting
-        # alone moves beta by a few tenths of d, so every beta here uses the same one
+        # per-seed beta weighted by window standard errors, as the production fit was when
+        # the trade study ran (it is equal weights now, fitweights): the weighting alone moves
+        # beta by a few tenths of d, so every beta of the study uses this one
         uw = pr["u_window"].values
         one = fits.fit_shear_zone(pr["y_bin"].values, np.nanmean(uw, 0), b,
                                   fits.window_se(uw), symmetric)
