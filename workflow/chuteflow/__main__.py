@@ -84,6 +84,8 @@ def realisation(args):
 
 
 def refit(args):
+    import yaml
+
     from . import reanalyse
 
     over = {}
@@ -93,8 +95,6 @@ def refit(args):
             print(f"error: --set {a!r}: expected KEY=VALUE of the fit section, e.g. "
                   "weighting=none", file=sys.stderr)
             return 2
-        import yaml
-
         over[k] = yaml.safe_load(v)   # numbers, null, true/false as in a config file
     try:
         for d in args.studies:
