@@ -22,7 +22,10 @@ def test_sigkill_mid_run_then_rerun(tmp_path):
     slow = cfg.replace("min_travel: 4.0", "min_travel: 24.0").replace("max_travel: 30.0",
                                                                        "max_travel: 60.0")
     (wd / "config" / "slow.yaml").write_text(slow)
-    args = ["results/model/predictions.nc", "--configfile", "config/slow.yaml"]
+    # Two DEM runs, one after the other on one core: what a crash mid-run can touch (the
+    # later stages write atomically too, tested in test_io).
+    args = ["results/runs/w8_t0_lid_free_s1.nc", "results/runs/w10_t0_lid_free_s1.nc",
+            "--configfile", "config/slow.yaml"]
     proc = subprocess.Popen([snakemake_bin(), "--cores", "1", *args], cwd=wd,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)

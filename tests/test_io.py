@@ -103,3 +103,18 @@ def test_git_dirty_follows_code_configs_and_overlays_not_result_files(tmp_path):
     assert cio._git_state(here)["dirty"] is False
     (tmp_path / "studies/x/overlay.yaml").write_text("pack: {margin_widths: 3}\n")
     assert cio._git_state(here)["dirty"] is True
+
+
+def test_a_write_that_fails_leaves_the_earlier_file_and_no_temporary(tmp_path):
+    """What a crash in any stage's writer leaves: the previous good file, nothing else (the
+    SIGKILL test in test_crash covers a killed DEM job; this covers every write_dataset)."""
+    path = tmp_path / "fits" / "w8.nc"
+    io.write_dataset(_ds(), path)
+    before = path.read_bytes()
+    (tmp_path / "fits" / f".{path.name}.tmp999.nc").write_bytes(b"left by a killed writer")
+    with pytest.raises(RuntimeError, match="mid-write"):
+        with io.atomic_path(path) as tmp:
+            tmp.write_bytes(b"half")
+            raise RuntimeError("mid-write")
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in path.parent.iterdir()) == ["w8.nc"]

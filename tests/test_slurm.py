@@ -12,6 +12,7 @@ from conftest import ROOT, copy_workflow, dry_run_jobs, run_snakemake
 pytestmark = [pytest.mark.workflow, pytest.mark.slurm]
 TARGET = ("results/model/predictions.nc",)
 SMOKE = ("--configfile", "config/smoke.yaml")
+SCENE = ("results/fits/w8_t0_lid_free.nc",)
 # The test cluster has no accounting (so squeue, not sacct) and jobs of seconds: these are
 # its values, not the profile's (a site's are in config/profiles/slurm/config.yaml).
 CI_TIMINGS = ("--slurm-status-command", "squeue", "--slurm-init-seconds-before-status-checks", "2")
@@ -66,19 +67,21 @@ def cluster(tmp_path_factory):
 
 
 def test_smoke_on_slurm_equals_local(cluster, tmp_path):
+    """One smoke scene through SLURM: its pack, simulate and profile jobs are cluster jobs,
+    its fit a job of the submitting host (a localrule, as every stage after it), and every
+    file equals a local run's."""
     local = copy_workflow(tmp_path / "local")
-    run_snakemake(local, *TARGET, *SMOKE)
+    run_snakemake(local, *SCENE, *SMOKE)
     remote = copy_workflow(tmp_path / "slurm")
-    res = run_snakemake(remote, *TARGET, "--profile", "config/profiles/slurm", "--jobs", "2",
+    res = run_snakemake(remote, *SCENE, "--profile", "config/profiles/slurm", "--jobs", "2",
                         *SMOKE, *CI_TIMINGS, timeout=1200)
-    # small jobs ran on this host, the DEM stages as cluster jobs
     blocks = _job_blocks(res.stdout + res.stderr)
-    for rule in ("model_fit", "model_predict"):
-        assert blocks[rule][0] == "localrule", rule
     for rule in ("pack", "simulate", "profile"):
-        assert blocks[rule][0] == "rule", rule
+        assert blocks[rule][0] == "rule", rule              # a cluster job, not a localrule
+    assert blocks["fit_scene"][0] == "localrule"
+    assert "has been submitted with SLURM jobid" in res.stdout + res.stderr
     nc = sorted(p.relative_to(local) for p in (local / "results").rglob("*.nc"))
-    assert nc, "local run produced nothing"
+    assert len(nc) == 4, nc                                 # packing, run, profile, fit
     for rel in nc:
         a = io.open_dataset(local / rel)
         b = io.open_dataset(remote / rel)
