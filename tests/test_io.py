@@ -112,9 +112,8 @@ def test_a_write_that_fails_leaves_the_earlier_file_and_no_temporary(tmp_path):
     io.write_dataset(_ds(), path)
     before = path.read_bytes()
     (tmp_path / "fits" / f".{path.name}.tmp999.nc").write_bytes(b"left by a killed writer")
-    with pytest.raises(RuntimeError, match="mid-write"):
-        with io.atomic_path(path) as tmp:
-            tmp.write_bytes(b"half")
-            raise RuntimeError("mid-write")
+    with pytest.raises(RuntimeError, match="mid-write"), io.atomic_path(path) as tmp:
+        tmp.write_bytes(b"half")
+        raise RuntimeError("mid-write")
     assert path.read_bytes() == before
     assert sorted(p.name for p in path.parent.iterdir()) == ["w8.nc"]
