@@ -91,3 +91,16 @@ def assert_same_run_contract(a, b, names) -> None:
         assert a[name].dtype == b[name].dtype, name
         assert set(a[name].attrs) == set(b[name].attrs), name
     assert set(a.attrs) == set(b.attrs)
+
+
+# The slowest test files first (measured with --durations=0): pytest-xdist hands whole files
+# to workers in collection order (--dist loadfile), so the long ones must not start last.
+SLOW_FIRST = ("test_workflow.py", "test_slurm.py", "test_workflow_tradeoff.py", "test_fits.py",
+              "test_lammps_mpi.py", "test_reanalyse.py", "test_config.py", "test_crash.py",
+              "test_dem.py")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(SLOW_FIRST)}
+    # stable: the tests of one file keep their order (some build on the one before)
+    items.sort(key=lambda item: rank.get(item.path.name, len(SLOW_FIRST)))

@@ -19,7 +19,7 @@ def test_sigkill_mid_run_then_rerun(tmp_path):
     wd = copy_workflow(tmp_path)
     cfg = (wd / "config" / "smoke.yaml").read_text()
     # Longer DEM runs so that one is surely caught mid-way.
-    slow = cfg.replace("min_travel: 4.0", "min_travel: 24.0").replace("max_travel: 30.0",
+    slow = cfg.replace("min_travel: 4.0", "min_travel: 12.0").replace("max_travel: 30.0",
                                                                        "max_travel: 60.0")
     (wd / "config" / "slow.yaml").write_text(slow)
     # Two DEM runs, one after the other on one core: what a crash mid-run can touch (the

@@ -1,13 +1,14 @@
 """The smoke workflow through a real single-node SLURM cluster equals a local run."""
 import os
 import re
+import subprocess
 
 import numpy as np
 import pytest
 import slurm_cluster
 import yaml
 from chuteflow import io
-from conftest import ROOT, copy_workflow, dry_run_jobs, run_snakemake
+from conftest import ROOT, copy_workflow, dry_run_jobs, run_snakemake, snakemake_bin
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slurm]
 TARGET = ("results/model/predictions.nc",)
@@ -71,10 +72,14 @@ def test_smoke_on_slurm_equals_local(cluster, tmp_path):
     its fit a job of the submitting host (a localrule, as every stage after it), and every
     file equals a local run's."""
     local = copy_workflow(tmp_path / "local")
-    run_snakemake(local, *SCENE, *SMOKE)
     remote = copy_workflow(tmp_path / "slurm")
-    res = run_snakemake(remote, *SCENE, "--profile", "config/profiles/slurm", "--jobs", "2",
-                        *SMOKE, *CI_TIMINGS, timeout=1200)
+    # the local run beside the cluster run: the latter mostly waits for status checks
+    with subprocess.Popen([snakemake_bin(), "--cores", "1", *SCENE, *SMOKE], cwd=local,
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) as here:
+        res = run_snakemake(remote, *SCENE, "--profile", "config/profiles/slurm", "--jobs",
+                            "2", *SMOKE, *CI_TIMINGS, timeout=1200)
+        log = here.communicate(timeout=600)[0]
+    assert here.returncode == 0, log[-3000:]
     blocks = _job_blocks(res.stdout + res.stderr)
     for rule in ("pack", "simulate", "profile"):
         assert blocks[rule][0] == "rule", rule              # a cluster job, not a localrule

@@ -3,10 +3,10 @@ import os
 import shutil
 import subprocess
 
-import numpy as np
+import netcdf_checks
 import pytest
 import xarray as xr
-from chuteflow import io, tradeoff
+from chuteflow import io
 from conftest import copy_workflow, dry_run_jobs, dry_run_outputs, run_snakemake
 
 pytestmark = pytest.mark.workflow
@@ -164,52 +164,6 @@ def test_prose_edits_in_the_dem_engine_rerun_nothing(smoke_run):
     assert not jobs, jobs
 
 
-def test_tradeoff_analysis_points_share_the_dem_run(smoke_run):
-    # kernel_1.0 and windows_1 differ from `default` only in the analysis: one run serves all
-    jobs = dry_run_jobs(smoke_run, "results/figures/fig_tradeoff.png", *SMOKE)
-    assert jobs["tradeoff_run"] == 3 and jobs["tradeoff_point"] == 5
-
-
-def test_tradeoff_study_records_errors_costs_and_failures(smoke_run):
-    run_snakemake(smoke_run, "results/figures/fig_tradeoff.png", *SMOKE)
-    d = io.open_dataset(smoke_run / "results/tradeoff/summary.nc", stage="tradeoff")
-    names = [str(n) for n in d["point"].values]
-    ref = names.index("reference")
-    ok = d["failed"].values == 0
-    # every point's beta error is its distance from the reference of its scene
-    same_scene = ok & (d["reference_point"].values == "reference")
-    for i in np.nonzero(same_scene)[0]:
-        assert float(d["beta_error"][i]) == pytest.approx(
-            abs(float(d["beta"][i]) - float(d["beta"][ref])), abs=1e-12)
-    assert np.any(d["u_rms_error"].values[same_scene] > 0)
-    assert np.all(d["dem_seconds"].values[ok] > 0)
-    assert np.all(np.isfinite(d["u_rms_error"].values[ok]))
-    bad = names.index("extreme_dt_0.1")
-    assert int(d["failed"][bad]) == 1
-    assert "DEMError" in d.attrs["failures_json"]
-    # (which point costs less in wall time is a benchmark's question, not a test's: under
-    # load, and with steady onsets that differ, the dt-0.005 reference can finish first)
-    # analysis-only points: same run, so the same cost; fewer windows cost less
-    i_def, i_k, i_w = (names.index(n) for n in ("default", "kernel_1.0", "windows_1"))
-    assert float(d["dem_seconds"][i_k]) == float(d["dem_seconds"][i_def])
-    assert float(d["dem_seconds"][i_w]) < float(d["dem_seconds"][i_def])
-    assert int(d["n_windows"][i_w]) == 1 < int(d["n_windows"][i_def])
-    table = tradeoff.markdown_table(d)
-    assert "| extreme_dt_0.1 | 8 |" in table and "stopped: kinetic energy" in table
-    assert table.count("\n") == len(names) + 1
-    # the kernel acts on the coarse-grained stresses (the binned u(y) does not use it)
-    assert float(d["momentum_balance_error"][i_k]) != float(d["momentum_balance_error"][i_def])
-
-
-def test_tradeoff_profile_setting_never_reruns_a_dem_run(smoke_run):
-    variant = _variant(smoke_run, "kernel_width: 0.5", "kernel_width: 0.6")
-    jobs = dry_run_jobs(smoke_run, "results/figures/fig_tradeoff.png", *variant)
-    assert jobs.get("tradeoff_point") == 5 and "tradeoff_run" not in jobs
-    jobs = dry_run_jobs(smoke_run, "results/figures/fig_tradeoff.png",
-                        *_variant(smoke_run, "plate_speed: 0.1", "plate_speed: 0.12"))
-    assert jobs.get("tradeoff_run") == 3
-
-
 def test_beta_checks_table_and_tracked_copies(smoke_run, tmp_path):
     from chuteflow import beta_checks
     out = tmp_path / "study"
@@ -220,62 +174,20 @@ def test_beta_checks_table_and_tracked_copies(smoke_run, tmp_path):
     assert (out / "fits" / "beta_vs_width.nc").exists()
     assert any((out / "profiles").glob("w8_t0_lid_free.nc"))
     assert not list(out.rglob("runs"))  # never the raw runs
-# One file of every stage, CF-checked; tradeoff files need the study target.
+# One file of every stage of the smoke workflow, CF-checked (the tradeoff study's files:
+# test_workflow_tradeoff.py).
 CF_FILES = ("packings/w8_lid_s1.nc", "runs/w8_t0_lid_free_s1.nc", "profiles/w8_t0_lid_free.nc",
             "fits/w8_t0_lid_free.nc", "fits/beta_vs_width.nc", "model/params.nc",
-            "model/predictions.nc", "model/ngf_params.nc", "model/ngf_predictions.nc",
-            "tradeoff/runs/default_s1.nc", "tradeoff/points/default.nc", "tradeoff/summary.nc")
+            "model/predictions.nc", "model/ngf_params.nc", "model/ngf_predictions.nc")
 
 
-@pytest.fixture(scope="module")
-def smoke_with_tradeoff(smoke_run):
-    run_snakemake(smoke_run, "results/figures/fig_tradeoff.png", *SMOKE)  # no-op once built
-    return smoke_run
-
-
-def test_every_unit_parses_and_names_its_scale(smoke_with_tradeoff):
-    import cf_units
-
-    ncs = sorted((smoke_with_tradeoff / "results").rglob("*.nc"))
-    stages = {p.relative_to(smoke_with_tradeoff / "results").parts[0] for p in ncs}
-    assert {"packings", "runs", "profiles", "fits", "model", "tradeoff"} <= stages
-    scaled = 0
-    for p in ncs:
-        ds = xr.open_dataset(p, engine=io.ENGINE)
-        for name, v in ds.variables.items():
-            if "units" not in v.attrs:
-                continue  # cell bounds (checked by check_self_describing)
-            u = v.attrs["units"]
-            assert u in io.REAL_UNITS, (p, name, u)   # never "d" (days), "rho g d", ...
-            cf_units.Unit(u)
-            if "unit_scale" in v.attrs:
-                scaled += 1
-                assert u == "1" and v.attrs["unit_scale"] in io.SCALES, (p, name)
-                if "unit_scale_si" in v.attrs:
-                    cf_units.Unit(v.attrs["unit_scale_si"].split(" ", 1)[1])
-            if "flag_values" in v.attrs:
-                assert v.dtype == np.int8 and v.attrs["flag_meanings"], (p, name)
-        for name in ds.data_vars:
-            for suffix in io.UNCERTAINTY_SUFFIXES:
-                stem = str(name)[:-len(suffix)]
-                if str(name).endswith(suffix) and stem in ds.data_vars:
-                    assert name in ds[stem].attrs["ancillary_variables"].split(), (p, name)
-        ds.close()
-    assert scaled > 100  # lengths, times, stresses really are labelled
+def test_every_unit_parses_and_names_its_scale(smoke_run):
+    ncs = sorted((smoke_run / "results").rglob("*.nc"))
+    stages = {p.relative_to(smoke_run / "results").parts[0] for p in ncs}
+    assert {"packings", "runs", "profiles", "fits", "model"} <= stages
+    assert netcdf_checks.units_parse_and_name_their_scale(ncs) > 100  # really labelled
 
 
 @pytest.mark.parametrize("rel", CF_FILES)
-def test_cf_checker_passes_one_file_of_every_stage(smoke_with_tradeoff, rel, tmp_path):
-    import json
-
-    from compliance_checker.runner import CheckSuite, ComplianceChecker
-
-    CheckSuite.load_all_available_checkers()
-    out = tmp_path / "cf.json"
-    ComplianceChecker.run_checker(str(smoke_with_tradeoff / "results" / rel), ["cf:1.11"], 0,
-                                  "normal", output_filename=str(out), output_format="json")
-    res = json.loads(out.read_text())["cf:1.11"]
-    assert res["possible_points"] > 50, res   # the checker really ran its CF checks
-    failed = [(r["name"], r["msgs"]) for key in ("high_priorities", "medium_priorities")
-              for r in res[key] if r["value"][0] < r["value"][1]]
-    assert failed == [], f"{rel}: {failed}"
+def test_cf_checker_passes_one_file_of_every_stage(smoke_run, rel, tmp_path):
+    netcdf_checks.assert_cf_clean(smoke_run / "results" / rel, tmp_path)

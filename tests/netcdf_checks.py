@@ -1,0 +1,53 @@
+"""Checks every result file must pass: its units parse (CF) and name their scale, and the CF
+checker finds nothing of high or medium priority (used by test_workflow and
+test_workflow_tradeoff)."""
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from chuteflow import io
+
+
+def units_parse_and_name_their_scale(paths) -> int:
+    """Assert the unit conventions on every variable of `paths`; return how many variables
+    carry a unit_scale (so a caller can check the labels really are there)."""
+    import cf_units
+
+    scaled = 0
+    for p in paths:
+        ds = xr.open_dataset(p, engine=io.ENGINE)
+        for name, v in ds.variables.items():
+            if "units" not in v.attrs:
+                continue  # cell bounds (checked by check_self_describing)
+            u = v.attrs["units"]
+            assert u in io.REAL_UNITS, (p, name, u)   # never "d" (days), "rho g d", ...
+            cf_units.Unit(u)
+            if "unit_scale" in v.attrs:
+                scaled += 1
+                assert u == "1" and v.attrs["unit_scale"] in io.SCALES, (p, name)
+                if "unit_scale_si" in v.attrs:
+                    cf_units.Unit(v.attrs["unit_scale_si"].split(" ", 1)[1])
+            if "flag_values" in v.attrs:
+                assert v.dtype == np.int8 and v.attrs["flag_meanings"], (p, name)
+        for name in ds.data_vars:
+            for suffix in io.UNCERTAINTY_SUFFIXES:
+                stem = str(name)[:-len(suffix)]
+                if str(name).endswith(suffix) and stem in ds.data_vars:
+                    assert name in ds[stem].attrs["ancillary_variables"].split(), (p, name)
+        ds.close()
+    return scaled
+
+
+def assert_cf_clean(path: Path, tmp_path: Path) -> None:
+    from compliance_checker.runner import CheckSuite, ComplianceChecker
+
+    CheckSuite.load_all_available_checkers()
+    out = tmp_path / "cf.json"
+    ComplianceChecker.run_checker(str(path), ["cf:1.11"], 0, "normal",
+                                  output_filename=str(out), output_format="json")
+    res = json.loads(out.read_text())["cf:1.11"]
+    assert res["possible_points"] > 50, res   # the checker really ran its CF checks
+    failed = [(r["name"], r["msgs"]) for key in ("high_priorities", "medium_priorities")
+              for r in res[key] if r["value"][0] < r["value"][1]]
+    assert failed == [], f"{path.name}: {failed}"
