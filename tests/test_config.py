@@ -139,10 +139,9 @@ def test_config_readme_is_generated_from_the_schema():
 
 @pytest.mark.workflow
 @pytest.mark.parametrize("key,value,needle", [
-    ("scenes.widths", [-16], "widths"),
+    # every bad value is refused by validate/check (BAD above); here only that Snakemake
+    # calls both before any job: one schema error, one of check()'s cross-key errors
     ("simulate.plate_sped", 0.1, "plate_sped"),
-    ("simulate", KeyError, "simulate"),
-    ("scenes.tilts", [89.5], "tilts"),
     ("physics.grain_diameters", [3.0, 4.0], "grain_diameters"),
 ])
 def test_snakemake_fails_before_any_job(tmp_path, cfg, key, value, needle):

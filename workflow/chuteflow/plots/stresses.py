@@ -290,8 +290,10 @@ def fig_column(inp, outputs, cfg):
         low.axhline(1.0, color="C1", lw=0.8)
         for ax in (top, low):
             ax.axvspan(d.attrs["band_h_lo"], d.attrs["band_h_hi"], color="C0", alpha=0.12, lw=0)
-        kind = (", free surface" if d.attrs.get("column") == "full" else ", lid scene") \
-            if any(q.attrs.get("column") == "full" for q in profs) else ""
+        lo, hi = d.attrs["band_h_lo"], d.attrs["band_h_hi"]
+        kind = ((", free surface" if d.attrs.get("column") == "full" else ", lid scene")
+                + f" (band h {lo:.0f}–{hi:.0f})"
+                if any(q.attrs.get("column") == "full" for q in profs) else "")
         top.set_title(f"{label(d)}{kind}: the walls carry\n{f_band:.3f} "
                       f"± {float(d['budget_wall_se']):.3f} of the band's weight", fontsize=8)
         low.set_xlabel("height above the plate h (d)")
