@@ -265,7 +265,7 @@ def fig_column(inp, outputs, cfg):
     profs = [d for d in sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
              if "col_sigma_x" in d]
     n = max(len(profs), 1)
-    fig, axes = plt.subplots(2, n, figsize=(2.6 * n, 4.6), squeeze=False, sharex="col")
+    fig, axes = plt.subplots(2, n, figsize=(2.9 * n, 5.0), squeeze=False, sharex="col")
     for j, d in enumerate(profs):
         h = d["h"].values
         top, low = axes[0, j], axes[1, j]
@@ -292,7 +292,7 @@ def fig_column(inp, outputs, cfg):
             ax.axvspan(d.attrs["band_h_lo"], d.attrs["band_h_hi"], color="C0", alpha=0.12, lw=0)
         lo, hi = d.attrs["band_h_lo"], d.attrs["band_h_hi"]
         kind = ((", free surface" if d.attrs.get("column") == "full" else ", lid scene")
-                + f" (band h {lo:.0f}–{hi:.0f})"
+                + f"\n(band h {lo:.0f}–{hi:.0f})"
                 if any(q.attrs.get("column") == "full" for q in profs) else "")
         top.set_title(f"{label(d)}{kind}: the walls carry\n{f_band:.3f} "
                       f"± {float(d['budget_wall_se']):.3f} of the band's weight", fontsize=8)
@@ -300,7 +300,11 @@ def fig_column(inp, outputs, cfg):
         low.set_ylim(0, 2)
     axes[0, 0].set_ylabel("σ_x (ρ g d)")
     axes[1, 0].set_ylabel("walls' share of\nthe slice's weight")
-    axes[0, 0].legend(fontsize=6, loc="lower left")
+    handles = {}                    # every line's label once (the lid's only on lid panels)
+    for ax in axes[0]:
+        for hd, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, hd)
+    axes[0, 0].legend(handles.values(), handles.keys(), fontsize=6, loc="lower left")
     fig.suptitle("The column from plate (h = 0) to lid or free surface (blue: the measured band; "
                  "grey: ±2 se)",
                  fontsize=8)
