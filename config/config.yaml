@@ -8,7 +8,8 @@ scenes:
   tilt_width: 16
   seeds: [1, 2]
   column: lid                   # lid: short column under the saturated Janssen stress
-  blocked_widths: [16]          # rotation-blocked variant (paper section IV)
+  blocked_widths: []            # rotation-blocked variant (paper section IV): [16] jams in both
+                                #   seeds with the band 2 x 2b from the ends (2026-12-15), off until fixed
 
 physics:
   grain_diameters: [0.8, 1.2]   # 2 mm and 3 mm rods over d = 2.5 mm
