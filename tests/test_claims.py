@@ -116,6 +116,27 @@ def test_momentum_balance_names_the_bins_outside_or_undecided():
     assert claims.momentum_tilted(profs) is None
 
 
+def test_momentum_balance_takes_the_error_that_covers_another_realisation():
+    """A 2-seed run's profile error (its windows and two seeds) understates what another
+    realisation gives; the verdict uses the fit file's reported error where there is one.
+    The default reproduction of 2026-12-15 read "exceeds 3% at 2b = 28" from -6.4 +- 0.6%,
+    whose reported error (seed-level variance model) is 3.8%."""
+    prof = profile(28, mb=-0.064, mb_se=0.006)
+    assert claims.momentum_vertical([prof]).verdict.startswith("exceeds 3% at 2b = 28")
+    f = fit(28)
+    f["momentum_balance_err"] = ((), 0.038)
+    row = claims.momentum_vertical([prof], {(28.0, 0.0, "free"): f})
+    assert row.verdict.startswith("undecided at 2b = 28") and "-0.064±0.038" in row.verdict
+    assert row.uncertainty == pytest.approx(0.038)
+    # a smaller fit error never shrinks the profile's, and a missing profile error is filled
+    f["momentum_balance_err"] = ((), 0.001)
+    assert "±0.006" in claims.momentum_vertical([prof], {(28.0, 0.0, "free"): f}).verdict
+    nan = profile(28, mb=-0.01, mb_se=float("nan"))
+    f["momentum_balance_err"] = ((), 0.004)
+    assert claims.momentum_vertical([nan], {(28.0, 0.0, "free"): f}).verdict.startswith(
+        "within 3%")
+
+
 def test_wall_slip_refuses_an_unsteady_profile_and_reports_missing_variants():
     fby = {(16.0, 0.0, "free"): fit(16, uw=0.57)}
     assert claims.wall_slip(fby, 16.0, "free").verdict.startswith("agrees")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from . import paper as the_paper
-from .verdicts import MOMENTUM_TOL, Claim, label
+from .verdicts import MOMENTUM_TOL, Claim, label, scene_key
 
 
 # --- checks of our own runs -------------------------------------------------------------
@@ -21,12 +21,28 @@ def _within_tol(m: float, se: float, tol: float) -> str:
     return "exceeds" if abs(m) - 2 * se > tol else "undecided"
 
 
-def momentum_vertical(profs) -> Claim:
+def _balance_error(p, fby: dict) -> float:
+    """The reported error of a profile's momentum balance: its fit file's `momentum_balance_err`
+    (the largest of bootstrap, between-seed and seed-level variance model: what another
+    realisation gives) where the fit has one, else the profile's own standard error (windows
+    and the seeds run, which a 2-seed run understates)."""
+    errs = [float(p["momentum_balance_se"])]
+    f = fby.get(scene_key(p))
+    if f is not None and "momentum_balance_err" in f:
+        errs.append(float(f["momentum_balance_err"]))
+    finite = [e for e in errs if math.isfinite(e)]
+    return max(finite) if finite else math.nan
+
+
+def momentum_vertical(profs, fby: dict | None = None) -> Claim:
+    """eq. 2 in the vertical bins: each width's signed balance within MOMENTUM_TOL at ±2 of
+    its reported error (`fby`: the fit files by scene key)."""
+    fby = fby or {}
     vert = sorted((p for p in profs if float(p.attrs["tilt_deg"]) == 0),
                   key=lambda q: (q.attrs["width"], q.attrs["variant"]))
     worst = max(vert, key=lambda p: abs(float(p["momentum_balance"])))
     err = abs(float(worst["momentum_balance"]))
-    mb = {label(p): (float(p["momentum_balance"]), float(p["momentum_balance_se"])) for p in vert}
+    mb = {label(p): (float(p["momentum_balance"]), _balance_error(p, fby)) for p in vert}
     state = {k: _within_tol(m, se, MOMENTUM_TOL) for k, (m, se) in mb.items()}
     bad = [k for k, v in state.items() if v == "exceeds"]
     open_ = [k for k, v in state.items() if v == "undecided"]
@@ -37,9 +53,8 @@ def momentum_vertical(profs) -> Claim:
     else:
         head = f"within {MOMENTUM_TOL:.0%} at every width (±2 se)"
     return Claim("momentum balance in the vertical bins: max |d tau/dy / cos theta - 1|",
-                 "0 (eq. 2)", err, float(worst["momentum_balance_se"]), f"{head}: " + ", ".join(
-                     f"2b={float(p.attrs['width']):g}: {float(p['momentum_balance']):+.3f}"
-                     f"±{float(p['momentum_balance_se']):.3f}" for p in vert))
+                 "0 (eq. 2)", err, mb[label(worst)][1], f"{head}: " + ", ".join(
+                     f"{k.replace('2b = ', '2b=')}: {m:+.3f}±{se:.3f}" for k, (m, se) in mb.items()))
 
 
 def band_budget(profs) -> Claim | None:
