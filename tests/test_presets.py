@@ -81,3 +81,26 @@ def test_table_and_bad_input(tmp_path, capsys):
     assert "expected NAME=PATH" in capsys.readouterr().err
     assert main(["presets-table", f"x={tmp_path / 'nowhere'}"]) == 2
     assert "no benchmark files" in capsys.readouterr().err
+
+
+def test_precision_reports_the_error_that_covers_another_realisation(tmp_path):
+    """Where the fits carry a reported error (beta_err: bootstrap, between-seed, seed-level
+    model) the table shows it, not the bootstrap's beta_se; a projection takes the
+    seed-level variance model's error for its seeds and windows where it has the width."""
+    from chuteflow import errors
+
+    res = _results(tmp_path)
+    bw = res / "fits" / "beta_vs_width.nc"
+    xr.Dataset({"beta": ("width", [4.6]), "beta_se": ("width", [0.12]),
+                "beta_err": ("width", [0.31])}, coords={"width": [16.0]}).to_netcdf(bw)
+    p = presets.precision(res, None)
+    assert p["beta_se"] == [0.31] and p["error"] == "beta_err"
+    var = tmp_path / "seed_variance.nc"
+    xr.Dataset({"beta_sigma_s": ("width", [0.3]), "beta_sigma_w": ("width", [0.4])},
+               coords={"width": [16.0]}).to_netcdf(var)
+    assert presets.projected_beta_errors(p, 2, 10, 8, var) == [
+        pytest.approx(errors.implied_se(0.3, 0.4, 10, 8))]
+    # without a model (or a width it lacks): the real run's error over sqrt(seeds / 2)
+    assert presets.projected_beta_errors(p, 2, 8, 8) == [pytest.approx(0.31 / 2)]
+    assert main(["presets-table", f"default={res}", "--seed-variance",
+                 str(tmp_path / "missing.nc")]) == 2

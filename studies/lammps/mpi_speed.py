@@ -6,7 +6,8 @@
 For each engine setting (pymunk; LAMMPS on each number of ranks) the scene's chute is built
 from the packing exactly as the simulate stage builds it (`simulate.driver.make_chute` with
 the merged config's `scene_params`), warmed up for a tenth of the steps with the plate moving,
-then stepped for N steps with the wall clock running. The settings alternate R times
+then stepped for N steps (pymunk: as much simulated time, at least 3000 steps) with the wall
+clock running. The settings alternate R times
 (pymunk, 1 rank, 2 ranks, pymunk, ...), so a change in the machine's load reaches all of them
 alike; the table gives the median rate of each. Cost per simulated time counts every rank's
 core: core-seconds per unit time = ranks / (steps/s x dt).
@@ -113,7 +114,7 @@ def main(argv=None) -> int:
                         sc = Scene.parse(args.scene)
                         chute_dt = float(scene_params(cfg["simulate"], 2 * sc.half_width, 1,
                                                       sc.column)["numerics"]["dt"])
-                    steps = max(int(args.steps * lmp_dt / chute_dt), 50)
+                    steps = max(int(args.steps * lmp_dt / chute_dt), 3000)
                     rec = measure(args.packing, args.scene, cfg, "pymunk", steps)
                     rec["ranks"] = 1
                 else:
@@ -150,7 +151,7 @@ def table(args, recs: dict[str, list[dict]]) -> str:
             one = sim_rate
         speed = f"{sim_rate / one:.2f}×" if (one and label.startswith("lammps")) else "—"
         lines.append(f"| {label} | {rs[0]['dt']:g} | {rate:,.0f} | {rate * rs[0]['grains']:,.0f} | "
-                     f"{sim_rate:.3f} | {core_s:,.0f} | {speed} |")
+                     f"{sim_rate:.3f} | {core_s:.3g} | {speed} |")
     return "\n".join(lines) + "\n"
 
 

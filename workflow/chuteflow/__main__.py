@@ -50,7 +50,10 @@ def presets_table(args):
         real = [(n, Path(d)) for n, d in (_name_value(a) for a in args.runs)]
         proj = [(n, *overlay_size(Path(f), Path(args.base_config)))
                 for n, f in (_name_value(a) for a in args.project)]
-        print(table(real, Path(args.reference) if args.reference else None, proj), end="")
+        var = Path(args.seed_variance) if args.seed_variance else None
+        if var is not None and not var.exists():
+            raise PresetError(f"{var}: no such seed-variance file (--seed-variance)")
+        print(table(real, Path(args.reference) if args.reference else None, proj, var), end="")
     except (PresetError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -135,6 +138,8 @@ def _parser() -> argparse.ArgumentParser:
     pt.add_argument("--project", nargs="*", default=[], metavar="NAME=OVERLAY.yaml",
                     help="presets projected from the first real one's runs")
     pt.add_argument("--base-config", default="config/config.yaml")
+    pt.add_argument("--seed-variance", help="a seed-variance file (python -m chuteflow "
+                    "seed-variance): projected errors from its model")
     sv = sub.add_parser("seed-variance", help="seed-level variance per width from the "
                         "profiles of a multi-seed study (the file fit.seed_variance reads)")
     sv.add_argument("profiles", nargs="+")

@@ -62,8 +62,10 @@ def precision(results: Path, reference: Path | None) -> dict:
     if not bw.exists():
         raise PresetError(f"{bw}: missing (run the fits first)")
     with xr.open_dataset(bw) as ds:
+        # the reported error (covers another realisation) where the fits have one
+        err = "beta_err" if "beta_err" in ds else "beta_se"
         out = {"width": ds["width"].values.tolist(), "beta": ds["beta"].values.tolist(),
-               "beta_se": ds["beta_se"].values.tolist()}
+               "beta_se": ds[err].values.tolist(), "error": err}
     out["u_rms_error"] = out["u_rms_error_se"] = math.nan
     prof = results / "profiles" / f"w{REFERENCE_WIDTH:g}_t0_lid_free.nc"
     if reference is not None and prof.exists():
@@ -123,9 +125,28 @@ def _hms(s: float) -> str:
     return f"{s // 3600} h {s % 3600 // 60:02d} min" if s >= 3600 else f"{s // 60} min {s % 60:02d} s"
 
 
+def projected_beta_errors(p: dict, n0: float, seeds: int, windows: int,
+                          seed_variance: Path | None = None) -> list[float]:
+    """β's error in a preset of `seeds` x `windows`: from the seed-level variance model
+    (chuteflow.errors) where it has the width, else the real run's error scaled as
+    1/sqrt(seeds) (the seed part falls only so fast; a 2-seed error is itself uncertain)."""
+    import xarray as xr
+
+    from .errors import model_se_for
+
+    var = xr.open_dataset(seed_variance) if seed_variance else None
+    out = []
+    for w, s in zip(p["width"], p["beta_se"], strict=True):
+        m = model_se_for(var, float(w), "beta", seeds, windows)
+        out.append(m if math.isfinite(m) else s * math.sqrt(n0 / seeds))
+    if var is not None:
+        var.close()
+    return out
+
+
 def table(real: list[tuple[str, Path]], reference: Path | None,
-          projected: list[tuple[str, int, int]] = ()) -> str:
-    header = ("| preset | run | core-hours (DEM) | wall time, 2 cores | β ± standard error (d) "
+          projected: list[tuple[str, int, int]] = (), seed_variance: Path | None = None) -> str:
+    header = ("| preset | run | core-hours (DEM) | wall time, 2 cores | β ± reported error (d) "
               f"per 2b | rms u(y) error at 2b = {REFERENCE_WIDTH:g} (its own noise) |")
     lines = [header, "|---|---|---|---|---|---|"]
     first = None
@@ -142,16 +163,12 @@ def table(real: list[tuple[str, Path]], reference: Path | None,
             raise PresetError("a projection needs one real reproduction to scale from")
         res, p = first
         pr = project(res, seeds, windows)
-        n0 = pr["seeds_measured"]
-        # the real run's error scaled as 1/sqrt(seeds): the seed part falls only so fast
-        # (the window part falls faster with more windows), and a 2-seed error is itself
-        # uncertain by ~70%
-        betas = ", ".join(f"{w:g}: ≈ {s * math.sqrt(n0 / seeds):.2f}" for w, s in
-                          zip(p["width"], p["beta_se"], strict=True))
+        errs = projected_beta_errors(p, pr["seeds_measured"], seeds, windows, seed_variance)
+        betas = ", ".join(f"{w:g}: ≈ {s:.2f}" for w, s in zip(p["width"], errs, strict=True))
         walls = " / ".join(f"{_hms(pr['wall_seconds'][n])} on {n}" for n in (2, 16, 64))
         lines.append(f"| {name} | projected ({seeds} seeds × {windows} windows, from "
                      f"{real[0][0]}) | — "
-                     f"({pr['dem_core_hours']:.1f}) | {walls} cores | standard error {betas} | "
+                     f"({pr['dem_core_hours']:.1f}) | {walls} cores | error {betas} | "
                      f"— |")
     return "\n".join(lines) + "\n"
 
