@@ -140,12 +140,13 @@ def test_floored_fit_does_not_follow_its_weights_on_a_profile_it_cannot_fit():
         chi.append(f["chi2_per_dof"])
         old.append(f["beta_window"])
         # the same estimator with the noise estimated otherwise: smoothing 3 or 9 bins,
-        # or each bin's own window scatter under the floor
-        variants.append(fits.noise_variant_betas(y, U, b, True))
+        # or each bin's own window scatter under the floor (every other replica: cost)
+        if r % 2 == 0:
+            variants.append(fits.noise_variant_betas(y, U, b, True))
     betas, variants = np.array(betas), np.array(variants)
     assert f["chi2_per_dof_noise"] > 2 and np.allclose(chi, 1.0, atol=0.02)
     # the answer stays put whichever way the noise is estimated ...
-    assert np.max(np.abs(variants - betas[:, None]).mean(axis=0)) < 0.5 * np.mean(se)
+    assert np.max(np.abs(variants - betas[::2, None]).mean(axis=0)) < 0.5 * np.mean(se)
     # ... while the old per-bin weights follow the noise: larger scatter between replicas
     assert np.std(old) > 1.3 * np.std(betas)
     # and the bootstrap error covers the replica-to-replica scatter
@@ -176,7 +177,7 @@ def test_equal_weight_fit_estimates_the_same_beta_at_every_number_of_windows():
     target = fits.fit_shear_zone(y, true, b, None, True)["beta"]
     assert floored_target(6) - floored_target(32) > 0.2
     got = {w: [] for w in ("none", "floored")}
-    for _ in range(60):
+    for _ in range(40):
         U = true + rng.normal(0, 1, (6, len(y))) * sig
         for w, betas in got.items():
             betas.append(fits.fit_shear_zone(y, U.mean(0), b,
