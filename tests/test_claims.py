@@ -167,12 +167,14 @@ def test_the_paper_values_live_in_one_table():
 
 
 def test_stage_code_versions_follow_the_imports():
-    # figures imports fits and model (and the claims and drawing modules): changing them
-    # reruns figures
-    assert {"figures.py", "figure_registry.py", "claims.py", "claims_paper.py", "claims_checks.py",
-            "verdicts.py", "plots/common.py", "plots/kinematics.py", "plots/stresses.py",
-            "plots/theory.py", "plots/studies.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
+    # figures imports fits and model (and the drawing modules): changing them reruns figures
+    assert {"figures.py", "figure_registry.py", "claims_paper.py", "verdicts.py",
+            "plots/common.py", "plots/kinematics.py", "plots/stresses.py", "plots/theory.py",
+            "plots/studies.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
     assert "io.py" not in STAGE_MODULES["figures"]
+    # the claims table is its own stage: a claim's code reruns no figure
+    assert {"claims.py", "claims_checks.py"} <= set(STAGE_MODULES["claims"])
+    assert not {"claims.py", "claims_checks.py"} & set(STAGE_MODULES["figures"])
     # simulate fits single windows for a precision target (shearzone, lsq), never the fit
     # stage's own module: editing fits.py reruns fits, not the DEM
     pymunk_run = {

@@ -148,6 +148,17 @@ def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
     assert not UPSTREAM & set(jobs)
 
 
+def test_a_claims_code_change_reruns_the_claims_table_and_no_figure(smoke_run):
+    src = smoke_run / "workflow" / "chuteflow" / "claims_checks.py"
+    original = src.read_text()
+    try:
+        src.write_text(original + "\n_A_CHANGE_TO_A_CLAIM = 1\n")
+        jobs = dry_run_jobs(smoke_run, *SMOKE)
+    finally:
+        src.write_text(original)
+    assert set(jobs) == {"claims"}, jobs
+
+
 def test_prose_edits_in_the_dem_engine_rerun_nothing(smoke_run):
     """The code hash is taken over the syntax tree without docstrings: fixing a docstring
     or a comment in the pymunk engine (dem/chute.py) must not rerun a single DEM run."""

@@ -22,7 +22,7 @@ class ConfigError(ValueError):
 STAGE_ENTRY = {
     "pack": "pack.py", "simulate": "simulate/__init__.py", "profile": "stages/profile.py",
     "fit": "stages/fit.py", "model": "stages/model.py", "ngf": "stages/ngf.py",
-    "figures": "figures.py", "tradeoff_run": "tradeoff_run.py", "tradeoff": "tradeoff.py",
+    "figures": "figures.py", "claims": "claims.py", "tradeoff_run": "tradeoff_run.py", "tradeoff": "tradeoff.py",
     "reanalyse": "reanalyse.py",
 }
 PLUMBING = ("io.py", "config.py", "__init__.py", "__main__.py")

@@ -1,9 +1,9 @@
-"""The figures stage: draws one figure (or the claims table) by its name.  Which figures
-there are, what each reads and which function draws it: chuteflow.figure_registry; the
-drawing functions: chuteflow.plots; the claims table: chuteflow.claims."""
+"""The figures stage: draws one figure by its name.  Which figures there are, what each reads
+and which function draws it: chuteflow.figure_registry; the drawing functions:
+chuteflow.plots.  The claims table is a stage of its own (chuteflow.claims, the `claims`
+rule), so a change to a claim reruns no figure."""
 from __future__ import annotations
 
-from . import claims
 from .figure_registry import BY_NAME
 from .plots import kinematics, stresses, studies, theory
 
@@ -19,8 +19,4 @@ def drawing(name: str):
 
 
 def make(name, inputs, outputs, cfg):
-    fig_cfg = cfg.get("figures", cfg)
-    if name == "claims":
-        claims.make(inputs, outputs, fig_cfg)
-    else:
-        drawing(name)(inputs, outputs, fig_cfg)
+    drawing(name)(inputs, outputs, cfg.get("figures", cfg))

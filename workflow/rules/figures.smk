@@ -44,8 +44,7 @@ rule claims:
     benchmark:
         f"{RESULTS}benchmarks/figures/claims.tsv"
     params:
-        figure="claims",
         cfg=params_of("figures"),
-        code=code_version("figures"),
+        code=code_version("claims"),
     script:
-        "../scripts/figure.py"
+        "../scripts/claims.py"
