@@ -15,8 +15,9 @@ TARGET = ("results/model/predictions.nc",)
 SMOKE = ("--configfile", "config/smoke.yaml")
 SCENE = ("results/fits/w8_t0_lid_free.nc",)
 # The test cluster has no accounting (so squeue, not sacct) and jobs of seconds: these are
-# its values, not the profile's (a site's are in config/profiles/slurm/config.yaml).
-CI_TIMINGS = ("--slurm-status-command", "squeue", "--slurm-init-seconds-before-status-checks", "2")
+# its values (status every second, not every 10 s), not the profile's (a site's are in config/profiles/slurm/config.yaml).
+CI_TIMINGS = ("--slurm-status-command", "squeue", "--slurm-init-seconds-before-status-checks", "2",
+              "--seconds-between-status-checks", "1")
 PROFILE = ROOT / "config" / "profiles" / "slurm" / "config.yaml"
 
 
