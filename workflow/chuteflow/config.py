@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import math
 from pathlib import Path
@@ -38,6 +39,26 @@ def _module_file(base: Path, dotted: str) -> str | None:
     return None
 
 
+def _stamp(name: str) -> tuple[int, int]:
+    """What says a package file changed (its parse is cached on it, so that a Snakefile's
+    18 code versions parse each file once, not 274 times, and an edit is still seen)."""
+    st = (_HERE / name).stat()
+    return st.st_mtime_ns, st.st_size
+
+
+@functools.cache
+def _relative_imports(name: str, stamp: tuple[int, int]) -> tuple[tuple[int, str], ...]:
+    """(level, dotted target) of every relative import in package file `name`."""
+    out = []
+    for node in ast.walk(ast.parse((_HERE / name).read_text())):
+        if not (isinstance(node, ast.ImportFrom) and node.level >= 1):
+            continue
+        targets = ([node.module] if node.module else []) + (
+            [f"{node.module}.{a.name}" if node.module else a.name for a in node.names])
+        out += [(node.level, t) for t in targets]
+    return tuple(out)
+
+
 def package_imports(module: str) -> set[str]:
     """Package modules (paths below the package root, e.g. `dem.py`, `simulate/lid.py`)
     that `module` imports, transitively, itself included (relative imports at any level)."""
@@ -50,18 +71,13 @@ def package_imports(module: str) -> set[str]:
         if name in PLUMBING and name != module:
             continue  # plumbing reruns nothing, and neither does what it imports
         here = (_HERE / name).parent
-        for node in ast.walk(ast.parse((_HERE / name).read_text())):
-            if not (isinstance(node, ast.ImportFrom) and node.level >= 1):
-                continue
+        for level, t in _relative_imports(name, _stamp(name)):
             base = here
-            for _ in range(node.level - 1):
+            for _ in range(level - 1):
                 base = base.parent
-            targets = ([node.module] if node.module else []) + (
-                [f"{node.module}.{a.name}" if node.module else a.name for a in node.names])
-            for t in targets:
-                f = _module_file(base, t)
-                if f is not None and f not in seen:
-                    todo.append(f)
+            f = _module_file(base, t)
+            if f is not None and f not in seen:
+                todo.append(f)
     return seen
 
 
@@ -100,8 +116,13 @@ def code_version(stage: str, engine: str = "pymunk") -> str:
     h = hashlib.sha256()
     for name in engine_modules(stage, engine):
         h.update(name.encode())
-        h.update(code_syntax((_HERE / name).read_text()).encode())
+        h.update(_module_syntax(name, _stamp(name)).encode())
     return h.hexdigest()[:16]
+
+
+@functools.cache
+def _module_syntax(name: str, stamp: tuple[int, int]) -> str:
+    return code_syntax((_HERE / name).read_text())
 
 
 def results_root(config: dict) -> str:

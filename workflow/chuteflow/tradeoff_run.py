@@ -7,7 +7,6 @@ DEM stages only.  Points whose DEM settings are equal share a run (`run_source`)
 from __future__ import annotations
 
 import copy
-import json
 import sys
 import time
 
@@ -16,46 +15,16 @@ import xarray as xr
 from . import dem, pack, simulate
 from .io import provenance, write_dataset
 from .scene import Scene
-
-DEM_SECTIONS = ("physics", "pack", "simulate")
-SECTIONS = DEM_SECTIONS + ("profile",)
-
-
-def apply_overrides(cfg: dict, overrides: dict, sections=SECTIONS) -> dict:
-    """Copy of the config sections with dotted-key overrides, e.g. simulate.numerics.dt.
-
-    Overrides of sections not in `sections` are checked and skipped (the DEM step does
-    not see profile overrides)."""
-    out = {k: copy.deepcopy(cfg[k]) for k in sections}
-    for key, value in overrides.items():
-        parts = key.split(".")
-        if parts[0] not in SECTIONS:
-            raise KeyError(f"tradeoff override {key!r}: first part must be one of {SECTIONS}")
-        if parts[0] not in out:
-            continue
-        d = out[parts[0]]
-        for p in parts[1:-1]:
-            if not isinstance(d.get(p), dict):
-                raise KeyError(f"tradeoff override {key!r}: no such key in config section")
-            d = d[p]
-        if parts[-1] not in d:
-            raise KeyError(f"tradeoff override {key!r}: no such key in config section")
-        d[parts[-1]] = value
-    return out
-
-
-def point_named(points: list[dict], name: str) -> dict:
-    return next(p for p in points if p["name"] == name)
-
-
-def dem_overrides(point: dict) -> dict:
-    """The point's overrides that reach the DEM (physics/pack/simulate)."""
-    return {k: v for k, v in point.get("overrides", {}).items()
-            if k.split(".")[0] in DEM_SECTIONS}
-
-
-def point_seeds(point: dict) -> list[int]:
-    return [int(s) for s in point.get("seeds", [1])]
+from .tradeoff_points import (  # noqa: F401  (re-exported: chuteflow.tradeoff's names)
+    DEM_SECTIONS,
+    SECTIONS,
+    apply_overrides,
+    dem_overrides,
+    point_named,
+    point_seeds,
+    run_source,
+    split_run_id,
+)
 
 
 def point_scene(point: dict, seed: int) -> Scene:
@@ -71,26 +40,6 @@ def dem_config(point: dict, cfg: dict) -> dict:
                                              n_seeds=len(point_seeds(point)),
                                              column=point.get("column", "lid"))
     return apply_overrides(base, point.get("overrides", {}), DEM_SECTIONS)
-
-
-def _dem_signature(point: dict) -> str:
-    return json.dumps([float(point["width"]), float(point.get("tilt_deg", 0.0)),
-                       point.get("column", "lid"), dem_overrides(point)], sort_keys=True)
-
-
-def run_source(points: list[dict], name: str, seed: int) -> str:
-    """Run id '{point}_s{seed}' of the DEM run that point `name` uses for `seed`: the first
-    point in the study with the same scene and DEM overrides that runs this seed."""
-    sig = _dem_signature(point_named(points, name))
-    for p in points:
-        if _dem_signature(p) == sig and seed in point_seeds(p):
-            return f"{p['name']}_s{seed}"
-    raise KeyError(f"tradeoff point {name!r} does not run seed {seed}")
-
-
-def split_run_id(run_id: str) -> tuple[str, int]:
-    name, seed = run_id.rsplit("_s", 1)
-    return name, int(seed)
 
 
 def run_dem(point: dict, seed: int, cfg: dict, log=sys.stderr,

@@ -3,7 +3,7 @@
 from pathlib import Path
 
 from chuteflow import figure_registry as _figure_registry
-from chuteflow import tradeoff as _tradeoff
+from chuteflow import tradeoff_points as _tradeoff
 from chuteflow.config import (
     check,
     groups,
