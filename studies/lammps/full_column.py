@@ -73,8 +73,8 @@ def main(argv=None) -> int:
         u_side_by_side([g], [(OUT, f"LAMMPS, {n} seed(s)", "-"),
                              (STUDIES / "full_column", "pymunk, 2 seeds", "--")],
                        OUT / "figures" / "u_full_lammps_pymunk.png",
-                       "u(y) in the free-surface column, soft (LAMMPS) against rigid "
-                       "(pymunk) contacts; bands ±2 s.e.")
+                       "u(y), free-surface column: LAMMPS (soft)\nagainst pymunk (rigid); "
+                       "bands ±2 s.e.")
     (OUT / "compare.md").write_text("".join(text))
     print("".join(text))
     return 0
