@@ -136,26 +136,25 @@ def test_html_report_renders_in_a_real_browser(smoke_run, tmp_path):
     assert shot.exists() and shot.stat().st_size > 10_000
 
 
-def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
-    src = smoke_run / "workflow" / "chuteflow" / "fits.py"
+def _jobs_after_a_code_change(smoke_run, module: str, line: str) -> dict:
+    """The dry run's jobs with `line` appended to package module `module` (then restored)."""
+    src = smoke_run / "workflow" / "chuteflow" / module
     original = src.read_text()
     try:
-        src.write_text(original + "\n_A_CHANGE_TO_THE_FIT_STAGE = 1\n")
-        jobs = dry_run_jobs(smoke_run, *SMOKE)
+        src.write_text(original + f"\n{line}\n")
+        return dry_run_jobs(smoke_run, *SMOKE)
     finally:
         src.write_text(original)
+
+
+def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
+    jobs = _jobs_after_a_code_change(smoke_run, "fits.py", "_A_CHANGE_TO_THE_FIT_STAGE = 1")
     assert "fit_scene" in jobs
     assert not UPSTREAM & set(jobs)
 
 
 def test_a_claims_code_change_reruns_the_claims_table_and_no_figure(smoke_run):
-    src = smoke_run / "workflow" / "chuteflow" / "claims_checks.py"
-    original = src.read_text()
-    try:
-        src.write_text(original + "\n_A_CHANGE_TO_A_CLAIM = 1\n")
-        jobs = dry_run_jobs(smoke_run, *SMOKE)
-    finally:
-        src.write_text(original)
+    jobs = _jobs_after_a_code_change(smoke_run, "claims_checks.py", "_A_CHANGE_TO_A_CLAIM = 1")
     assert set(jobs) == {"claims"}, jobs
 
 

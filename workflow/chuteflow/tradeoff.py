@@ -29,7 +29,7 @@ import xarray as xr
 
 from . import dem, fits, profile
 from .io import open_dataset, provenance, unit_of, var, write_dataset
-from .tradeoff_run import (  # noqa: F401
+from .tradeoff_points import (  # noqa: F401  (the study's point helpers, re-exported)
     DEM_SECTIONS,
     SECTIONS,
     apply_overrides,

@@ -15,14 +15,11 @@ import xarray as xr
 from . import dem, pack, simulate
 from .io import provenance, write_dataset
 from .scene import Scene
-from .tradeoff_points import (  # noqa: F401  (re-exported: chuteflow.tradeoff's names)
+from .tradeoff_points import (
     DEM_SECTIONS,
-    SECTIONS,
     apply_overrides,
-    dem_overrides,
     point_named,
     point_seeds,
-    run_source,
     split_run_id,
 )
 
