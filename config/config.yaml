@@ -8,8 +8,9 @@ scenes:
   tilt_width: 16
   seeds: [1, 2]
   column: lid                   # lid: short column under the saturated Janssen stress
-  blocked_widths: []            # rotation-blocked variant (paper section IV): [16] jams in both
-                                #   seeds with the band 2 x 2b from the ends (2026-12-15), off until fixed
+  blocked_widths: []            # rotation-blocked variant (paper section IV)
+  blocked_margin_widths: 1.0    # its band 2b from the ends, packings of its own: with the band
+                                #   2 x 2b from them [16] jammed in both seeds (2026-12-15)
 
 physics:
   grain_diameters: [0.8, 1.2]   # 2 mm and 3 mm rods over d = 2.5 mm

@@ -72,6 +72,10 @@ properties:
         uniqueItems: true
         items: {type: number, minimum: 4, maximum: 400}
         description: "widths (d) also run with grain rotation blocked (paper section IV, wall slip 0.8 in MD)"
+      blocked_margin_widths:
+        type: [number, "null"]
+        minimum: 0
+        description: "the rotation-blocked scenes' band-to-lid/plate margin in units of 2b, with packings of their own (w16_lid_m1_s1); null: pack.margin_widths. With rotation blocked the 2b = 16 column jams at 2 x 2b"
   physics:
     type: object
     additionalProperties: false

@@ -215,8 +215,11 @@ def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
     packed fraction) times the steps of a run that becomes steady late (min_travel plus
     measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S, twice over; at least 30."""
     from .pack import column_height, grain_count
+    from .scene import own_margin_widths
 
     pk, ph = config["pack"], config["physics"]
+    own = own_margin_widths(scene, config["scenes"])
+    pk = pk if own is None else {**pk, "margin_widths": own}
     n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
                     ph["grain_diameters"], ph["fraction_small"])
     travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]

@@ -4,7 +4,8 @@ Grains are placed by random sequential addition in a loose box (no lattice),
 then rain through a viscous background (pymunk velocity damping, so that impacts
 stay gentle: terminal speed g / ln(1/damping)) onto the fixed bottom plate and settle until the mean kinetic energy
 per grain stays below `ke_tol` (in m g d).  One packing per (width, column, seed)
-is reused by every tilt and variant of that width.
+is reused by every tilt and variant of that width; a scene with margins of its own (the
+rotation-blocked one, scene.own_margin_widths) has its own.
 """
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ import xarray as xr
 
 from . import dem
 from .io import provenance, var, write_dataset
-from .scene import Scene
+from .scene import Scene, parse_packing_id
 
 
 def grain_count(width: float, height: float, area_fraction: float, diameters, fraction_small):
@@ -169,16 +170,15 @@ def packing_record(scene_like: Scene, p: dict, radius, st: dict, diag: dict,
     return ds
 
 
-def packing_scene(packing_id: str) -> Scene:
-    """A representative Scene for a packing id 'w{2b}_{column}_s{seed}'."""
-    w, column, s = packing_id.split("_")
-    return Scene(float(w[1:]), 0.0, int(s[1:]), "free", column)
-
-
 def run(packing_id: str, cfg: dict, out_path: str, log=sys.stderr) -> None:
-    """I/O edge of the pack stage: make the packing and write it atomically."""
+    """I/O edge of the pack stage: make the packing and write it atomically.  A packing id
+    with its own margin (w16_lid_m1_s1) packs with pack.margin_widths set to it."""
     t0 = time.perf_counter()
-    ds = make_packing(packing_scene(packing_id), cfg["pack"], cfg["physics"], log)
+    scene_like, own_margin = parse_packing_id(packing_id)
+    pack_p = cfg["pack"] if own_margin is None else {**cfg["pack"], "margin_widths": own_margin}
+    ds = make_packing(scene_like, pack_p, cfg["physics"], log)
+    ds.attrs["title"] = f"chuteflow packing {packing_id}"
+    ds.attrs["margin_widths"] = float(pack_p["margin_widths"])
     ds.attrs.update(provenance("pack", cfg, time.perf_counter() - t0,
-                               scene=packing_scene(packing_id).as_dict()))
+                               scene=scene_like.as_dict()))
     write_dataset(ds, out_path)

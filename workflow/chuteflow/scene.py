@@ -14,8 +14,9 @@ VARIANTS = ("free", "blocked")  # "blocked": grain rotation blocked (paper secti
 COLUMNS = ("lid", "full")       # short column under a lid, or the experiment's 480 d
 
 # The one definition of scene, group and packing ids: w{2b}_t{tilt}_{column}_{variant}_s{seed},
-# a group without its seed, a packing w{2b}_{column}_s{seed}.  Scene.parse uses the named
-# fields; the Snakemake wildcard constraints use the same patterns without names.
+# a group without its seed, a packing w{2b}_{column}_s{seed} (w{2b}_{column}_m{margin}_s{seed}
+# for a scene whose band sits at its own margin_widths from the ends).  Scene.parse uses the
+# named fields; the Snakemake wildcard constraints use the same patterns without names.
 _NUM = r"\d+(?:\.\d+)?"
 _COLUMN = rf"(?P<column>{'|'.join(COLUMNS)})"
 _GROUP_FIELDS = (rf"w(?P<width>{_NUM})_t(?P<tilt>{_NUM})_{_COLUMN}"
@@ -30,7 +31,9 @@ def _unnamed(pattern: str) -> str:
 
 GROUP_PATTERN = _unnamed(_GROUP_FIELDS)
 SCENE_PATTERN = _unnamed(_GROUP_FIELDS + _SEED)
-PACKING_PATTERN = _unnamed(rf"w(?P<width>{_NUM})_{_COLUMN}{_SEED}")
+_PACKING_FIELDS = rf"w(?P<width>{_NUM})_{_COLUMN}(?:_m(?P<margin>{_NUM}))?{_SEED}"
+_PACKING_RE = re.compile(rf"^{_PACKING_FIELDS}$")
+PACKING_PATTERN = _unnamed(_PACKING_FIELDS)
 
 
 class SceneError(ValueError):
@@ -94,6 +97,36 @@ class Scene:
         d["id"] = self.id
         d["half_width"] = self.half_width
         return d
+
+
+def own_margin_widths(scene: Scene, scenes_cfg: dict) -> float | None:
+    """The band's distance from the ends (in 2b) of a scene that has its own, or None.
+
+    Only rotation-blocked scenes have one (`scenes.blocked_margin_widths`): with rotation
+    blocked the 2b = 16 column arches and jams with the band 2 x 2b from the ends in both
+    seeds (2026-12-15), and runs with it 2b from them."""
+    m = scenes_cfg.get("blocked_margin_widths")
+    return None if scene.variant != "blocked" or m is None else float(m)
+
+
+def packing_id(scene: Scene, scenes_cfg: dict) -> str:
+    """The packing a scene starts from: its width's, column's and seed's (Scene.packing_id),
+    or, where the scene has its own margins, one of its own: w{2b}_{column}_m{margin}_s{seed}."""
+    m = own_margin_widths(scene, scenes_cfg)
+    if m is None:
+        return scene.packing_id
+    return f"w{fmt_num(scene.width)}_{scene.column}_m{fmt_num(m)}_s{scene.seed}"
+
+
+def parse_packing_id(pid: str) -> tuple[Scene, float | None]:
+    """A representative (vertical, free) Scene of a packing id and its own margin_widths
+    (None: the pack section's)."""
+    m = _PACKING_RE.match(pid)
+    if not m:
+        raise SceneError(f"packing name {pid!r} does not match w<2b>_<lid|full>[_m<margin>]"
+                         "_s<seed>, e.g. w16_lid_s1 or w16_lid_m1_s1")
+    scene = Scene(float(m["width"]), 0.0, int(m["seed"]), "free", m["column"])
+    return scene, (None if m["margin"] is None else float(m["margin"]))
 
 
 def scenes_from_config(scenes_cfg: dict) -> list[Scene]:

@@ -16,7 +16,7 @@ from chuteflow.config import (
     simulate_runtime_minutes,
 )
 from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
-from chuteflow.scene import scene_params
+from chuteflow.scene import packing_id, scene_params
 
 check(config)
 RESULTS = results_root(config)  # results/ or results/<run_name>/
@@ -84,6 +84,11 @@ def simulate_params(wildcards):
         ),
         "physics": config["physics"],
     }
+
+
+def simulate_packing(wildcards):
+    """The packing this scene starts from (its own where it has its own margins)."""
+    return f"{RESULTS}packings/{packing_id(Scene.parse(wildcards.scene), config['scenes'])}.nc"
 
 
 def simulate_ranks(wildcards):

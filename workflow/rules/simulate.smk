@@ -1,7 +1,7 @@
 rule simulate:
     """Plate-driven DEM run of one scene until steady state plus the measured windows."""
     input:
-        packing=lambda wc: f"{RESULTS}packings/{Scene.parse(wc.scene).packing_id}.nc",
+        packing=simulate_packing,
     output:
         f"{RESULTS}runs/{{scene}}.nc",
     log:

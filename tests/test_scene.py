@@ -1,0 +1,69 @@
+"""Scene and packing ids: the one naming scheme, and the packings scenes share or own."""
+import pytest
+from chuteflow import pack
+from chuteflow.config import simulate_runtime_minutes
+from chuteflow.scene import (SceneError, Scene, own_margin_widths, packing_id,
+                             parse_packing_id)
+from conftest import copy_workflow, dry_run_outputs
+
+SCENES = {"blocked_margin_widths": 1.0}
+
+
+def test_free_scenes_of_a_width_share_one_packing():
+    ids = {packing_id(Scene(16, t, 1, "free"), SCENES) for t in (0, 33, 59.2)}
+    assert ids == {"w16_lid_s1"}
+
+
+def test_a_blocked_scene_with_its_own_margin_has_its_own_packing():
+    sc = Scene(16, 0, 2, "blocked")
+    assert packing_id(sc, SCENES) == "w16_lid_m1_s2"
+    assert packing_id(sc, {"blocked_margin_widths": None}) == "w16_lid_s2"
+    assert packing_id(sc, {}) == "w16_lid_s2"
+    assert own_margin_widths(Scene(16, 0, 2, "free"), SCENES) is None
+
+
+@pytest.mark.parametrize("sc,m", [(Scene(16, 0, 2, "blocked"), 1.0),
+                                  (Scene(28, 0, 3, "blocked", "full"), 2.5),
+                                  (Scene(10, 0, 1), None)])
+def test_packing_ids_round_trip(sc, m):
+    got, margin = parse_packing_id(packing_id(sc, {"blocked_margin_widths": m}))
+    assert (got.width, got.column, got.seed, margin) == (sc.width, sc.column, sc.seed, m)
+
+
+@pytest.mark.parametrize("bad", ["w16_lid", "w16_lid_mx_s1", "w16_top_s1", "16_lid_s1"])
+def test_a_bad_packing_name_is_refused_with_the_pattern(bad):
+    with pytest.raises(SceneError, match="w<2b>_<lid|full>"):
+        parse_packing_id(bad)
+
+
+def test_own_margin_sets_the_packed_column_and_the_band(smoke_config, tmp_path):
+    # the packing of w8_lid_m3_s1 is packed with pack.margin_widths 3: a column of
+    # band + 2 x 3 x 2b, its band 3 x 2b from the plate; the cluster runtime follows it
+    out = tmp_path / "w8_lid_m3_s1.nc"
+    pack.run("w8_lid_m3_s1", smoke_config, str(out))
+    import xarray as xr
+    with xr.open_dataset(out) as ds:
+        p = smoke_config["pack"]
+        margin = max(p["margin_min"], 3 * 8)
+        assert ds.attrs["measure_margin"] == margin and ds.attrs["margin_widths"] == 3.0
+        assert ds.attrs["title"].endswith("w8_lid_m3_s1")
+        # settled below the packed height the grains were counted for
+        assert 0.9 * (p["measure_height"] + 2 * margin) < ds.attrs["column_height"] \
+            < 1.1 * (p["measure_height"] + 2 * margin)
+    cfg = {**smoke_config, "scenes": {**smoke_config["scenes"], "blocked_margin_widths": 3.0}}
+    sim = smoke_config["simulate"]
+    assert simulate_runtime_minutes(cfg, Scene(8, 0, 1, "blocked"), sim) >= \
+        simulate_runtime_minutes(cfg, Scene(8, 0, 1, "free"), sim)
+
+
+@pytest.mark.workflow
+def test_the_blocked_scene_packs_its_own_column_and_free_scenes_keep_theirs(tmp_path):
+    wd = copy_workflow(tmp_path)
+    (wd / "config" / "blocked.yaml").write_text(
+        "scenes: {widths: [10, 16], tilts: [0], tilt_width: 16, seeds: [1], column: lid,\n"
+        "         blocked_widths: [16], blocked_margin_widths: 1.0}\n")
+    outs = dry_run_outputs(wd, "--configfile", "config/blocked.yaml")
+    packs = {o for o in outs if "/packings/" in o}
+    assert packs == {"results/packings/w10_lid_s1.nc", "results/packings/w16_lid_s1.nc",
+                     "results/packings/w16_lid_m1_s1.nc"}
+    assert "results/runs/w16_t0_lid_blocked_s1.nc" in outs
