@@ -117,3 +117,33 @@ def test_a_write_that_fails_leaves_the_earlier_file_and_no_temporary(tmp_path):
         raise RuntimeError("mid-write")
     assert path.read_bytes() == before
     assert sorted(p.name for p in path.parent.iterdir()) == ["w8.nc"]
+
+
+def test_re_collecting_keeps_a_file_whose_values_did_not_move(tmp_path):
+    # a study re-collected after one new run: unchanged files keep their bytes (git shows
+    # nothing), a moved value is written, and outside the block every write rewrites
+    path = tmp_path / "fits" / "w8.nc"
+    io.write_dataset(_ds(), path)
+    before = path.read_bytes()
+    later = _ds()
+    later.attrs.update(io.provenance("test", {}, 12.5))   # another time and wall time
+    later.attrs["history"] = "a later collect"
+    with io.keeping_unchanged_files():
+        io.write_dataset(later, path)
+        assert path.read_bytes() == before
+        rounding = _ds(beta=io.var(np.array([4.0, 5.0 * (1 + 1e-9)]), ("width",), "d",
+                                   "shear-zone thickness"))   # another machine's rounding
+        io.write_dataset(rounding, path)
+        assert path.read_bytes() == before
+        moved = _ds(beta=io.var(np.array([4.0, 5.1]), ("width",), "d", "shear-zone thickness"))
+        io.write_dataset(moved, path)
+        assert path.read_bytes() != before
+        assert float(xr.open_dataset(path)["beta"][1]) == 5.1
+        other = _ds()
+        other.attrs["params_json"] = '{"fit": 1}'   # other settings: not the same result
+        io.write_dataset(other, path)
+        assert xr.open_dataset(path).attrs["params_json"] == '{"fit": 1}'
+    again = path.read_bytes()
+    io.write_dataset(_ds(), path)
+    assert path.read_bytes() != again
+    assert sorted(p.name for p in path.parent.iterdir()) == ["w8.nc"]

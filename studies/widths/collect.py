@@ -1,7 +1,7 @@
 """The widths campaign's small files, from its DEM runs as they land.
 
     python studies/widths/collect.py RESULTS [--config config/config.yaml --overlay config/widths.yaml]
-        [--out studies/widths] [--full-column studies/full_column]
+        [--out studies/widths] [--full-column studies/full_column] [--blocked studies/blocked]
 
 For every finished run RESULTS/runs/w*_t0_lid_free_s*.nc without one yet, the per-window
 coarse-grained profile of that run (the profile stage's `coarse_grain_run`, current code)
@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 from chuteflow import errors, figures, fits, profile
-from chuteflow.io import open_dataset, provenance, write_dataset
+from chuteflow.io import keeping_unchanged_files, open_dataset, provenance, write_dataset
 from chuteflow.stages import fit as fit_stage
 
 HERE = Path(__file__).resolve().parent
@@ -78,7 +78,8 @@ def collect_runs(results: Path, cfg: dict, out: Path,
     return new
 
 
-def assemble(cfg: dict, out: Path, full_fits: list[str] = (), seed_variance=None) -> dict:
+def assemble(cfg: dict, out: Path, full_fits: list[str] = (), seed_variance=None,
+             blocked_fits: list[str] = ()) -> dict:
     """Group profiles, fits, beta_vs_width, seed variance and the split-half check."""
     groups: dict[str, list[Path]] = {}
     for f in sorted((out / "windows").glob("*.nc")):
@@ -97,7 +98,7 @@ def assemble(cfg: dict, out: Path, full_fits: list[str] = (), seed_variance=None
         fit_stage.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
         (out / "figures").mkdir(exist_ok=True)
         figures.make("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc"),
-                                    "full": list(full_fits)},
+                                    "full": list(full_fits), "blocked": list(blocked_fits)},
                      [str(out / "figures" / "fig06_beta.png")], {"dpi": 130})
         figures.make("fig_column", {"profiles": prof_paths},
                      [str(out / "figures" / "fig_column.png")], {"dpi": 110})
@@ -251,11 +252,19 @@ def main(argv=None):
     ap.add_argument("--full-column", type=Path, default=None,
                     help="a folder with fits/ of free-surface columns, drawn beside the lid "
                          "scene in Fig. 6 (studies/full_column)")
+    ap.add_argument("--blocked", type=Path, default=None,
+                    help="a folder with fits/ of rotation-blocked scenes, drawn in Fig. 6 "
+                         "(studies/blocked)")
     a = ap.parse_args(argv)
     cfg = load_config(a.config, *a.overlay)
-    new = collect_runs(a.results, cfg, a.out)
-    full = sorted(str(f) for f in (a.full_column / "fits").glob("*.nc")) if a.full_column else []
-    seeds = assemble(cfg, a.out, full, a.seed_variance)
+
+    def fits_in(folder):
+        return sorted(str(f) for f in (folder / "fits").glob("w*.nc")) if folder else []
+
+    with keeping_unchanged_files():   # a re-collect rewrites only what moved
+        new = collect_runs(a.results, cfg, a.out)
+        seeds = assemble(cfg, a.out, fits_in(a.full_column), a.seed_variance,
+                         fits_in(a.blocked))
     print(f"collected {len(new)} new runs; groups: "
           + ", ".join(f"{g} ({len(s)} seeds)" for g, s in seeds.items()))
     return 0

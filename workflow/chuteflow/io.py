@@ -16,6 +16,7 @@ any other unit string (a bare "d" would be read as days by every CF tool).
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import datetime as _dt
 import json
 import os
@@ -232,6 +233,52 @@ def atomic_path(path: str | os.PathLike):
             tmp.unlink()
 
 
+# Attributes that say when, where and how fast a file was made, not what it holds
+VOLATILE_ATTRS = ("history", "git_commit", "git_dirty", "host", "wall_seconds",
+                  "versions_json")
+_KEEP_UNCHANGED = contextvars.ContextVar("keep_unchanged", default=False)
+
+
+@contextlib.contextmanager
+def keeping_unchanged_files():
+    """Within this block write_dataset leaves a file alone whose new content equals the old
+    but for VOLATILE_ATTRS: a study re-collected after one new run rewrites (and git shows)
+    only the files whose values moved."""
+    token = _KEEP_UNCHANGED.set(True)
+    try:
+        yield
+    finally:
+        _KEEP_UNCHANGED.reset(token)
+
+
+def same_content(a: str | os.PathLike, b: str | os.PathLike, rtol: float = 1e-6) -> bool:
+    """Two result files with the same variables, coordinates and attributes (but for
+    VOLATILE_ATTRS), numbers equal to `rtol`: a fit re-run on another machine differs in the
+    ninth digit (its optimiser's and BLAS's rounding), which is not a moved value."""
+    with xr.open_dataset(a, engine=ENGINE) as x, xr.open_dataset(b, engine=ENGINE) as y:
+        x, y = x.load(), y.load()
+    if not _same_attrs(*({k: v for k, v in d.attrs.items() if k not in VOLATILE_ATTRS}
+                         for d in (x, y))):
+        return False
+    if set(x.variables) != set(y.variables):
+        return False
+    for name, u in x.variables.items():
+        v = y.variables[name]
+        if u.dims != v.dims or u.shape != v.shape or not _same_attrs(u.attrs, v.attrs):
+            return False
+        if np.issubdtype(u.dtype, np.number) and np.issubdtype(v.dtype, np.number):
+            if not np.allclose(u.values, v.values, rtol=rtol, atol=0.0, equal_nan=True):
+                return False
+        elif not np.array_equal(u.values, v.values):
+            return False
+    return True
+
+
+def _same_attrs(a: dict, b: dict) -> bool:
+    """Attribute dictionaries equal, array-valued attributes (flag_values) element-wise."""
+    return a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> None:
     """Write a self-describing dataset atomically (see atomic_path), in CF (see to_cf)."""
     missing = check_self_describing(ds)
@@ -241,8 +288,18 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> None:
         ds = to_cf(ds)
     except ValueError as exc:
         raise ValueError(f"refusing to write {path}: {exc}") from None
-    with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine=ENGINE)
+    keep = _KEEP_UNCHANGED.get() and Path(path).exists()
+    try:
+        with atomic_path(path) as tmp:
+            ds.to_netcdf(tmp, engine=ENGINE)
+            if keep and same_content(tmp, path):
+                raise _Unchanged   # nothing moved: the old file (and its provenance) stays
+    except _Unchanged:
+        pass
+
+
+class _Unchanged(Exception):
+    """write_dataset's new file equals the old one (keeping_unchanged_files)."""
 
 
 def open_dataset(path: str | os.PathLike, stage: str | None = None,
