@@ -137,6 +137,21 @@ def test_momentum_balance_takes_the_error_that_covers_another_realisation():
         "within 3%")
 
 
+def test_the_band_budget_shows_the_error_that_covers_another_realisation():
+    # the walls' share of the band's weight with the fit file's reported error (seed-level
+    # variance model) where there is one; the profile's own (2 seeds x 3 windows) otherwise
+    prof = profile(44)
+    prof["budget_wall"], prof["budget_wall_se"] = ((), -0.968), ((), 0.004)
+    prof["budget_closure"] = ((), 1e-9)
+    prof["cut_sigma_x_lower"], prof["cut_sigma_x_upper"] = ((), 71.0), ((), 70.4)
+    assert "0.968 ± 0.004" in claims.band_budget([prof]).verdict
+    f = fit(44)
+    f["budget_wall_err"] = ((), 0.021)
+    row = claims.band_budget([prof], {(44.0, 0.0, "free"): f})
+    assert "0.968 ± 0.021" in row.verdict and "+0.60 ρgd" in row.verdict
+    assert row.ours == pytest.approx(0.032)
+
+
 def test_wall_slip_refuses_an_unsteady_profile_and_reports_missing_variants():
     fby = {(16.0, 0.0, "free"): fit(16, uw=0.57)}
     assert claims.wall_slip(fby, 16.0, "free").verdict.startswith("agrees")

@@ -220,6 +220,8 @@ def test_reported_values_are_what_the_fit_file_reports():
     prof = open_dataset(ROOT / "studies/widths/profiles/w10_t0_lid_free.nc")
     f = open_dataset(ROOT / "studies/widths/fits/w10_t0_lid_free.nc")
     got = fits.reported_values(prof, cfg["fit"], None)
+    # to 1e-6: the committed file was fitted on another machine, whose optimiser and BLAS
+    # round differently in the ninth digit (seen on 2026-12-21)
     for q in ("beta", "delta_10", "u_inf", "momentum_balance"):
-        assert got[q] == (float(f[q]), float(f[q + "_err"]))
-    assert got["u_wall"][1] == float(f["u_wall_err"])
+        assert got[q] == pytest.approx((float(f[q]), float(f[q + "_err"])), rel=1e-6)
+    assert got["u_wall"][1] == pytest.approx(float(f["u_wall_err"]), rel=1e-6)

@@ -2,8 +2,7 @@
 import pytest
 from chuteflow import pack
 from chuteflow.config import simulate_runtime_minutes
-from chuteflow.scene import (SceneError, Scene, own_margin_widths, packing_id,
-                             parse_packing_id)
+from chuteflow.scene import Scene, SceneError, own_margin_widths, packing_id, parse_packing_id
 from conftest import copy_workflow, dry_run_outputs
 
 SCENES = {"blocked_margin_widths": 1.0}

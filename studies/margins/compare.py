@@ -35,8 +35,8 @@ QUANTITIES = (
     ("U∞ (V)", lambda f: (float(f["u_inf"]), float(f["u_inf_err"]))),
     ("momentum balance (%)", lambda f: (100 * float(f["momentum_balance"]),
                                         100 * float(f["momentum_balance_err"]))),
-    ("walls carry (of the band's weight)", lambda f: (-float(f["budget_wall"]),
-                                                      float(f["budget_wall_se"]))),
+    ("walls carry (of the band's weight)", lambda f: (-float(f["budget_wall"]), float(
+        f["budget_wall_err"] if "budget_wall_err" in f else f["budget_wall_se"]))),
     ("σ_x lower / upper cut − 1 (%)", lambda f: (100 * float(f["band_sigma_x_change"]),
                                                  100 * float(f["band_sigma_x_change_se"]))),
 )

@@ -21,15 +21,15 @@ def _within_tol(m: float, se: float, tol: float) -> str:
     return "exceeds" if abs(m) - 2 * se > tol else "undecided"
 
 
-def _balance_error(p, fby: dict) -> float:
-    """The reported error of a profile's momentum balance: its fit file's `momentum_balance_err`
-    (the largest of bootstrap, between-seed and seed-level variance model: what another
+def _reported_error(p, fby: dict, q: str = "momentum_balance") -> float:
+    """The reported error of a profile's quantity `q`: its fit file's `{q}_err` (the
+    largest of bootstrap, between-seed and seed-level variance model: what another
     realisation gives) where the fit has one, else the profile's own standard error (windows
     and the seeds run, which a 2-seed run understates)."""
-    errs = [float(p["momentum_balance_se"])]
+    errs = [float(p[f"{q}_se"])]
     f = fby.get(scene_key(p))
-    if f is not None and "momentum_balance_err" in f:
-        errs.append(float(f["momentum_balance_err"]))
+    if f is not None and f"{q}_err" in f:
+        errs.append(float(f[f"{q}_err"]))
     finite = [e for e in errs if math.isfinite(e)]
     return max(finite) if finite else math.nan
 
@@ -42,7 +42,7 @@ def momentum_vertical(profs, fby: dict | None = None) -> Claim:
                   key=lambda q: (q.attrs["width"], q.attrs["variant"]))
     worst = max(vert, key=lambda p: abs(float(p["momentum_balance"])))
     err = abs(float(worst["momentum_balance"]))
-    mb = {label(p): (float(p["momentum_balance"]), _balance_error(p, fby)) for p in vert}
+    mb = {label(p): (float(p["momentum_balance"]), _reported_error(p, fby)) for p in vert}
     state = {k: _within_tol(m, se, MOMENTUM_TOL) for k, (m, se) in mb.items()}
     bad = [k for k, v in state.items() if v == "exceeds"]
     open_ = [k for k, v in state.items() if v == "undecided"]
@@ -57,16 +57,19 @@ def momentum_vertical(profs, fby: dict | None = None) -> Claim:
                      f"{k.replace('2b = ', '2b=')}: {m:+.3f}±{se:.3f}" for k, (m, se) in mb.items()))
 
 
-def band_budget(profs) -> Claim | None:
+def band_budget(profs, fby: dict | None = None) -> Claim | None:
     """The band's force budget in the vertical bins, from its contacts: the share of its
-    weight the walls carry (1: uniform band), the cut that carries the rest, the closure."""
+    weight the walls carry (1: uniform band) with its reported error (`fby`: the fit files
+    by scene key; the profile's own error where a fit has none), the cut that carries the
+    rest, the closure."""
+    fby = fby or {}
     vert = sorted((p for p in profs if float(p.attrs["tilt_deg"]) == 0 and "budget_wall" in p),
                   key=lambda q: (q.attrs["width"], q.attrs["variant"]))
     if not vert:
         return None
     parts, worst = [], 0.0
     for p in vert:
-        f, se = -float(p["budget_wall"]), float(p["budget_wall_se"])
+        f, se = -float(p["budget_wall"]), _reported_error(p, fby, "budget_wall")
         worst = max(worst, abs(f - 1.0))
         cut = float(p["cut_sigma_x_lower"]) - float(p["cut_sigma_x_upper"])
         parts.append(f"{label(p)}: {f:.3f} ± {se:.3f} (lower − upper cut σ_x {cut:+.2f} ρgd)")

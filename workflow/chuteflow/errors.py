@@ -27,7 +27,8 @@ from .shearzone import FitError, fit_shear_zone
 
 # quantities with a seed-level variance: from the shear-zone fit and from the profile
 FIT_QUANTITIES = ("beta", "delta_10", "delta_e", "u_wall", "u_inf")
-PROFILE_QUANTITIES = ("momentum_balance",)
+# budget_wall: the (signed) share of the band's weight its walls carry, from its contacts
+PROFILE_QUANTITIES = ("momentum_balance", "budget_wall")
 QUANTITIES = FIT_QUANTITIES + PROFILE_QUANTITIES
 
 
@@ -65,6 +66,8 @@ def per_seed_values(prof: xr.Dataset, p_fit: dict, wall_exclusion: float,
                             p_fit.get("smooth_bins", 5))
     seeds = prof["seed"].values
     mb = window_balance(prof, wall_exclusion)
+    bw = (prof["budget_wall_window"].values if "budget_wall_window" in prof
+          else np.full(len(seeds), np.nan))   # profiles from before the band's budget
     out = {"seed": [], "n_windows": [], **{q: [] for q in QUANTITIES},
            **{q + "_windows": [] for q in QUANTITIES}}
     for s in np.unique(seeds):
@@ -78,9 +81,10 @@ def per_seed_values(prof: xr.Dataset, p_fit: dict, wall_exclusion: float,
         for q in FIT_QUANTITIES:
             out[q].append(vals[q])
             out[q + "_windows"].append([w[q] for w in win])
-        out["momentum_balance"].append(float(np.mean(mb[rows])))
-        out["momentum_balance_windows"].append([float(np.mean(np.delete(mb[rows], i)))
-                                                for i in range(len(rows))])
+        for q, per_window in (("momentum_balance", mb), ("budget_wall", bw)):
+            out[q].append(float(np.mean(per_window[rows])))
+            out[q + "_windows"].append([float(np.mean(np.delete(per_window[rows], i)))
+                                        for i in range(len(rows))])
     return out
 
 
@@ -129,7 +133,7 @@ def variance_dataset(by_width: dict, provenance_note: str) -> xr.Dataset:
                                                 for w in widths]), ("width",), "1",
                                       "mean measured windows per seed")}
     for q in QUANTITIES:
-        unit = "1" if q in ("u_wall", "u_inf", "momentum_balance") else "d"
+        unit = "1" if q in ("u_wall", "u_inf") + PROFILE_QUANTITIES else "d"
         for key, long_name in (("mean", "mean of the per-seed values"),
                                ("sigma_s", "seed-level standard deviation (beyond windows)"),
                                ("sigma_w", "single-window standard deviation within a seed"),
@@ -148,7 +152,7 @@ def model_se_for(var_ds: xr.Dataset | None, width: float, q: str, n_seeds: int,
                  n_windows: float) -> float:
     """The error the seed-level variance implies for (width, quantity); NaN if the study
     has no such width."""
-    if var_ds is None:
+    if var_ds is None or f"{q}_sigma_s" not in var_ds:   # (a file from before q had one)
         return math.nan
     w = var_ds["width"].values
     i = np.nonzero(np.isclose(w, width))[0]

@@ -234,7 +234,8 @@ def fit_dataset(prof, res: dict, p: dict, seed_variance=None, group: str = "") -
 
 
 # Quantities whose reported error covers another realisation (chuteflow.errors)
-ERROR_QUANTITIES = ("beta", "delta_10", "delta_e", "u_wall", "u_inf", "momentum_balance")
+ERROR_QUANTITIES = ("beta", "delta_10", "delta_e", "u_wall", "u_inf", "momentum_balance",
+                    "budget_wall")
 MIN_SEEDS_FOR_SEED_SE = 6   # fewer seeds: the between-seed scatter itself is too uncertain
 
 
@@ -254,9 +255,12 @@ def _error_model_variables(prof, res: dict, p: dict, var_ds=None) -> dict:
                u_wall_se=0.5 * math.hypot(res["u_wall_lower_se"], res["u_wall_upper_se"]),
                momentum_balance=float(prof["momentum_balance"]),
                momentum_balance_se=float(prof["momentum_balance_se"]))
-    unit = {"u_wall": "1", "u_inf": "1", "momentum_balance": "1"}
+    if "budget_wall" in prof:
+        res.update(budget_wall=float(prof["budget_wall"]),
+                   budget_wall_se=float(prof["budget_wall_se"]))
+    unit = {"u_wall": "1", "u_inf": "1", "momentum_balance": "1", "budget_wall": "1"}
     out = {"_seeds": np.array(vals["seed"], np.int32)}
-    for q in ERROR_QUANTITIES:
+    for q in (q for q in ERROR_QUANTITIES if q in res):
         u = unit.get(q, "d")
         per = np.array(vals[q], float)
         se_seeds = (float(np.nanstd(per, ddof=1) / math.sqrt(np.isfinite(per).sum()))
@@ -276,6 +280,14 @@ def _error_model_variables(prof, res: dict, p: dict, var_ds=None) -> dict:
                                    "(d tau/dy)/cos theta - 1 (from the profile)"})
             out[q + "_se"] = ((), res[q + "_se"], {"units": u, "long_name":
                                                    "standard error of momentum_balance (profile)"})
+    out.update(_band_variables(prof))
+    return out
+
+
+def _band_variables(prof) -> dict:
+    """The band along the flow: sigma_x at its lower over its upper cut (per window, errors
+    from seeds) and its force budget, as the profile has them."""
+    out = {}
     if "cut_sigma_x_lower_window" in prof:
         # uniformity of the band along the flow: sigma_x at its lower (plate-side) cut over
         # its upper cut, minus 1 (0 in a uniform band), per window, errors from seeds
@@ -342,8 +354,10 @@ def beta_vs_width(fits: list[xr.Dataset]) -> xr.Dataset:
                           "wall slip velocity over plate speed"),
             "u_wall_se": var(0.5 * np.hypot(get("u_wall_lower_se"), get("u_wall_upper_se")),
                              ("width",), "1", "bootstrap sd of u_wall (walls independent)"),
-            **{f"{q}_{k}": var(get(f"{q}_{k}"), ("width",), "1" if q in
-                               ("u_wall", "u_inf", "momentum_balance") else "d", f"{q}: {what}")
+            **{f"{q}_{k}": var(get(f"{q}_{k}") if all(f"{q}_{k}" in f for f in fits)
+                               else np.full(len(fits), np.nan), ("width",), "1" if q in
+                               ("u_wall", "u_inf", "momentum_balance", "budget_wall") else "d",
+                               f"{q}: {what}")
                for q in ERROR_QUANTITIES for k, what in (
                    ("err", "reported standard error (largest of bootstrap, seeds, model)"),
                    ("se_seeds", "between-seed standard error (>= 6 seeds)"),

@@ -34,13 +34,17 @@ def widths_table(folder: str | Path) -> str:
     for i, w in enumerate(d["width"].values):
         def g(k, i=i):
             return float(d[k].values[i]) if k in d else math.nan
+
+        def g_err(q, i=i):   # the reported error; the profile's where a file has none
+            e = g(q + "_err", i)
+            return e if math.isfinite(e) else g(q + "_se", i)
         n, m = int(d["n_seeds"].values[i]), int(d["n_windows"].values[i])
         rows.append(
             f"| {w:g} | {n} × {m / max(n, 1):.0f} | {_pm(g('beta'), g('beta_err'))} | "
             f"{_pm(g('delta_10'), g('delta_10_err'))} | {_pm(g('u_wall'), g('u_wall_err'), '.3f')} | "
             f"{_pm(g('u_inf'), g('u_inf_err'), '.3f')} | "
             f"{_pm(g('momentum_balance'), g('momentum_balance_err'), '+.1f', 100.0)} | "
-            f"{_pm(-g('budget_wall'), g('budget_wall_se'), '.3f')} | "
+            f"{_pm(-g('budget_wall'), g_err('budget_wall'), '.3f')} | "
             f"{_pm(g('band_sigma_x_change'), g('band_sigma_x_change_se'), '+.1f', 100.0)} | "
             f"{g('chi2_per_dof_noise'):.1f} |")
     return "\n".join(rows) + "\n"
