@@ -2,6 +2,7 @@
 
     python studies/widths/collect.py RESULTS [--config config/config.yaml --overlay config/widths.yaml]
         [--out studies/widths] [--full-column studies/full_column] [--blocked studies/blocked]
+        [--lammps studies/lammps] [--lammps-full studies/lammps/full_column]
 
 For every finished run RESULTS/runs/w*_t0_lid_free_s*.nc without one yet, the per-window
 coarse-grained profile of that run (the profile stage's `coarse_grain_run`, current code)
@@ -78,9 +79,10 @@ def collect_runs(results: Path, cfg: dict, out: Path,
     return new
 
 
-def assemble(cfg: dict, out: Path, full_fits: list[str] = (), seed_variance=None,
-             blocked_fits: list[str] = ()) -> dict:
-    """Group profiles, fits, beta_vs_width, seed variance and the split-half check."""
+def assemble(cfg: dict, out: Path, series: dict | None = None, seed_variance=None) -> dict:
+    """Group profiles, fits, beta_vs_width, seed variance and the split-half check; Fig. 6
+    draws `series` (fig_beta's inputs `full`, `blocked`, `lammps`, `lammps_full`: lists of
+    fit files) beside the campaign."""
     groups: dict[str, list[Path]] = {}
     for f in sorted((out / "windows").glob("*.nc")):
         groups.setdefault(f.stem.rsplit("_s", 1)[0], []).append(f)
@@ -98,7 +100,7 @@ def assemble(cfg: dict, out: Path, full_fits: list[str] = (), seed_variance=None
         fit_stage.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
         (out / "figures").mkdir(exist_ok=True)
         figures.make("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc"),
-                                    "full": list(full_fits), "blocked": list(blocked_fits)},
+                                    **(series or {})},
                      [str(out / "figures" / "fig06_beta.png")], {"dpi": 130})
         figures.make("fig_column", {"profiles": prof_paths},
                      [str(out / "figures" / "fig_column.png")], {"dpi": 110})
@@ -249,22 +251,23 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=HERE)
     ap.add_argument("--seed-variance", type=Path, default=None,
                     help="fit errors from this campaign's seed-level variance (few seeds)")
-    ap.add_argument("--full-column", type=Path, default=None,
-                    help="a folder with fits/ of free-surface columns, drawn beside the lid "
-                         "scene in Fig. 6 (studies/full_column)")
-    ap.add_argument("--blocked", type=Path, default=None,
-                    help="a folder with fits/ of rotation-blocked scenes, drawn in Fig. 6 "
-                         "(studies/blocked)")
+    for flag, what in (("--full-column", "free-surface columns (studies/full_column)"),
+                       ("--blocked", "rotation-blocked scenes (studies/blocked)"),
+                       ("--lammps", "LAMMPS lid scenes (studies/lammps)"),
+                       ("--lammps-full", "LAMMPS free-surface columns (studies/lammps/full_column)")):
+        ap.add_argument(flag, type=Path, default=None,
+                        help=f"a folder with fits/ of {what}, drawn beside the campaign in Fig. 6")
     a = ap.parse_args(argv)
     cfg = load_config(a.config, *a.overlay)
 
     def fits_in(folder):
         return sorted(str(f) for f in (folder / "fits").glob("w*.nc")) if folder else []
 
+    series = {"full": fits_in(a.full_column), "blocked": fits_in(a.blocked),
+              "lammps": fits_in(a.lammps), "lammps_full": fits_in(a.lammps_full)}
     with keeping_unchanged_files():   # a re-collect rewrites only what moved
         new = collect_runs(a.results, cfg, a.out)
-        seeds = assemble(cfg, a.out, fits_in(a.full_column), a.seed_variance,
-                         fits_in(a.blocked))
+        seeds = assemble(cfg, a.out, series, a.seed_variance)
     print(f"collected {len(new)} new runs; groups: "
           + ", ".join(f"{g} ({len(s)} seeds)" for g, s in seeds.items()))
     return 0

@@ -56,7 +56,8 @@ def fig_velocity(inp, outputs, cfg):
 def fig_beta(inp, outputs, cfg):
     """Fig. 6: shear-zone thickness against bin width; both series with the same kind of
     interval (±2 reported standard errors, which cover another realisation), the full
-    column beside the lid scene where it was run, and the rotation-blocked point."""
+    column beside the lid scene where it was run, the rotation-blocked point and LAMMPS' runs
+    (inputs `full`, `blocked`, `lammps`, `lammps_full`: fit files, any of them absent)."""
     d = open_dataset(inp["beta"], stage="fit")
     w = d["width"].values
     beta = d["beta"].values
@@ -79,10 +80,14 @@ def fig_beta(inp, outputs, cfg):
         ax.errorbar(w + 0.8, d["delta_10"].values / scale, yerr=2 * e10 / scale,
                     fmt="s", color="C3", mfc="none", ms=4, capsize=2,
                     label="δ₁₀ / 0.68, shape-free")
-    for extra, style, lab in ((inp.get("full"), dict(fmt="D", color="C2", ms=5),
-                               "β, free-surface column"),
-                              (inp.get("blocked"), dict(fmt="^", color="C4", ms=5),
-                               "β, rotation blocked")):
+    # other series beside the lid scene's, each shifted off its width so the bars stay apart
+    for extra, style, lab, dx in (
+            (inp.get("full"), dict(fmt="D", color="C2", ms=5), "β, free-surface column", -0.8),
+            (inp.get("blocked"), dict(fmt="^", color="C4", ms=5), "β, rotation blocked", -0.8),
+            (inp.get("lammps"), dict(fmt="v", color="C5", ms=5),
+             "β, LAMMPS (soft contacts), lid scene", -1.6),
+            (inp.get("lammps_full"), dict(fmt="P", color="C6", ms=5),
+             "β, LAMMPS, free-surface column", -2.4)):
         series = [open_dataset(p, stage="fit")
                   for p in ([extra] if isinstance(extra, str) else (extra or []))]
         if series and "band_h_lo" in series[0].attrs:   # how far from the plate its band sat
@@ -94,7 +99,7 @@ def fig_beta(inp, outputs, cfg):
                     + f" seed{'s' * (n_s[-1] > 1)})")
         for f in series:
             e = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
-            ax.errorbar(float(f.attrs["width"]) - 0.8, float(f["beta"]), yerr=2 * e,
+            ax.errorbar(float(f.attrs["width"]) + dx, float(f["beta"]), yerr=2 * e,
                         mfc="none", capsize=2, label=lab, **style)
             lab = None
     for i in np.nonzero(d["merged"].values)[0]:
@@ -108,7 +113,12 @@ def fig_beta(inp, outputs, cfg):
     ax.set_xlim(0, max(50, w.max() + 5))
     top = np.nanmax(beta + 2 * err) if np.isfinite(beta + 2 * err).any() else 10
     ax.set_ylim(0, max(12, top + 1))
-    ax.legend(loc="upper left", fontsize=6, framealpha=0.9)   # the data rise to the right
+    n_series = len(ax.get_legend_handles_labels()[1])
+    if n_series > 5:   # many series: the legend beside the axes, off the data
+        fig.set_size_inches(7.2, 3.1)   # (the layout engine makes room for it)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=6, frameon=False)
+    else:
+        ax.legend(loc="upper left", fontsize=6, framealpha=0.9)   # the data rise to the right
     ax.set_title("β against 2b (cf. paper Fig. 6); bars: ±2 standard errors", fontsize=8)
     save(fig, outputs, cfg["dpi"])
 
