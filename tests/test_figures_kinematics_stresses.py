@@ -50,3 +50,30 @@ def test_fig7_marks_the_claims_tables_wall_layer():
     assert round(b - layer, 6) in xs and round(-(b - layer), 6) in xs
     assert any("claims table" in t.get_text() for t in ax.texts)
     plt.close(fig)
+
+
+def test_fig6_draws_every_series_beside_the_campaign(tmp_path, monkeypatch):
+    # the committed Fig. 6: the campaign, the free column, the blocked point and LAMMPS'
+    # lid and free columns; with that many series the legend moves off the axes
+    lam = sorted(str(p) for p in (ROOT / "studies/lammps/fits").glob("w*.nc"))
+    lam_full = sorted(str(p) for p in (ROOT / "studies/lammps/full_column/fits").glob("w*.nc"))
+    full = sorted(str(p) for p in (ROOT / "studies/full_column/fits").glob("w*.nc"))
+    beta = str(ROOT / "studies/margins/fits/beta_vs_width.nc")
+    import matplotlib.pyplot as plt
+    seen = {}
+    real_save = kinematics.save
+
+    def keep(fig, outputs, dpi):
+        ax = fig.axes[0]
+        seen["labels"] = ax.get_legend_handles_labels()[1]
+        seen["outside"] = ax.get_legend().get_bbox_to_anchor().x0 > ax.bbox.x1 - 1
+        real_save(fig, outputs, dpi)
+
+    monkeypatch.setattr(kinematics, "save", keep)
+    out = tmp_path / "fig06.png"
+    figures.make("fig06_beta", {"beta": beta, "full": full, "lammps": lam,
+                                "lammps_full": lam_full}, [str(out)], {"dpi": 40})
+    plt.close("all")
+    assert any("LAMMPS (soft contacts), lid scene" in lab for lab in seen["labels"])
+    assert any("LAMMPS, free-surface column" in lab for lab in seen["labels"])
+    assert seen["outside"] and out.stat().st_size > 1000
