@@ -149,7 +149,7 @@ def test_the_band_budget_shows_the_error_that_covers_another_realisation():
     f["budget_wall_err"] = ((), 0.021)
     row = claims.band_budget([prof], {(44.0, 0.0, "free"): f})
     assert "0.968 ± 0.021" in row.verdict and "+0.60 ρgd" in row.verdict
-    assert row.ours == pytest.approx(0.032)
+    assert row.ours == pytest.approx(0.032) and row.uncertainty == pytest.approx(0.021)
 
 
 def test_wall_slip_refuses_an_unsteady_profile_and_reports_missing_variants():

@@ -31,6 +31,9 @@ BAD = [  # (dotted key, bad value, text the message must contain)
     ("simulate.plate_speed", "fast", "plate_speed"),                  # wrong types
     ("simulate.numerics.iterations", 2.5, "iterations"),
     ("scenes.seeds", "1", "seeds"),
+    ("scenes.blocked_margin_widths", -1.0, "blocked_margin_widths"),
+    ("scenes.blocked_margin_widths", 1e-5, "blocked_margin_widths"),   # no packing name
+    ("scenes.blocked_margin_widths", 1.2345678, "blocked_margin_widths"),
     ("profile.allow_unsteady", "no", "allow_unsteady"),
     ("scenes.widths", [-16], "widths"),                               # out of range
     ("scenes.widths", [2], "widths"),

@@ -67,15 +67,16 @@ def band_budget(profs, fby: dict | None = None) -> Claim | None:
                   key=lambda q: (q.attrs["width"], q.attrs["variant"]))
     if not vert:
         return None
-    parts, worst = [], 0.0
+    parts, worst, worst_se = [], 0.0, math.nan
     for p in vert:
         f, se = -float(p["budget_wall"]), _reported_error(p, fby, "budget_wall")
-        worst = max(worst, abs(f - 1.0))
+        if abs(f - 1.0) >= worst:
+            worst, worst_se = abs(f - 1.0), se
         cut = float(p["cut_sigma_x_lower"]) - float(p["cut_sigma_x_upper"])
         parts.append(f"{label(p)}: {f:.3f} ± {se:.3f} (lower − upper cut σ_x {cut:+.2f} ρgd)")
     closure = max(abs(float(p["budget_closure"])) for p in vert)
     return Claim("band force budget, vertical bins: share of the band's weight the walls carry",
-                 "1 (saturated column, eq. 2)", worst, math.nan,
+                 "1 (saturated column, eq. 2)", worst, worst_se,
                  "; ".join(parts) + f"; budget closes to {closure:.1e} of the weight")
 
 

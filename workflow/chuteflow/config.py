@@ -5,6 +5,7 @@ import ast
 import functools
 import hashlib
 import math
+import re
 from pathlib import Path
 
 from .scene import Scene, fmt_num, scenes_from_config
@@ -145,6 +146,11 @@ def check(config: dict) -> None:
                 raise ConfigError(
                     f"scenes.{key}: width 2b = {w:g} is impossible geometry — it must be at "
                     f"least 3 large grains (3 x physics.grain_diameters max = {3 * d_large:g})")
+    m = sc.get("blocked_margin_widths")
+    if m is not None and not re.fullmatch(r"\d+(\.\d+)?", fmt_num(m)) or (
+            m is not None and float(fmt_num(m)) != float(m)):
+        raise ConfigError(f"scenes.blocked_margin_widths = {m!r} must be a plain decimal "
+                          "(e.g. 1 or 1.5): it names the blocked scene's packings")
     if sc.get("tilts") and sc["tilt_width"] < 3 * d_large:
         raise ConfigError(f"scenes.tilt_width = {sc['tilt_width']:g} must be >= {3 * d_large:g}")
     d = ph["grain_diameters"]

@@ -260,7 +260,7 @@ def _error_model_variables(prof, res: dict, p: dict, var_ds=None) -> dict:
                    budget_wall_se=float(prof["budget_wall_se"]))
     unit = {"u_wall": "1", "u_inf": "1", "momentum_balance": "1", "budget_wall": "1"}
     out = {"_seeds": np.array(vals["seed"], np.int32)}
-    for q in (q for q in ERROR_QUANTITIES if q in res):
+    for q in (q for q in ERROR_QUANTITIES if q != "budget_wall" or q in res):
         u = unit.get(q, "d")
         per = np.array(vals[q], float)
         se_seeds = (float(np.nanstd(per, ddof=1) / math.sqrt(np.isfinite(per).sum()))
@@ -354,8 +354,10 @@ def beta_vs_width(fits: list[xr.Dataset]) -> xr.Dataset:
                           "wall slip velocity over plate speed"),
             "u_wall_se": var(0.5 * np.hypot(get("u_wall_lower_se"), get("u_wall_upper_se")),
                              ("width",), "1", "bootstrap sd of u_wall (walls independent)"),
-            **{f"{q}_{k}": var(get(f"{q}_{k}") if all(f"{q}_{k}" in f for f in fits)
-                               else np.full(len(fits), np.nan), ("width",), "1" if q in
+            **{f"{q}_{k}": var(get(f"{q}_{k}") if q != "budget_wall" else
+                               np.array([float(f[f"{q}_{k}"]) if f"{q}_{k}" in f else np.nan
+                                         for f in fits]),   # (fits from before it had one)
+                               ("width",), "1" if q in
                                ("u_wall", "u_inf", "momentum_balance", "budget_wall") else "d",
                                f"{q}: {what}")
                for q in ERROR_QUANTITIES for k, what in (

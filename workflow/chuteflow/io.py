@@ -255,8 +255,11 @@ def same_content(a: str | os.PathLike, b: str | os.PathLike, rtol: float = 1e-6)
     """Two result files with the same variables, coordinates and attributes (but for
     VOLATILE_ATTRS), numbers equal to `rtol`: a fit re-run on another machine differs in the
     ninth digit (its optimiser's and BLAS's rounding), which is not a moved value."""
-    with xr.open_dataset(a, engine=ENGINE) as x, xr.open_dataset(b, engine=ENGINE) as y:
-        x, y = x.load(), y.load()
+    try:
+        with xr.open_dataset(a, engine=ENGINE) as x, xr.open_dataset(b, engine=ENGINE) as y:
+            x, y = x.load(), y.load()
+    except Exception:  # noqa: BLE001 - an unreadable old file is replaced, never kept
+        return False
     if not _same_attrs(*({k: v for k, v in d.attrs.items() if k not in VOLATILE_ATTRS}
                          for d in (x, y))):
         return False
@@ -264,9 +267,10 @@ def same_content(a: str | os.PathLike, b: str | os.PathLike, rtol: float = 1e-6)
         return False
     for name, u in x.variables.items():
         v = y.variables[name]
-        if u.dims != v.dims or u.shape != v.shape or not _same_attrs(u.attrs, v.attrs):
+        if (u.dims != v.dims or u.shape != v.shape or u.dtype != v.dtype
+                or not _same_attrs(u.attrs, v.attrs)):
             return False
-        if np.issubdtype(u.dtype, np.number) and np.issubdtype(v.dtype, np.number):
+        if np.issubdtype(u.dtype, np.inexact):   # floats to rtol; counts and flags exactly
             if not np.allclose(u.values, v.values, rtol=rtol, atol=0.0, equal_nan=True):
                 return False
         elif not np.array_equal(u.values, v.values):
@@ -276,7 +280,12 @@ def same_content(a: str | os.PathLike, b: str | os.PathLike, rtol: float = 1e-6)
 
 def _same_attrs(a: dict, b: dict) -> bool:
     """Attribute dictionaries equal, array-valued attributes (flag_values) element-wise."""
-    return a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    def same(x, y):
+        try:
+            return bool(np.array_equal(x, y, equal_nan=True))
+        except TypeError:   # strings: equal_nan does not apply
+            return bool(np.array_equal(x, y))
+    return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
 
 
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> None:

@@ -74,7 +74,8 @@ class Scene:
 
     @property
     def packing_id(self) -> str:
-        """The packing is shared by every tilt and variant of a width, column and seed."""
+        """The packing shared by every tilt and variant of a width, column and seed (a scene
+        with margins of its own has its own: `packing_id` below)."""
         return f"w{fmt_num(self.width)}_{self.column}_s{self.seed}"
 
     @property

@@ -80,7 +80,32 @@ def fig_beta(inp, outputs, cfg):
         ax.errorbar(w + 0.8, d["delta_10"].values / scale, yerr=2 * e10 / scale,
                     fmt="s", color="C3", mfc="none", ms=4, capsize=2,
                     label="δ₁₀ / 0.68, shape-free")
-    # other series beside the lid scene's, each shifted off its width so the bars stay apart
+    _other_series(ax, inp)
+    for i in np.nonzero(d["merged"].values)[0]:
+        ax.annotate("layers merge", (w[i], beta[i]), textcoords="offset points",
+                    xytext=(5, 8), fontsize=7)
+    ax.axhline(paper.BETA, color="C0", ls="--", lw=1, label=f"paper, experiment: ≈ {paper.BETA:g} d")
+    ax.axhline(paper.BETA_NEDDERMAN, color="C1", ls=":", lw=1,
+               label=f"Nedderman & Laohakul: ≈ {paper.BETA_NEDDERMAN:g} d")
+    ax.set_xlabel("bin width 2b (d)")
+    ax.set_ylabel("shear-zone thickness β (d)")
+    ax.set_xlim(0, max(50, w.max() + 5))
+    top = np.nanmax(beta + 2 * err) if np.isfinite(beta + 2 * err).any() else 10
+    ax.set_ylim(0, max(12, top + 1))
+    n_series = len(ax.get_legend_handles_labels()[1])
+    if n_series > 5:   # many series: the legend beside the axes, off the data
+        fig.set_size_inches(7.2, 3.1)   # (the layout engine makes room for it)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=6, frameon=False)
+    else:
+        ax.legend(loc="upper left", fontsize=6, framealpha=0.9)   # the data rise to the right
+    ax.set_title("β against 2b (cf. paper Fig. 6); bars: ±2 standard errors", fontsize=8)
+    save(fig, outputs, cfg["dpi"])
+
+
+def _other_series(ax, inp) -> None:
+    """Fig. 6's other series beside the lid scene's (fit files: the free-surface column, the
+    rotation-blocked bin, LAMMPS' lid scenes and free columns), each shifted off its width so
+    the bars stay apart, labelled with its band's place and its seeds."""
     for extra, style, lab, dx in (
             (inp.get("full"), dict(fmt="D", color="C2", ms=5), "β, free-surface column", -0.8),
             (inp.get("blocked"), dict(fmt="^", color="C4", ms=5), "β, rotation blocked", -0.8),
@@ -102,25 +127,6 @@ def fig_beta(inp, outputs, cfg):
             ax.errorbar(float(f.attrs["width"]) + dx, float(f["beta"]), yerr=2 * e,
                         mfc="none", capsize=2, label=lab, **style)
             lab = None
-    for i in np.nonzero(d["merged"].values)[0]:
-        ax.annotate("layers merge", (w[i], beta[i]), textcoords="offset points",
-                    xytext=(5, 8), fontsize=7)
-    ax.axhline(paper.BETA, color="C0", ls="--", lw=1, label=f"paper, experiment: ≈ {paper.BETA:g} d")
-    ax.axhline(paper.BETA_NEDDERMAN, color="C1", ls=":", lw=1,
-               label=f"Nedderman & Laohakul: ≈ {paper.BETA_NEDDERMAN:g} d")
-    ax.set_xlabel("bin width 2b (d)")
-    ax.set_ylabel("shear-zone thickness β (d)")
-    ax.set_xlim(0, max(50, w.max() + 5))
-    top = np.nanmax(beta + 2 * err) if np.isfinite(beta + 2 * err).any() else 10
-    ax.set_ylim(0, max(12, top + 1))
-    n_series = len(ax.get_legend_handles_labels()[1])
-    if n_series > 5:   # many series: the legend beside the axes, off the data
-        fig.set_size_inches(7.2, 3.1)   # (the layout engine makes room for it)
-        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=6, frameon=False)
-    else:
-        ax.legend(loc="upper left", fontsize=6, framealpha=0.9)   # the data rise to the right
-    ax.set_title("β against 2b (cf. paper Fig. 6); bars: ±2 standard errors", fontsize=8)
-    save(fig, outputs, cfg["dpi"])
 
 
 def fig_concentration(inp, outputs, cfg):
