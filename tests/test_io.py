@@ -139,6 +139,13 @@ def test_re_collecting_keeps_a_file_whose_values_did_not_move(tmp_path):
         io.write_dataset(moved, path)
         assert path.read_bytes() != before
         assert float(xr.open_dataset(path)["beta"][1]) == 5.1
+        fitted = _ds()
+        fitted.attrs["alpha"] = 0.344
+        io.write_dataset(fitted, path)
+        fitted.attrs["alpha"] = 0.344 * (1 + 1e-9)   # a fitted attribute's rounding
+        kept = path.read_bytes()
+        io.write_dataset(fitted, path)
+        assert path.read_bytes() == kept
         other = _ds()
         other.attrs["params_json"] = '{"fit": 1}'   # other settings: not the same result
         io.write_dataset(other, path)

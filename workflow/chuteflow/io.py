@@ -278,13 +278,15 @@ def same_content(a: str | os.PathLike, b: str | os.PathLike, rtol: float = 1e-6)
     return True
 
 
-def _same_attrs(a: dict, b: dict) -> bool:
-    """Attribute dictionaries equal, array-valued attributes (flag_values) element-wise."""
+def _same_attrs(a: dict, b: dict, rtol: float = 1e-6) -> bool:
+    """Attribute dictionaries equal: float values (a fitted alpha kept as an attribute) to
+    `rtol`, array values (flag_values) element-wise, the rest exactly."""
     def same(x, y):
-        try:
-            return bool(np.array_equal(x, y, equal_nan=True))
-        except TypeError:   # strings: equal_nan does not apply
-            return bool(np.array_equal(x, y))
+        x, y = np.asarray(x), np.asarray(y)
+        if x.dtype.kind == "f" and y.dtype.kind == "f":
+            return x.shape == y.shape and bool(np.allclose(x, y, rtol=rtol, atol=0.0,
+                                                           equal_nan=True))
+        return bool(np.array_equal(x, y))
     return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
 
 
