@@ -3,7 +3,7 @@ import pytest
 from chuteflow import pack
 from chuteflow.config import simulate_runtime_minutes
 from chuteflow.scene import Scene, SceneError, own_margin_widths, packing_id, parse_packing_id
-from conftest import copy_workflow, dry_run_outputs
+from conftest import copy_workflow, dry_run_outputs, run_snakemake
 
 SCENES = {"blocked_margin_widths": 1.0}
 
@@ -66,3 +66,20 @@ def test_the_blocked_scene_packs_its_own_column_and_free_scenes_keep_theirs(tmp_
     assert packs == {"results/packings/w10_lid_s1.nc", "results/packings/w16_lid_s1.nc",
                      "results/packings/w16_lid_m1_s1.nc"}
     assert "results/runs/w16_t0_lid_blocked_s1.nc" in outs
+
+
+@pytest.mark.workflow
+def test_the_shared_margin_is_no_parameter_of_a_packing_with_its_own(tmp_path):
+    # pack.margin_widths re-packs the packings that use it, not the blocked scene's own
+    wd = copy_workflow(tmp_path)
+    smoke = (wd / "config" / "smoke.yaml").read_text()
+    smoke = smoke.replace("  blocked_widths: []", "  blocked_widths: [8]\n  blocked_margin_widths: 1.0")
+    (wd / "config" / "smoke.yaml").write_text(smoke)
+    packs = ["results/packings/w8_lid_s1.nc", "results/packings/w8_lid_m1_s1.nc"]
+    run_snakemake(wd, *packs, "--configfile", "config/smoke.yaml")   # (targets first)
+    assert dry_run_outputs(wd, *packs, "--configfile", "config/smoke.yaml") == set()
+    (wd / "config" / "smoke.yaml").write_text(smoke.replace("margin_widths: 0.5",
+                                                            "margin_widths: 0.6"))
+    again = dry_run_outputs(wd, *packs, "--configfile", "config/smoke.yaml")
+    assert "results/packings/w8_lid_s1.nc" in again
+    assert "results/packings/w8_lid_m1_s1.nc" not in again

@@ -233,6 +233,17 @@ def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
     return max(30, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))
 
 
+def pack_params(packing_id: str, config: dict) -> dict:
+    """The pack and physics sections one packing is made with: a packing of its own margin
+    (w16_lid_m1_s1) has pack.margin_widths set to it, so that the shared margin is no
+    parameter of it (changing it re-packs only the packings that use it)."""
+    from .scene import parse_packing_id
+
+    _, own = parse_packing_id(packing_id)
+    pk = config["pack"] if own is None else {**config["pack"], "margin_widths": own}
+    return {"pack": pk, "physics": config["physics"]}
+
+
 def lammps_ranks(sim: dict) -> int:
     """MPI ranks of one run with this simulate section: simulate.lammps.ranks (default 1)
     for the LAMMPS engine, always 1 for pymunk."""

@@ -11,6 +11,7 @@ from chuteflow.config import (
     code_version,
     lammps_ranks,
     mpi_launcher,
+    pack_params,
     results_root,
     scene_group,
     simulate_runtime_minutes,
@@ -61,6 +62,12 @@ def params_of(*sections):
 def per_attempt(base):
     """A resource that grows with the attempt: a retried job asks for base x attempt."""
     return lambda wildcards, attempt: base * attempt
+
+
+# --- pack -----------------------------------------------------------------------------
+def pack_rule_params(wildcards):
+    """The pack and physics sections of this packing (its own margin where it has one)."""
+    return pack_params(wildcards.packing, config)
 
 
 # --- simulate -------------------------------------------------------------------------

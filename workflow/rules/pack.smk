@@ -12,7 +12,7 @@ rule pack:
         runtime=per_attempt(15),
         mem_mb=per_attempt(500),
     params:
-        cfg=params_of("pack", "physics"),
+        cfg=pack_rule_params,
         code=code_version("pack"),
     script:
         "../scripts/pack.py"
