@@ -147,8 +147,8 @@ def check(config: dict) -> None:
                     f"scenes.{key}: width 2b = {w:g} is impossible geometry — it must be at "
                     f"least 3 large grains (3 x physics.grain_diameters max = {3 * d_large:g})")
     m = sc.get("blocked_margin_widths")
-    if m is not None and not re.fullmatch(r"\d+(\.\d+)?", fmt_num(m)) or (
-            m is not None and float(fmt_num(m)) != float(m)):
+    if m is not None and not (re.fullmatch(r"\d+(\.\d+)?", fmt_num(m))
+                              and float(fmt_num(m)) == float(m)):
         raise ConfigError(f"scenes.blocked_margin_widths = {m!r} must be a plain decimal "
                           "(e.g. 1 or 1.5): it names the blocked scene's packings")
     if sc.get("tilts") and sc["tilt_width"] < 3 * d_large:
@@ -221,11 +221,10 @@ def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
     packed fraction) times the steps of a run that becomes steady late (min_travel plus
     measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S, twice over; at least 30."""
     from .pack import column_height, grain_count
-    from .scene import own_margin_widths
+    from .scene import packing_id
 
-    pk, ph = config["pack"], config["physics"]
-    own = own_margin_widths(scene, config["scenes"])
-    pk = pk if own is None else {**pk, "margin_widths": own}
+    pk = pack_params(packing_id(scene, config["scenes"]), config)["pack"]
+    ph = config["physics"]
     n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
                     ph["grain_diameters"], ph["fraction_small"])
     travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]

@@ -17,6 +17,7 @@ import numpy as np
 import xarray as xr
 
 from . import dem
+from .config import pack_params
 from .io import provenance, var, write_dataset
 from .scene import Scene, parse_packing_id
 
@@ -174,8 +175,8 @@ def run(packing_id: str, cfg: dict, out_path: str, log=sys.stderr) -> None:
     """I/O edge of the pack stage: make the packing and write it atomically.  A packing id
     with its own margin (w16_lid_m1_s1) packs with pack.margin_widths set to it."""
     t0 = time.perf_counter()
-    scene_like, own_margin = parse_packing_id(packing_id)
-    pack_p = cfg["pack"] if own_margin is None else {**cfg["pack"], "margin_widths": own_margin}
+    scene_like, _ = parse_packing_id(packing_id)
+    pack_p = pack_params(packing_id, cfg)["pack"]
     ds = make_packing(scene_like, pack_p, cfg["physics"], log)
     ds.attrs["title"] = f"chuteflow packing {packing_id}"
     ds.attrs["margin_widths"] = float(pack_p["margin_widths"])
