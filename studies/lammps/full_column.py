@@ -26,13 +26,18 @@ sys.path.insert(0, str(STUDIES / "widths"))
 sys.path.insert(0, str(STUDIES / "full_column"))
 import collect  # noqa: E402
 import compare as full_compare  # noqa: E402  (studies/full_column/compare.py)
-from chuteflow.io import open_dataset  # noqa: E402
+from chuteflow.io import keeping_unchanged_files, open_dataset  # noqa: E402
 from chuteflow.plots.studies import u_side_by_side  # noqa: E402
 
 OUT = HERE / "full_column"
 
 
 def main(argv=None) -> int:
+    with keeping_unchanged_files():   # a re-collect rewrites only what moved
+        return _main(argv)
+
+
+def _main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("results", type=Path)
     ap.add_argument("--config", type=Path, default=Path("config/config.yaml"))
@@ -69,12 +74,17 @@ def main(argv=None) -> int:
             text.append(f"\n### Against {what} (`studies/{folder.name}`, "
                         f"{ref_fit.attrs['n_seeds']} seeds)\n\n{table}\nEvery quantity: "
                         f"{verdict}{' — one LAMMPS seed: not a verdict' if n < 2 else ''}.\n")
-        (OUT / "figures").mkdir(parents=True, exist_ok=True)
-        u_side_by_side([g], [(OUT, f"LAMMPS, {n} seed(s)", "-"),
-                             (STUDIES / "full_column", "pymunk, 2 seeds", "--")],
-                       OUT / "figures" / "u_full_lammps_pymunk.png",
-                       "u(y), free-surface column: LAMMPS (soft)\nagainst pymunk (rigid); "
-                       "bands ±2 s.e.")
+    # one panel a width (a figure a width would overwrite the others')
+    (OUT / "figures").mkdir(parents=True, exist_ok=True)
+    seeds = {g: f"LAMMPS {len(files)} seed(s), pymunk "
+                f"{open_dataset(STUDIES / 'full_column' / 'fits' / f'{g}.nc').attrs['n_seeds']}"
+             for g, files in groups.items()}
+    u_side_by_side(sorted(groups), [(OUT, "LAMMPS", "-"),
+                                    (STUDIES / "full_column", "pymunk", "--")],
+                   OUT / "figures" / "u_full_lammps_pymunk.png",
+                   "u(y), free-surface column: LAMMPS (soft)\nagainst pymunk (rigid), "
+                   "the same packings; bands ±2 s.e.",
+                   subtitle=lambda g: seeds[g])
     (OUT / "compare.md").write_text("".join(text))
     print("".join(text))
     return 0
