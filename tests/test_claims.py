@@ -187,6 +187,8 @@ def test_stage_code_versions_follow_the_imports():
             "plots/common.py", "plots/kinematics.py", "plots/stresses.py", "plots/theory.py",
             "plots/studies.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
     assert "io.py" not in STAGE_MODULES["figures"]
+    # a job's cluster resources (resources.py) and config checks rerun no stage
+    assert not any({"resources.py", "config.py"} & set(m) for m in STAGE_MODULES.values())
     # the claims table is its own stage: a claim's code reruns no figure
     assert {"claims.py", "claims_checks.py"} <= set(STAGE_MODULES["claims"])
     assert not {"claims.py", "claims_checks.py"} & set(STAGE_MODULES["figures"])

@@ -22,7 +22,7 @@ try:
 except ImportError as exc:  # LammpsUnavailable is an ImportError
     pytest.skip(f"LAMMPS wheel cannot be loaded: {exc}", allow_module_level=True)
 
-from chuteflow.config import mpi_launcher
+from chuteflow.resources import mpi_launcher
 from lammps_mpi_chute import STEPS, flowing_chute
 
 SCENE = "w8_t0_lid_free_s1"   # the smoke config's smallest lid scene

@@ -1,7 +1,7 @@
 """Scene and packing ids: the one naming scheme, and the packings scenes share or own."""
 import pytest
 from chuteflow import pack
-from chuteflow.config import simulate_runtime_minutes
+from chuteflow.resources import simulate_runtime_minutes
 from chuteflow.scene import Scene, SceneError, own_margin_widths, packing_id, parse_packing_id
 from conftest import copy_workflow, dry_run_outputs, run_snakemake
 

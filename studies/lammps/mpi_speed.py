@@ -70,7 +70,7 @@ def _worker(args) -> None:
 
 
 def _on_ranks(args, cfg_file: Path, ranks: int) -> dict:
-    from chuteflow.config import mpi_launcher
+    from chuteflow.resources import mpi_launcher
 
     cmd = [mpi_launcher(), "-n", str(ranks), sys.executable, __file__, args.packing,
            args.scene, "--steps", str(args.steps), "--worker", str(cfg_file)]

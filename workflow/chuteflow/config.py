@@ -27,7 +27,7 @@ STAGE_ENTRY = {
     "figures": "figures.py", "claims": "claims.py", "tradeoff_run": "tradeoff_run.py", "tradeoff": "tradeoff.py",
     "reanalyse": "reanalyse.py",
 }
-PLUMBING = ("io.py", "config.py", "__init__.py", "__main__.py")
+PLUMBING = ("io.py", "config.py", "resources.py", "__init__.py", "__main__.py")
 _HERE = Path(__file__).resolve().parent
 
 
@@ -211,27 +211,6 @@ def groups(config: dict) -> dict[str, list[Scene]]:
     return out
 
 
-# grain-steps per second of one core, a conservative floor of the measured 0.26-0.9 M
-# (README, benchmarks): what a cluster job's runtime is sized from
-RUNTIME_GRAIN_STEPS_PER_S = 2.0e5
-
-
-def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
-    """A cluster runtime (minutes) for one DEM run: its grains (column height x 2b at the
-    packed fraction) times the steps of a run that becomes steady late (min_travel plus
-    measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S, twice over; at least 30."""
-    from .pack import column_height, grain_count
-    from .scene import packing_id
-
-    pk = pack_params(packing_id(scene, config["scenes"]), config)["pack"]
-    ph = config["physics"]
-    n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
-                    ph["grain_diameters"], ph["fraction_small"])
-    travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
-    steps = travel / (sim["plate_speed"] * sim["numerics"]["dt"])
-    return max(30, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))
-
-
 def pack_params(packing_id: str, config: dict) -> dict:
     """The pack and physics sections one packing is made with: a packing of its own margin
     (w16_lid_m1_s1) has pack.margin_widths set to it, so that the shared margin is no
@@ -241,22 +220,3 @@ def pack_params(packing_id: str, config: dict) -> dict:
     _, own = parse_packing_id(packing_id)
     pk = config["pack"] if own is None else {**config["pack"], "margin_widths": own}
     return {"pack": pk, "physics": config["physics"]}
-
-
-def lammps_ranks(sim: dict) -> int:
-    """MPI ranks of one run with this simulate section: simulate.lammps.ranks (default 1)
-    for the LAMMPS engine, always 1 for pymunk."""
-    if sim.get("engine", "pymunk") != "lammps":
-        return 1
-    return int((sim.get("lammps") or {}).get("ranks", 1))
-
-
-def mpi_launcher() -> str:
-    """The MPI starter of a run on several ranks: the `mpiexec` (Hydra) of the `mpich` wheel
-    beside this Python, which is the MPI liblammps and mpi4py load; inside a SLURM
-    allocation Hydra starts its ranks through SLURM itself.  `mpiexec` on PATH otherwise."""
-    import sys
-    from pathlib import Path
-
-    exe = Path(sys.executable).with_name("mpiexec")
-    return str(exe) if exe.exists() else "mpiexec"

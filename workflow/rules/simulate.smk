@@ -12,7 +12,7 @@ rule simulate:
     # run on simulate.lammps.ranks MPI ranks one core a rank (simulate_threads)
     threads: simulate_threads
     resources:
-        # sized from the run's grains and steps (config.simulate_runtime_minutes): lid
+        # sized from the run's grains and steps (resources.simulate_runtime_minutes): lid
         # scenes get the 30-min floor, a full column at 2b = 28-44 a few hours
         runtime=simulate_runtime,
         # every rank holds the whole run's records

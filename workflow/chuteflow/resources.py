@@ -1,0 +1,47 @@
+"""A rule's cluster resources: runtime, MPI ranks and their starter.
+
+Plumbing (config.PLUMBING): what a job asks a cluster for never changes what it computes, so
+editing this reruns nothing.  It sits apart from config.py because it reads the packing's
+geometry (pack.py), which itself reads config.pack_params."""
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from .config import pack_params
+from .pack import column_height, grain_count
+from .scene import Scene, packing_id
+
+# grain-steps per second of one core, a conservative floor of the measured 0.26-0.9 M
+# (README, benchmarks): what a cluster job's runtime is sized from
+RUNTIME_GRAIN_STEPS_PER_S = 2.0e5
+
+
+def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
+    """A cluster runtime (minutes) for one DEM run: its grains (column height x 2b at the
+    packed fraction) times the steps of a run that becomes steady late (min_travel plus
+    measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S, twice over; at least 30."""
+    pk = pack_params(packing_id(scene, config["scenes"]), config)["pack"]
+    ph = config["physics"]
+    n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
+                    ph["grain_diameters"], ph["fraction_small"])
+    travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
+    steps = travel / (sim["plate_speed"] * sim["numerics"]["dt"])
+    return max(30, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))
+
+
+def lammps_ranks(sim: dict) -> int:
+    """MPI ranks of one run with this simulate section: simulate.lammps.ranks (default 1)
+    for the LAMMPS engine, always 1 for pymunk."""
+    if sim.get("engine", "pymunk") != "lammps":
+        return 1
+    return int((sim.get("lammps") or {}).get("ranks", 1))
+
+
+def mpi_launcher() -> str:
+    """The MPI starter of a run on several ranks: the `mpiexec` (Hydra) of the `mpich` wheel
+    beside this Python, which is the MPI liblammps and mpi4py load; inside a SLURM
+    allocation Hydra starts its ranks through SLURM itself.  `mpiexec` on PATH otherwise."""
+    exe = Path(sys.executable).with_name("mpiexec")
+    return str(exe) if exe.exists() else "mpiexec"
