@@ -102,7 +102,7 @@ fit:
   n_boot: 200
   bootstrap_seed: 0
   weighting: none                 # equal weights: the misfit dominates the noise, and weights from
-                                  #   a run's own windows bias beta up with few windows (+0.18 d at 44)
+                                  #   a run's own windows bias beta up with few windows (+0.22 d at 44)
   smooth_bins: 5
   seed_variance: studies/margins/seed_variance.nc  # the widths campaign's at the default's 2 x 2b margins: few-seed runs report the error it implies
 

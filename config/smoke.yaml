@@ -81,7 +81,7 @@ fit:
   n_boot: 50
   bootstrap_seed: 0
   weighting: none                 # equal weights: the misfit dominates the noise, and weights from
-                                  #   a run's own windows bias beta up with few windows (+0.18 d at 44)
+                                  #   a run's own windows bias beta up with few windows (+0.22 d at 44)
   smooth_bins: 5
   seed_variance: null              # the widths campaign's, once it exists
 

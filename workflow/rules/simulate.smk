@@ -12,8 +12,8 @@ rule simulate:
     # run on simulate.lammps.ranks MPI ranks one core a rank (simulate_threads)
     threads: simulate_threads
     resources:
-        # sized from the run's grains and steps (resources.simulate_runtime_minutes): lid
-        # scenes get the 30-min floor, a full column at 2b = 28-44 a few hours
+        # sized from the run's grains and steps (resources.simulate_runtime_minutes): on the
+        # default config 30 min (the floor) to 130 min for lid scenes, ~4-5 h for a full column
         runtime=simulate_runtime,
         # every rank holds the whole run's records
         mem_mb=simulate_mem_mb,
