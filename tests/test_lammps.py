@@ -4,20 +4,22 @@ profile stage on its run file unchanged.  Tiny scenes (2b = 8, 112 grains)."""
 import copy
 import io
 import math
+import os
 import pickle
 
 import numpy as np
 import pytest
-from chuteflow import dem, pack, simulate
+from chuteflow import dem, dem_lammps, pack, simulate  # an error of ours in dem_lammps fails, never skips
 from chuteflow.io import provenance, write_dataset
 from chuteflow.scene import Scene
 from chuteflow.stages import profile as profile_stage
 from conftest import assert_same_run_contract
 
 try:
-    from chuteflow import dem_lammps
     dem_lammps.load()
-except ImportError as exc:  # LammpsUnavailable is an ImportError
+except dem_lammps.LammpsUnavailable as exc:  # the wheel alone may be missing ...
+    if os.environ.get("CI"):                     # ... but not on CI, which installs its pin
+        raise
     pytest.skip(f"LAMMPS wheel cannot be loaded: {exc}", allow_module_level=True)
 
 SCENE = "w8_t0_lid_free_s1"
@@ -175,3 +177,23 @@ def test_exported_contact_forces_are_the_applied_ones_grain_by_grain(packing, sm
         f -= np.bincount(ct["partner"][grain], weights=ct[key][grain], minlength=ch.n)
         resid = applied[:, k] - (f + ch.mass * g)
         assert np.abs(resid).max() < 1e-9 * max(1.0, np.abs(applied).max()), key
+
+
+def test_lammps_runs_the_free_surface_column_with_its_band_far_below_the_surface(smoke_config):
+    """`column: full` in LAMMPS (as test_dem's pymunk test): no lid, the band at the lid
+    scene's distance from the plate, steady flow at eq. 1 with overlaps below the guard."""
+    cfg = copy.deepcopy(smoke_config)
+    cfg["pack"]["full_height"] = 24.0
+    sc = Scene(8, 0, 1, "free", "full")
+    pk = pack.make_packing(sc, cfg["pack"], cfg["physics"], log=io.StringIO())
+    sim = {**cfg["simulate"], "engine": "lammps", "steady_flux_tol": 0.1,
+           "steady_profile_tol": 0.3, "steady_loss_tol": 0.15}  # stick-slip: as _run's
+    ds = simulate.run_scene(sc, pk, cfg["physics"], sim, io.StringIO())
+    assert ds.attrs["engine"] == "lammps" and ds.attrs["column"] == "full"
+    assert np.all(np.isnan(ds["lid_x"].values))   # a free surface
+    assert ds.attrs["band_h_lo"] == pytest.approx(pk.attrs["measure_margin"])
+    assert pk.attrs["column_height"] - ds.attrs["band_h_hi"] > 2 * pk.attrs["measure_margin"]
+    assert ds.attrs["steady"] == 1
+    meas = ds["window_steady"].values == 1
+    assert abs(ds["window_flux"].values[meas].mean() - 1) < 0.1
+    assert float(ds["overlap_max"].max()) < 0.03

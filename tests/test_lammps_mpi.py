@@ -11,15 +11,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from chuteflow import pack, simulate
+from chuteflow import dem_lammps, pack, simulate  # an error of ours in dem_lammps fails, never skips
 from chuteflow.io import open_dataset, provenance, write_dataset
 from chuteflow.scene import Scene
 from conftest import ROOT, assert_same_run_contract, copy_workflow, run_snakemake
 
 try:
-    from chuteflow import dem_lammps
     dem_lammps.load()
-except ImportError as exc:  # LammpsUnavailable is an ImportError
+except dem_lammps.LammpsUnavailable as exc:  # the wheel alone may be missing ...
+    if os.environ.get("CI"):                     # ... but not on CI, which installs its pin
+        raise
     pytest.skip(f"LAMMPS wheel cannot be loaded: {exc}", allow_module_level=True)
 
 from chuteflow.resources import mpi_launcher

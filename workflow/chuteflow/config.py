@@ -220,3 +220,11 @@ def pack_params(packing_id: str, config: dict) -> dict:
     _, own = parse_packing_id(packing_id)
     pk = config["pack"] if own is None else {**config["pack"], "margin_widths": own}
     return {"pack": pk, "physics": config["physics"]}
+
+
+def lammps_ranks(sim: dict) -> int:
+    """MPI ranks of one run with this simulate section: simulate.lammps.ranks (default 1)
+    for the LAMMPS engine, always 1 for pymunk."""
+    if sim.get("engine", "pymunk") != "lammps":
+        return 1
+    return int((sim.get("lammps") or {}).get("ranks", 1))

@@ -9,7 +9,7 @@ import math
 import sys
 from pathlib import Path
 
-from .config import pack_params
+from .config import lammps_ranks, pack_params  # noqa: F401  (lammps_ranks: the rules')
 from .pack import column_height, grain_count
 from .scene import Scene, packing_id
 
@@ -29,14 +29,6 @@ def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
     travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
     steps = travel / (sim["plate_speed"] * sim["numerics"]["dt"])
     return max(30, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))
-
-
-def lammps_ranks(sim: dict) -> int:
-    """MPI ranks of one run with this simulate section: simulate.lammps.ranks (default 1)
-    for the LAMMPS engine, always 1 for pymunk."""
-    if sim.get("engine", "pymunk") != "lammps":
-        return 1
-    return int((sim.get("lammps") or {}).get("ranks", 1))
 
 
 def mpi_launcher() -> str:
