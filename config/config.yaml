@@ -48,6 +48,10 @@ simulate:
   # kn 1e4: mean overlap 0.1-0.2% of d at the lid load of 2b = 8-10 (max 1%); dt 5e-4 resolves
   # the lightest pair's contact (two 0.8 d grains) in ~35 steps
   lammps: {kn: 1.0e+4, kt_ratio: 0.2857, restitution: 0.1, dt: 5.0e-4, skin: 0.2}
+  # wider bins, stiffer contacts (overlaps go as stress / kn, the stress as b): kn 3e4 held
+  # the rigid limit at 2b = 28 (studies/lammps: lid and free column), 5e4 at 44 (its free
+  # column); dt as kn^-1/2
+  lammps_wide: [{min_width: 24, kn: 3.0e+4, dt: 2.9e-4}, {min_width: 40, kn: 5.0e+4, dt: 2.25e-4}]
   # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
   numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001,
              # memory order along the channel; spatial hash above 2,000 grains (studies/speed/)

@@ -39,6 +39,7 @@ simulate:
   plate_speed: 0.1
   engine: pymunk
   lammps: {kn: 1.0e+4, kt_ratio: 0.2857, restitution: 0.1, dt: 5.0e-4, skin: 0.2}
+  lammps_wide: [{min_width: 24, kn: 3.0e+4, dt: 2.9e-4}, {min_width: 40, kn: 5.0e+4, dt: 2.25e-4}]
   numerics: {dt: 0.01, iterations: 15, collision_slop: 0.005, collision_bias: 0.001,
              # memory order along the channel; spatial hash above 2,000 grains (studies/speed/)
              spatial_order: true, spatial_hash_above: 2000, threads: 1,

@@ -63,6 +63,9 @@ BAD = [  # (dotted key, bad value, text the message must contain)
     ("pack.packed_fraction", 0.4, "loose_fraction"),
     ("pack.margin_max", 2.0, "margin_max"),                            # below margin_min
     ("simulate.max_travel", 1.0e6, "windows per run"),                 # window ids overflow
+    ("simulate.lammps_wide", [{"min_width": 24, "kn": -3.0e4}], "kn"),  # a tier's stiffness
+    ("simulate.lammps_wide", [{"kn": 3.0e4}], "min_width"),           # a tier without its bins
+    ("simulate.lammps_wide", [{"min_width": 24, "kt": 1.0}], "kt"),     # a key no tier has
 ]
 
 

@@ -103,3 +103,20 @@ def test_window_trend_finds_a_drift_and_not_a_seed_offset():
     drift = flat + 0.4 * order
     s1, se1 = window_trend(drift, order, seeds)
     assert s1 == pytest.approx(0.4, abs=3 * se1) and s1 > 5 * se1
+
+
+def test_lammps_bins_take_the_stiffness_tier_of_their_width():
+    from chuteflow import simulate
+    tiers = [{"min_width": 24, "kn": 3.0e4, "dt": 2.9e-4}, {"min_width": 40, "kn": 5.0e4, "dt": 2.25e-4}]
+    sim = {"engine": "lammps", "plate_speed": 0.05, "numerics": {"dt": 0.02},
+           "lammps": {"kn": 1.0e4, "dt": 5e-4, "kt_ratio": 0.2857, "ranks": 2},
+           "lammps_wide": tiers}
+    got = {w: simulate.scene_params(sim, w)["lammps"] for w in (16, 24, 28, 44)}
+    assert got[16] == sim["lammps"]                          # below every tier: the section's
+    assert got[24]["kn"] == got[28]["kn"] == 3.0e4 and got[28]["dt"] == 2.9e-4
+    assert got[44]["kn"] == 5.0e4 and got[44]["dt"] == 2.25e-4      # the largest tier that fits
+    assert all(g["ranks"] == 2 and g["kt_ratio"] == 0.2857 for g in got.values())  # the rest kept
+    assert "lammps_wide" not in simulate.scene_params(sim, 44)
+    # a pymunk scene carries neither: editing them reruns only LAMMPS scenes
+    pym = simulate.scene_params({**sim, "engine": "pymunk"}, 44)
+    assert "lammps" not in pym and "lammps_wide" not in pym

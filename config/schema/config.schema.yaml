@@ -170,6 +170,17 @@ properties:
                  description: "neighbour-list skin (d)"}
           ranks: {type: integer, minimum: 1,
                   description: "MPI ranks of one run (default 1: one serial process). Above 1 the Snakemake rule starts every run as an MPI job of that many ranks (that many threads; on SLURM --ntasks; started by resources.mpi, the mpich wheel's mpiexec) and LAMMPS cuts the box across the channel into that many slabs side by side, each spanning the whole column; needs mpi4py. The run file has the same variables and attributes as one rank's; its numbers are another realisation (forces summed in another order)"}
+      lammps_wide:
+        type: array
+        description: "the LAMMPS engine's stiffer contacts in wider bins: each bin takes the tier of the largest min_width <= 2b over simulate.lammps (the overlaps are the stress over kn, and the band's stress grows with b; dt shrinks as kn^-1/2); used only with engine: lammps"
+        items:
+          type: object
+          additionalProperties: false
+          required: [min_width]
+          properties:
+            min_width: {type: number, minimum: 4, description: "bins at least this wide (2b, d) take this tier"}
+            kn: {type: number, exclusiveMinimum: 0, description: "normal contact stiffness of this tier (m g / d per d of overlap)"}
+            dt: {type: number, exclusiveMinimum: 0, maximum: 0.01, description: "time step of this tier (sqrt(d/g))"}
       wide_numerics:
         type: object
         additionalProperties: false

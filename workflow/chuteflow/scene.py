@@ -183,6 +183,16 @@ WIDE_TOP_LEVEL = ("plate_speed",)
 
 
 
+def lammps_tier(tiers: list[dict], width: float) -> dict:
+    """The LAMMPS overrides (kn, dt) of a bin 2b = width: the tier of the largest
+    min_width <= width, without min_width; {} below every tier."""
+    fits_ = [t for t in tiers if width >= t["min_width"]]
+    if not fits_:
+        return {}
+    best = max(fits_, key=lambda t: t["min_width"])
+    return {k: v for k, v in best.items() if k != "min_width"}
+
+
 def scene_params(sim: dict, width: float, n_seeds: int = 1, column: str = "lid") -> dict:
     """The simulate section one scene runs with: wide bins (2b >= wide_numerics.min_width)
     take `wide_numerics` over `numerics` (the lid stress grows with b, so contacts need a
@@ -190,11 +200,18 @@ def scene_params(sim: dict, width: float, n_seeds: int = 1, column: str = "lid")
     replaces the section's.  Free-surface columns then take `full_numerics` (their start,
     the whole column set moving at once, overlaps more).  The `wide_numerics` and
     `full_numerics` keys themselves are dropped, so a change to one reruns only the scenes
-    it applies to; so is `lammps` unless `engine` is lammps (which takes no numerics
-    overrides yet)."""
-    out = {k: v for k, v in sim.items() if k not in ("wide_numerics", "full_numerics")}
+    it applies to; so are `lammps` and `lammps_wide` unless `engine` is lammps, whose scenes
+    take the `lammps_wide` tier of the largest min_width <= 2b over `lammps` (soft contacts
+    overlap by stress / kn, and the stress grows with b: wider bins need a stiffer contact
+    and, as kn^-1/2, a shorter step)."""
+    out = {k: v for k, v in sim.items()
+           if k not in ("wide_numerics", "full_numerics", "lammps_wide")}
     if sim.get("engine", "pymunk") != "lammps":
         out.pop("lammps", None)  # a change to the LAMMPS settings reruns only LAMMPS scenes
+    else:
+        tier = lammps_tier(sim.get("lammps_wide") or [], width)
+        if tier:
+            out["lammps"] = {**out["lammps"], **tier}
     wide = sim.get("wide_numerics")
     if wide and width >= wide["min_width"]:
         out["numerics"] = {**out["numerics"],
