@@ -83,3 +83,18 @@ def test_the_shared_margin_is_no_parameter_of_a_packing_with_its_own(tmp_path):
     again = dry_run_outputs(wd, *packs, "--configfile", "config/smoke.yaml")
     assert "results/packings/w8_lid_s1.nc" in again
     assert "results/packings/w8_lid_m1_s1.nc" not in again
+
+
+def test_a_lammps_runs_cluster_runtime_follows_its_own_step_and_ranks(smoke_config):
+    # LAMMPS steps 20-50x as often as pymunk: its runtime comes from its own dt, per rank
+    from chuteflow.scene import scene_params
+    sim = {**smoke_config["simulate"], "engine": "lammps", "lammps_wide": [],
+           "lammps": {**smoke_config["simulate"]["lammps"], "dt": 5e-5}}
+    sc = Scene(44, 0, 1, "free", "full")
+    one = simulate_runtime_minutes(smoke_config, sc, scene_params(sim, 44, column="full"))
+    two = simulate_runtime_minutes(smoke_config, sc, scene_params(
+        {**sim, "lammps": {**sim["lammps"], "ranks": 2}}, 44, column="full"))
+    half_dt = simulate_runtime_minutes(smoke_config, sc, scene_params(
+        {**sim, "lammps": {**sim["lammps"], "dt": 2.5e-5}}, 44, column="full"))
+    assert one > 30 and two == pytest.approx(one / 2, rel=0.02)
+    assert half_dt == pytest.approx(2 * one, rel=0.02)

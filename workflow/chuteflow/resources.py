@@ -9,26 +9,35 @@ import math
 import sys
 from pathlib import Path
 
-from .config import lammps_ranks, pack_params  # noqa: F401  (lammps_ranks: the rules')
+from .config import lammps_ranks, pack_params
 from .pack import column_height, grain_count
 from .scene import Scene, packing_id
 
 # grain-steps per second of one core, a conservative floor of the measured 0.26-0.9 M
 # (README, benchmarks): what a cluster job's runtime is sized from
 RUNTIME_GRAIN_STEPS_PER_S = 2.0e5
+# the same for one LAMMPS rank: measured 11-12 M on a free Xeon core (studies/lammps/
+# mpi_speed.md) and 4.6-5 M a rank on this EPYC beside other jobs (2b = 44 free column)
+RUNTIME_LAMMPS_GRAIN_STEPS_PER_S = 3.0e6
 
 
 def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
     """A cluster runtime (minutes) for one DEM run: its grains (column height x 2b at the
     packed fraction) times the steps of a run that becomes steady late (min_travel plus
-    measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S, twice over; at least 30."""
+    measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S (LAMMPS: its own step and
+    RUNTIME_LAMMPS_GRAIN_STEPS_PER_S a rank), twice over; at least 30.  `sim` is the scene's
+    own section (scene.scene_params: its width's numerics or LAMMPS tier)."""
     pk = pack_params(packing_id(scene, config["scenes"]), config)["pack"]
     ph = config["physics"]
     n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
                     ph["grain_diameters"], ph["fraction_small"])
     travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
-    steps = travel / (sim["plate_speed"] * sim["numerics"]["dt"])
-    return max(30, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))
+    if sim.get("engine", "pymunk") == "lammps":
+        dt, rate = sim["lammps"]["dt"], RUNTIME_LAMMPS_GRAIN_STEPS_PER_S * lammps_ranks(sim)
+    else:
+        dt, rate = sim["numerics"]["dt"], RUNTIME_GRAIN_STEPS_PER_S
+    steps = travel / (sim["plate_speed"] * dt)
+    return max(30, int(math.ceil(2.0 * n * steps / rate / 60.0)))
 
 
 def mpi_launcher() -> str:
