@@ -1,4 +1,5 @@
 import copy
+import os
 import shutil
 import subprocess
 import sys
@@ -104,3 +105,16 @@ def pytest_collection_modifyitems(items):
     rank = {name: i for i, name in enumerate(SLOW_FIRST)}
     # stable: the tests of one file keep their order (some build on the one before)
     items.sort(key=lambda item: rank.get(item.path.name, len(SLOW_FIRST)))
+
+
+def require_lammps_wheel() -> None:
+    """Skip the calling test module where the LAMMPS wheel cannot load, but never on CI (it
+    installs the pin) and never on an error of ours: importing chuteflow.dem_lammps fails."""
+    from chuteflow import dem_lammps
+
+    try:
+        dem_lammps.load()
+    except dem_lammps.LammpsUnavailable as exc:
+        if os.environ.get("CI"):
+            raise
+        pytest.skip(f"LAMMPS wheel cannot be loaded: {exc}", allow_module_level=True)

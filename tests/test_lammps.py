@@ -4,23 +4,17 @@ profile stage on its run file unchanged.  Tiny scenes (2b = 8, 112 grains)."""
 import copy
 import io
 import math
-import os
 import pickle
 
 import numpy as np
 import pytest
-from chuteflow import dem, dem_lammps, pack, simulate  # an error of ours in dem_lammps fails, never skips
+from chuteflow import dem, dem_lammps, pack, simulate
 from chuteflow.io import provenance, write_dataset
 from chuteflow.scene import Scene
 from chuteflow.stages import profile as profile_stage
-from conftest import assert_same_run_contract
+from conftest import assert_same_run_contract, require_lammps_wheel
 
-try:
-    dem_lammps.load()
-except dem_lammps.LammpsUnavailable as exc:  # the wheel alone may be missing ...
-    if os.environ.get("CI"):                     # ... but not on CI, which installs its pin
-        raise
-    pytest.skip(f"LAMMPS wheel cannot be loaded: {exc}", allow_module_level=True)
+require_lammps_wheel()
 
 SCENE = "w8_t0_lid_free_s1"
 TAN = math.tan(math.radians(19.5))

@@ -11,20 +11,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from chuteflow import dem_lammps, pack, simulate  # an error of ours in dem_lammps fails, never skips
+from chuteflow import pack, simulate
 from chuteflow.io import open_dataset, provenance, write_dataset
-from chuteflow.scene import Scene
-from conftest import ROOT, assert_same_run_contract, copy_workflow, run_snakemake
-
-try:
-    dem_lammps.load()
-except dem_lammps.LammpsUnavailable as exc:  # the wheel alone may be missing ...
-    if os.environ.get("CI"):                     # ... but not on CI, which installs its pin
-        raise
-    pytest.skip(f"LAMMPS wheel cannot be loaded: {exc}", allow_module_level=True)
-
 from chuteflow.resources import mpi_launcher
-from lammps_mpi_chute import STEPS, flowing_chute
+from chuteflow.scene import Scene
+from conftest import ROOT, assert_same_run_contract, copy_workflow, require_lammps_wheel, run_snakemake
+
+require_lammps_wheel()
+
+from lammps_mpi_chute import STEPS, flowing_chute  # noqa: E402  (it loads LAMMPS)
 
 SCENE = "w8_t0_lid_free_s1"   # the smoke config's smallest lid scene
 RANKS = 2

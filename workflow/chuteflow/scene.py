@@ -186,10 +186,8 @@ WIDE_TOP_LEVEL = ("plate_speed",)
 def lammps_tier(tiers: list[dict], width: float) -> dict:
     """The LAMMPS overrides (kn, dt) of a bin 2b = width: the tier of the largest
     min_width <= width, without min_width; {} below every tier."""
-    fits_ = [t for t in tiers if width >= t["min_width"]]
-    if not fits_:
-        return {}
-    best = max(fits_, key=lambda t: t["min_width"])
+    best = max((t for t in tiers if width >= t["min_width"]), key=lambda t: t["min_width"],
+               default={})
     return {k: v for k, v in best.items() if k != "min_width"}
 
 

@@ -9,11 +9,12 @@ from chuteflow.config import (
     groups,
     calibration_group,
     code_version,
+    lammps_ranks,
     pack_params,
     results_root,
     scene_group,
 )
-from chuteflow.resources import lammps_ranks, mpi_launcher, simulate_runtime_minutes
+from chuteflow.resources import mpi_launcher, simulate_runtime_minutes
 from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
 from chuteflow.scene import packing_id, scene_params
 
