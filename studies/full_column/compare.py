@@ -128,7 +128,9 @@ def main(argv=None):
                         f"{' — one seed only: not a verdict yet' if n < 2 else ''}.\n")
         (HERE / "figures").mkdir(exist_ok=True)
         figures.make("fig_column", {"profiles": [str(HERE / "profiles" / f"{g}.nc")] +
-                                    [str(lid / "profiles" / f"{lid_group}.nc") for lid in a.lid]},
+                                    [str(lid / "profiles" / f"{lid_group}.nc") for lid in a.lid],
+                                    "fits": [str(HERE / "fits" / f"{g}.nc")] +
+                                    [str(lid / "fits" / f"{lid_group}.nc") for lid in a.lid]},
                      [str(HERE / "figures" / f"column_{g}.png")], {"dpi": 110})
     (HERE / "compare.md").write_text("".join(text))
     print("".join(text))

@@ -102,7 +102,7 @@ def assemble(cfg: dict, out: Path, series: dict | None = None, seed_variance=Non
         figures.make("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc"),
                                     **(series or {})},
                      [str(out / "figures" / "fig06_beta.png")], {"dpi": 130})
-        figures.make("fig_column", {"profiles": prof_paths},
+        figures.make("fig_column", {"profiles": prof_paths, "fits": fit_paths},
                      [str(out / "figures" / "fig_column.png")], {"dpi": 110})
     many = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 3]
     if many:

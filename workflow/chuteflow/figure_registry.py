@@ -45,7 +45,8 @@ FIGURES = (
            dict(predictions="model/predictions.nc", ngf="model/ngf_predictions.nc")),
     Figure("fig_dtau", "theory.fig_dtau", dict(dtau="model/dtau_laws.nc")),
     Figure("fig_yield", "stresses.fig_yield", dict(profiles=("profiles", "vertical_free"))),
-    Figure("fig_column", "stresses.fig_column", dict(profiles=("profiles", "vertical_free"))),
+    Figure("fig_column", "stresses.fig_column",
+           dict(profiles=("profiles", "vertical_free"), fits=("fits", "vertical_free"))),
     Figure("fig_tradeoff", "studies.fig_tradeoff", dict(summary="tradeoff/summary.nc"),
            in_all=False),
 )

@@ -264,6 +264,11 @@ def fig_column(inp, outputs, cfg):
     saturated Janssen value, and the share of each slice's weight the walls carry."""
     profs = [d for d in sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
              if "col_sigma_x" in d]
+    # the walls' share with its reported error (it covers another realisation, README "How
+    # far to trust this"), where the fits are given; else the profile's standard error
+    def scene(ds):              # a lid scene and a free column of one width differ
+        return (float(ds.attrs["width"]), ds.attrs.get("column"), round(float(ds.attrs["band_h_lo"])))
+    fitd = {scene(f): f for f in (open_dataset(p, stage="fit") for p in inp.get("fits", []))}
     n = max(len(profs), 1)
     fig, axes = plt.subplots(2, n, figsize=(2.9 * n, 5.0), squeeze=False, sharex="col")
     for j, d in enumerate(profs):
@@ -294,8 +299,12 @@ def fig_column(inp, outputs, cfg):
         kind = ((", free surface" if d.attrs.get("column") == "full" else ", lid scene")
                 + f"\n(band h {lo:.0f}–{hi:.0f})"
                 if any(q.attrs.get("column") == "full" for q in profs) else "")
+        fit = fitd.get(scene(d))
+        has_err = fit is not None and "budget_wall_err" in fit
+        err, what = ((float(fit["budget_wall_err"]), "") if has_err
+                     else (float(d["budget_wall_se"]), " (se)"))
         top.set_title(f"{label(d)}{kind}: the walls carry\n{f_band:.3f} "
-                      f"± {float(d['budget_wall_se']):.3f} of the band's weight", fontsize=8)
+                      f"± {err:.3f}{what} of the band's weight", fontsize=8)
         low.set_xlabel("height above the plate h (d)")
         low.set_ylim(0, 2)
     axes[0, 0].set_ylabel("σ_x (ρ g d)")
