@@ -1,0 +1,91 @@
+"""What the signed momentum balance measures, term by term (issue 22).
+
+The profile stage's signed balance is the least-squares slope of the window's tau(y) over
+the core |y| <= c = b - wall_exclusion, over cos theta, minus 1 (eq. 2/7).  Integrating by
+parts, the slope of a straight line fitted to f(y) on [-c, c] is the mean of f'(y) weighted
+by (c^2 - y^2): it weights the channel's centre most.  Momentum along the flow, slice by
+slice (h the height above the plate, sigma in rho_b g d, rho_b the band's bulk density),
+is (d tau/dy)/cos theta = rho(y)/rho_b + (d sigma_x/dh (y))/cos theta, so
+
+    balance = <rho/rho_b - 1>_w + <d sigma_x/dh>_w / cos theta,  <.>_w the (c^2 - y^2) mean,
+
+where d sigma_x/dh is the along-flow gradient of sigma_x at each y inside the band.  The
+band's force budget sees only the mean of that gradient over the whole width (walls' share
+- 1 = (sigma_x upper - sigma_x lower)/(rho_b g L)), so the balance also carries the
+cross-section's redistribution: sigma_x falling along h over the core while it rises over
+the outer parts leaves the budget balanced and the balance negative.
+
+Pure functions of a profile dataset (no stage imports this module: it reruns nothing).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+TERMS = ("balance", "gradient", "density", "predicted", "walls", "gradient_core",
+         "gradient_outer")
+
+
+def slope_weights(y: np.ndarray, c: float) -> np.ndarray:
+    """Normalised weights (c^2 - y^2) on |y| <= c, zero outside: the least-squares slope
+    of f on [-c, c] is sum(w f') for these w."""
+    w = np.where(np.abs(y) <= c, c ** 2 - y ** 2, 0.0)
+    return w / w.sum()
+
+
+def cell_weights(y_cell: np.ndarray, c: float, fine: int = 400) -> np.ndarray:
+    """slope_weights averaged over each y cell (cells of equal width, centred on y_cell)."""
+    dy = float(y_cell[1] - y_cell[0])
+    off = (np.arange(fine) + 0.5) / fine - 0.5
+    w = np.array([np.clip(c ** 2 - (yc + off * dy) ** 2, 0.0, None).mean() for yc in y_cell])
+    w = w * (np.abs(y_cell) <= c + 0.5 * dy)
+    return w / w.sum()
+
+
+def _band_slopes(h: np.ndarray, fields: np.ndarray, inband: np.ndarray) -> np.ndarray:
+    """d field/dh over the band, a straight line per window (and per trailing index)."""
+    hb = h[inband] - h[inband].mean()
+    f = fields[:, inband]
+    f = f - f.mean(axis=1, keepdims=True)
+    return np.tensordot(hb, f, axes=(0, 1)) / float(hb @ hb)
+
+
+def window_terms(prof: xr.Dataset, wall_exclusion: float) -> dict:
+    """Per window: the measured balance and its terms (module docstring), all in units of
+    the band's weight per length; `predicted` = gradient + density, `walls` = the walls'
+    share of the band's weight - 1 (the band's budget), gradient_core/outer the mean
+    d sigma_x/dh over |y| <= b/2 and |y| > b/2."""
+    for key in ("tau_window", "rho_window", "col_sigma_x_hy_window", "budget_wall_window"):
+        if key not in prof:
+            raise KeyError(f"profile lacks {key!r}: made before the along-flow fields "
+                           "(rerun its profile stage)")
+    b = float(prof.attrs["half_width"])
+    c = b - wall_exclusion
+    cos_t = math.cos(math.radians(float(prof.attrs["tilt_deg"])))
+    y = prof["y"].values
+    core = np.abs(y) <= c
+    balance = np.array([np.polyfit(y[core], t[core], 1)[0] / cos_t - 1.0
+                        for t in prof["tau_window"].values])
+    density = prof["rho_window"].values @ slope_weights(y, c) - 1.0
+    h = prof["h"].values
+    inband = (h >= prof.attrs["band_h_lo"]) & (h <= prof.attrs["band_h_hi"])
+    y_cell = prof["y_cell"].values
+    grad = _band_slopes(h, prof["col_sigma_x_hy_window"].values, inband) / cos_t
+    inner = np.abs(y_cell) <= 0.5 * b
+    return {"balance": balance, "gradient": grad @ cell_weights(y_cell, c), "density": density,
+            "predicted": grad @ cell_weights(y_cell, c) + density,
+            "walls": -prof["budget_wall_window"].values - 1.0,
+            "gradient_core": grad[:, inner].mean(axis=1),
+            "gradient_outer": grad[:, ~inner].mean(axis=1)}
+
+
+def seed_mean_se(values: np.ndarray, seeds: np.ndarray) -> tuple[float, float, str]:
+    """Mean over seeds of their window means and its error: between seeds with >= 3 seeds,
+    else between windows (which misses the realisation's own variance: marked "windows")."""
+    u = np.unique(seeds)
+    per_seed = np.array([values[seeds == s].mean() for s in u])
+    if len(u) >= 3:
+        return float(per_seed.mean()), float(per_seed.std(ddof=1) / math.sqrt(len(u))), "seeds"
+    return float(values.mean()), float(values.std(ddof=1) / math.sqrt(len(values))), "windows"
