@@ -3,10 +3,9 @@ gradient of sigma_x plus the density's excess (momentum along the flow, issue 22
 import numpy as np
 import pytest
 import xarray as xr
-from conftest import ROOT
-
 from chuteflow import balance
 from chuteflow.io import open_dataset
+from conftest import ROOT
 
 
 def test_slope_weights_give_the_least_squares_slope():

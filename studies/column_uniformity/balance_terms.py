@@ -16,10 +16,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from chuteflow import balance  # noqa: E402
-from chuteflow.io import open_dataset  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from chuteflow import balance
+from chuteflow.io import open_dataset
 
 HERE = Path(__file__).resolve().parent
 STUDIES = HERE.parent
@@ -56,7 +56,7 @@ def seed_scatter(values, seeds) -> float:
 
 def main() -> str:
     lines = ["# What the signed momentum balance measures\n",
-             "Made by `PYTHONPATH=workflow python studies/column_uniformity/balance_terms.py` "
+             ("Made by `PYTHONPATH=workflow python studies/column_uniformity/balance_terms.py` "
              "from the committed group profiles (`chuteflow.balance`). All terms in % of the "
              "band's weight per length, mean over seeds ± their standard error (with < 3 seeds: "
              "over windows, marked w, which misses the realisation's own variance). "
@@ -67,9 +67,9 @@ def main() -> str:
              "(walls' share of its weight − 1). Core/outer: dσ_x/dh over |y| ≤ b/2 and "
              "|y| > b/2. r: the window-by-window correlation of balance and predicted. "
              "Seed scatter: the seeds' spread over what their windows' spread implies "
-             "(balance; core gradient). Balance − predicted: paired window by window.\n",
-             "| study | 2b | seeds × windows | balance | predicted | density | walls | "
-             "core dσ_x/dh | outer dσ_x/dh | balance − predicted | r | seed scatter |",
+             "(balance; core gradient). Balance − predicted: paired window by window.\n"),
+             ("| study | 2b | seeds × windows | balance | predicted | density | walls | "
+              "core dσ_x/dh | outer dσ_x/dh | balance − predicted | r | seed scatter |"),
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.2, 4.0))
     for name, what, prof, t in rows():
