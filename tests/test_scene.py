@@ -98,3 +98,19 @@ def test_a_lammps_runs_cluster_runtime_follows_its_own_step_and_ranks(smoke_conf
         {**sim, "lammps": {**sim["lammps"], "dt": 2.5e-5}}, 44, column="full"))
     assert one > 30 and two == pytest.approx(one / 2, rel=0.02)
     assert half_dt == pytest.approx(2 * one, rel=0.02)
+
+
+def test_a_packings_cluster_runtime_follows_its_grains(smoke_config):
+    # a tall packing settles for minutes to an hour: its runtime grows with its grains and
+    # settle limit (a fixed 15 min would have SLURM kill the 2b = 44 full column's, 44 min)
+    from chuteflow.resources import pack_runtime_minutes
+    from chuteflow.scene import SceneError
+    cfg = {**smoke_config, "pack": {**smoke_config["pack"], "margin_widths": 2.0,
+                                    "full_janssen_lengths": 4}}
+    small, lid, lid3, full = (pack_runtime_minutes(cfg, p) for p in (
+        "w8_lid_s1", "w44_lid_s1", "w44_lid_m3_s1", "w44_full_s1"))
+    assert small == 15 and 15 < lid < lid3 < full
+    longer = {**cfg, "pack": {**cfg["pack"], "max_settle_time": 2 * cfg["pack"]["max_settle_time"]}}
+    assert pack_runtime_minutes(longer, "w44_full_s1") == pytest.approx(2 * full, abs=1)
+    with pytest.raises(SceneError, match="w44_tall_s1"):
+        pack_runtime_minutes(cfg, "w44_tall_s1")

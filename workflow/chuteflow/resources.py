@@ -11,7 +11,7 @@ from pathlib import Path
 
 from .config import lammps_ranks, pack_params
 from .pack import column_height, grain_count
-from .scene import Scene, packing_id
+from .scene import Scene, packing_id, parse_packing_id
 
 # grain-steps per second of one core, a conservative floor of the measured 0.26-0.9 M
 # (README, benchmarks): what a cluster job's runtime is sized from
@@ -38,6 +38,20 @@ def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
         dt, rate = sim["numerics"]["dt"], RUNTIME_GRAIN_STEPS_PER_S
     steps = travel / (sim["plate_speed"] * dt)
     return max(30, int(math.ceil(2.0 * n * steps / rate / 60.0)))
+
+
+def pack_runtime_minutes(config: dict, packing: str) -> int:
+    """A cluster runtime (minutes) for one packing: its grains times the steps of a settle
+    that takes its whole max_settle_time, at RUNTIME_GRAIN_STEPS_PER_S, twice over; at least
+    15.  Settling is near that rate (2b = 44 full column: 17k grains settled at t = 372 in
+    2,419 CPU-s, 2.6e5 grain-steps/s), and a tall column takes minutes to an hour."""
+    scene, _ = parse_packing_id(packing)
+    pk = pack_params(packing, config)["pack"]
+    ph = config["physics"]
+    n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
+                    ph["grain_diameters"], ph["fraction_small"])
+    steps = pk["max_settle_time"] / pk["numerics"]["dt"]
+    return max(15, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))
 
 
 def mpi_launcher() -> str:

@@ -14,7 +14,7 @@ from chuteflow.config import (
     results_root,
     scene_group,
 )
-from chuteflow.resources import mpi_launcher, simulate_runtime_minutes
+from chuteflow.resources import mpi_launcher, pack_runtime_minutes, simulate_runtime_minutes
 from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
 from chuteflow.scene import packing_id, scene_params
 
@@ -64,6 +64,11 @@ def per_attempt(base):
 
 
 # --- pack -----------------------------------------------------------------------------
+def pack_runtime(wildcards, attempt):
+    """The packing's cluster runtime (minutes), growing with the attempt."""
+    return attempt * pack_runtime_minutes(config, wildcards.packing)
+
+
 def pack_rule_params(wildcards):
     """The pack and physics sections of this packing (its own margin where it has one)."""
     return pack_params(wildcards.packing, config)

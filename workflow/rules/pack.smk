@@ -8,8 +8,9 @@ rule pack:
     benchmark:
         f"{RESULTS}benchmarks/pack/{{packing}}.tsv"
     resources:
-        # longest measured 3.3 min (2b = 44), RSS 0.11 GB
-        runtime=per_attempt(15),
+        # sized from the packing's grains and its settle limit (resources.pack_runtime_minutes):
+        # 15 min (the floor) for small lid packings to ~2 h for a full column; RSS 0.11-0.17 GB
+        runtime=pack_runtime,
         mem_mb=per_attempt(500),
     params:
         cfg=pack_rule_params,
