@@ -67,19 +67,28 @@ def main() -> str:
              "(walls' share of its weight − 1). Core/outer: dσ_x/dh over |y| ≤ b/2 and "
              "|y| > b/2. r: the window-by-window correlation of balance and predicted. "
              "Seed scatter: the seeds' spread over what their windows' spread implies "
-             "(balance; core gradient). Balance − predicted: paired window by window.\n"),
+             "(balance; core gradient), with ≥ 3 seeds also the lag-1 correlation of consecutive "
+             "windows about their seed's mean (−1/3 for 4 independent windows) and the "
+             "intraclass correlation, the between-seed share of the variance (balance; core "
+             "gradient). dσ_x/dh at each y is the band's end-cut difference over its length "
+             "(its average along the flow, from the cuts' contacts). Balance − predicted: "
+             "paired window by window.\n"),
              ("| study | 2b | seeds × windows | balance | predicted | density | walls | "
               "core dσ_x/dh | outer dσ_x/dh | balance − predicted | r | seed scatter |"),
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.2, 4.0))
     for name, what, prof, t in rows():
         seeds = prof["seed"].values
+        n_seeds = len(np.unique(seeds))
         ms = {k: balance.seed_mean_se(v, seeds) for k, v in t.items()}
         mark = "" if ms["balance"][2] == "seeds" else " w"
         r = float(np.corrcoef(t["balance"], t["predicted"])[0, 1])
         sc = (seed_scatter(t["balance"], seeds), seed_scatter(t["gradient_core"], seeds))
         scs = "—" if math.isnan(sc[0]) else f"{sc[0]:.1f}; {sc[1]:.1f}"
-        n_seeds = len(np.unique(seeds))
+        if n_seeds >= 3:
+            lag, icc = balance.seed_persistence(t["balance"], seeds)
+            _, icc_core = balance.seed_persistence(t["gradient_core"], seeds)
+            scs += f" (lag-1 {lag:+.2f}, ICC {icc:.2f}; {icc_core:.2f})"
         d = balance.seed_mean_se(t["balance"] - t["predicted"], seeds)   # paired by window
         resid = pm(*d[:2]) + mark + f" (z {d[0] / d[1]:+.1f})"
         lines.append(f"| {name} ({what}) | {prof.attrs['width']:g} | {n_seeds} × "

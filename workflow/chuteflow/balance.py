@@ -9,11 +9,15 @@ is (d tau/dy)/cos theta = rho(y)/rho_b + (d sigma_x/dh (y))/cos theta, so
 
     balance = <rho/rho_b - 1>_w + <d sigma_x/dh>_w / cos theta,  <.>_w the (c^2 - y^2) mean,
 
-where d sigma_x/dh is the along-flow gradient of sigma_x at each y inside the band.  The
-band's force budget sees only the mean of that gradient over the whole width (walls' share
-- 1 = (sigma_x upper - sigma_x lower)/(rho_b g L)), so the balance also carries the
-cross-section's redistribution: sigma_x falling along h over the core while it rises over
-the outer parts leaves the budget balanced and the balance negative.
+where d sigma_x/dh is the along-flow gradient of sigma_x at each y across the band: on the
+band's average along the flow, exactly (sigma_x at its upper cut - at its lower cut)/L at
+that y, from the cuts' own contacts (cut_sigma_x_*_y; a line fitted to the slices inside the
+band weights the band's middle and differs where sigma_x(h) is curved).  The band's force
+budget sees only the mean of that gradient over the whole width (walls' share - 1 =
+(sigma_x upper - sigma_x lower)/(rho_b g cos theta L), to the <= 0.5% by which the band's
+own mass differs from rho_b 2b L), so the balance also carries the cross-section's
+redistribution: sigma_x falling along h over the core while it rises over the outer parts
+leaves the budget balanced and the balance negative.
 
 Pure functions of a profile dataset (no stage imports this module: it reruns nothing).
 """
@@ -24,8 +28,8 @@ import math
 import numpy as np
 import xarray as xr
 
-TERMS = ("balance", "gradient", "density", "predicted", "walls", "gradient_core",
-         "gradient_outer")
+TERMS = ("balance", "gradient", "density", "predicted", "walls", "gradient_width",
+         "gradient_core", "gradient_outer")
 
 
 def slope_weights(y: np.ndarray, c: float) -> np.ndarray:
@@ -44,20 +48,13 @@ def cell_weights(y_cell: np.ndarray, c: float, fine: int = 400) -> np.ndarray:
     return w / w.sum()
 
 
-def _band_slopes(h: np.ndarray, fields: np.ndarray, inband: np.ndarray) -> np.ndarray:
-    """d field/dh over the band, a straight line per window (and per trailing index)."""
-    hb = h[inband] - h[inband].mean()
-    f = fields[:, inband]
-    f = f - f.mean(axis=1, keepdims=True)
-    return np.tensordot(hb, f, axes=(0, 1)) / float(hb @ hb)
-
-
 def window_terms(prof: xr.Dataset, wall_exclusion: float) -> dict:
     """Per window: the measured balance and its terms (module docstring), all in units of
     the band's weight per length; `predicted` = gradient + density, `walls` = the walls'
-    share of the band's weight - 1 (the band's budget), gradient_core/outer the mean
-    d sigma_x/dh over |y| <= b/2 and |y| > b/2."""
-    for key in ("tau_window", "rho_window", "col_sigma_x_hy_window", "budget_wall_window"):
+    share of the band's weight - 1 (the band's budget), gradient_width/core/outer the mean
+    d sigma_x/dh over the width, |y| <= b/2 and |y| > b/2 (from the cuts)."""
+    for key in ("tau_window", "rho_window", "cut_sigma_x_upper_y_window",
+                "cut_sigma_x_lower_y_window", "budget_wall_window"):
         if key not in prof:
             raise KeyError(f"profile lacks {key!r}: made before the along-flow fields "
                            "(rerun its profile stage)")
@@ -69,14 +66,15 @@ def window_terms(prof: xr.Dataset, wall_exclusion: float) -> dict:
     balance = np.array([np.polyfit(y[core], t[core], 1)[0] / cos_t - 1.0
                         for t in prof["tau_window"].values])
     density = prof["rho_window"].values @ slope_weights(y, c) - 1.0
-    h = prof["h"].values
-    inband = (h >= prof.attrs["band_h_lo"]) & (h <= prof.attrs["band_h_hi"])
+    length = float(prof.attrs["band_h_hi"]) - float(prof.attrs["band_h_lo"])
     y_cell = prof["y_cell"].values
-    grad = _band_slopes(h, prof["col_sigma_x_hy_window"].values, inband) / cos_t
+    grad = (prof["cut_sigma_x_upper_y_window"].values
+            - prof["cut_sigma_x_lower_y_window"].values) / length / cos_t
     inner = np.abs(y_cell) <= 0.5 * b
     return {"balance": balance, "gradient": grad @ cell_weights(y_cell, c), "density": density,
             "predicted": grad @ cell_weights(y_cell, c) + density,
             "walls": -prof["budget_wall_window"].values - 1.0,
+            "gradient_width": grad.mean(axis=1),
             "gradient_core": grad[:, inner].mean(axis=1),
             "gradient_outer": grad[:, ~inner].mean(axis=1)}
 
@@ -89,3 +87,21 @@ def seed_mean_se(values: np.ndarray, seeds: np.ndarray) -> tuple[float, float, s
     if len(u) >= 3:
         return float(per_seed.mean()), float(per_seed.std(ddof=1) / math.sqrt(len(u))), "seeds"
     return float(values.mean()), float(values.std(ddof=1) / math.sqrt(len(values))), "windows"
+
+
+def seed_persistence(values: np.ndarray, seeds: np.ndarray) -> tuple[float, float]:
+    """How much of a per-window quantity belongs to its run: the lag-1 correlation of
+    consecutive windows about their seed's mean (-1/(n-1) for n independent windows) and
+    the intraclass correlation, the between-seed share of the variance (0: none)."""
+    u = np.unique(seeds)
+    a, b = [], []
+    for s in u:
+        w = values[seeds == s] - values[seeds == s].mean()
+        a.extend(w[:-1])
+        b.extend(w[1:])
+    a, b = np.array(a), np.array(b)
+    lag1 = float((a * b).sum() / math.sqrt((a * a).sum() * (b * b).sum()))
+    n = np.mean([(seeds == s).sum() for s in u])
+    within = float(np.mean([values[seeds == s].var(ddof=1) for s in u]))
+    between = max(float(np.var([values[seeds == s].mean() for s in u], ddof=1)) - within / n, 0.0)
+    return lag1, between / (between + within)
