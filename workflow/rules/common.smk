@@ -14,7 +14,11 @@ from chuteflow.config import (
     results_root,
     scene_group,
 )
-from chuteflow.resources import mpi_launcher, pack_runtime_minutes, simulate_runtime_minutes
+from chuteflow.resources import (
+    mpi_launcher,
+    pack_runtime_minutes,
+    simulate_runtime_minutes,
+)
 from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
 from chuteflow.scene import packing_id, scene_params
 
