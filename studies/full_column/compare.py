@@ -52,9 +52,11 @@ def seed_level(prof, per_window, ref_sd: float) -> tuple[float, float]:
     return float(np.mean(m)), sd / math.sqrt(len(m))
 
 
-def compare(full_fit, lid_fit, full_prof, lid_prof) -> tuple[str, bool, bool]:
+def compare(full_fit, lid_fit, full_prof, lid_prof, sd_prof=None) -> tuple[str, bool, bool]:
     """The table, whether the kinematics and the balance agree within 2 sigma, and whether the
-    band's stresses (the walls' share of its weight, sigma_x in it) do."""
+    band's stresses (the walls' share of its weight, sigma_x in it) do.  Their between-seed
+    sd comes from `sd_prof` (a campaign's profile), else from lid_prof's seeds: a reference
+    of 2 seeds must name a campaign, since the sd of two means is no estimate."""
     rows = ["| quantity | lid scene | free-surface column | z |", "|---|---|---|---|"]
     equal = True
     stresses_equal = True
@@ -73,7 +75,8 @@ def compare(full_fit, lid_fit, full_prof, lid_prof) -> tuple[str, bool, bool]:
                  ".3f", ""),
                 ("σ_x in the band (ρgd)", band_sigma_x_windows, ".2f", " ({pct:+.1f}%)"))
     for name, per_window, fmt, extra in stresses:
-        ref_sd = float(np.std(seed_means(lid_prof, per_window(lid_prof)), ddof=1))
+        sd_of = lid_prof if sd_prof is None else sd_prof
+        ref_sd = float(np.std(seed_means(sd_of, per_window(sd_of)), ddof=1))
         a, ea = seed_level(lid_prof, per_window(lid_prof), ref_sd)
         b, eb = seed_level(full_prof, per_window(full_prof), ref_sd)
         z = (b - a) / math.hypot(ea, eb)

@@ -51,7 +51,8 @@ def _main(argv=None) -> int:
     text = ["# LAMMPS in the free-surface column against pymunk\n",
             ("Made by `python studies/lammps/full_column.py <results>`; errors are the reported "
              "ones (few seeds: the widths campaign's seed-level variance model; the band's "
-             "stresses from seed means, as `studies/full_column/compare.py` gives them); "
+             "stresses from seed means, with the widths campaign's between-seed sd over "
+             "√n below 3 seeds, as `studies/full_column/compare.py` gives them); "
              "z = (LAMMPS − pymunk) / combined error.\n")]
     for g, files in sorted(groups.items()):
         collect.assemble_group(cfg, OUT, g, files, cfg["fit"])
@@ -65,8 +66,12 @@ def _main(argv=None) -> int:
         for folder, group, what in against:
             ref_fit = open_dataset(folder / "fits" / f"{group}.nc")
             ref_prof = open_dataset(folder / "profiles" / f"{group}.nc")
+            # the band's stresses' between-seed sd: the widths campaign's (8 seeds, the band
+            # 2b from the plate as in the free column), not pymunk's 2-seed free column's
+            campaign = open_dataset(STUDIES / "widths" / "profiles"
+                                    / f"{g.replace('_full_', '_lid_')}.nc")
             table, equal, stresses_equal = full_compare.compare(lmp_fit, ref_fit, lmp_prof,
-                                                                ref_prof)
+                                                                ref_prof, sd_prof=campaign)
             table = table.replace("| quantity | lid scene | free-surface column | z |",
                                   "| quantity | pymunk | LAMMPS | z |", 1)
             verdict = ("agree within 2σ" if equal and stresses_equal
