@@ -108,6 +108,11 @@ def test_momentum_balance_names_the_bins_outside_or_undecided():
     open_ = claims.momentum_vertical([profile(16, mb=0.005, mb_se=0.01),
                                       profile(44, mb=-0.045, mb_se=0.021)])
     assert open_.verdict.startswith("undecided at 2b = 44 (±2 se straddle 3%)")
+    # with its seeds known, how many would decide it: ±2 se must clear the 3% edge
+    # (11 seeds at -3.5 +- 1.5%, the campaign's 2b = 44: 11 x (0.03/0.005)^2 = 396)
+    camp = profile(44, mb=-0.035, mb_se=0.015)
+    camp.attrs["seeds"] = ",".join(str(i) for i in range(1, 12))
+    assert "-0.035±0.015 (11 seeds; ≈ 396 would decide)" in claims.momentum_vertical([camp]).verdict
     # a value inside 3% whose interval reaches beyond it is not decided either
     inside = claims.momentum_vertical([profile(28, mb=-0.026, mb_se=0.017)])
     assert inside.verdict.startswith("undecided at 2b = 28")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from . import paper as the_paper
-from .verdicts import MOMENTUM_TOL, Claim, label, scene_key
+from .verdicts import MOMENTUM_TOL, Claim, label, scene_key, seeds_to_decide
 
 
 # --- checks of our own runs -------------------------------------------------------------
@@ -52,9 +52,22 @@ def momentum_vertical(profs, fby: dict | None = None) -> Claim:
         head = f"undecided at {', '.join(open_)} (±2 se straddle {MOMENTUM_TOL:.0%})"
     else:
         head = f"within {MOMENTUM_TOL:.0%} at every width (±2 se)"
+    seeds = {label(p): len(str(p.attrs.get("seeds", "")).split(",")) if p.attrs.get("seeds")
+             else None for p in vert}
+
+    def width(k, m, se):
+        text = f"{k.replace('2b = ', '2b=')}: {m:+.3f}±{se:.3f}"
+        need = (seeds_to_decide(m, se, MOMENTUM_TOL, seeds[k]) if state[k] == "undecided"
+                else None)
+        if need is None:
+            return text
+        # the seeds that would decide it, as the other verdicts say (verdicts.undecided)
+        return text + (f" ({seeds[k]} seeds; ≈ {need} would decide)" if need else
+                       f" ({seeds[k]} seeds; on the edge: no practical number decides)")
+
     return Claim("momentum balance in the vertical bins: max |d tau/dy / cos theta - 1|",
                  "0 (eq. 2)", err, mb[label(worst)][1], f"{head}: " + ", ".join(
-                     f"{k.replace('2b = ', '2b=')}: {m:+.3f}±{se:.3f}" for k, (m, se) in mb.items()))
+                     width(k, m, se) for k, (m, se) in mb.items()))
 
 
 def band_budget(profs, fby: dict | None = None) -> Claim | None:

@@ -55,14 +55,24 @@ def verdict(ours: float, se: float, key: str, n_seeds: int | None = None) -> str
     return undecided(diff, se, tol, n_seeds)
 
 
-def undecided(diff: float, se: float, tol: float, n_seeds: int | None) -> str:
+def seeds_to_decide(diff: float, se: float, tol: float, n_seeds: int | None) -> int | None:
+    """The seeds at which +-2 se (shrinking as 1/sqrt(n)) clears the tolerance's edge; None
+    when that cannot be said (no seeds or error) and 0 on the edge itself, where more seeds
+    are no answer (over 100 x n_seeds)."""
     edge = abs(abs(diff) - tol)
+    if not n_seeds or edge <= 0 or not se > 0:
+        return None
+    need = int(math.ceil(n_seeds * (2 * se / edge) ** 2))
+    return 0 if need > 100 * n_seeds else need
+
+
+def undecided(diff: float, se: float, tol: float, n_seeds: int | None) -> str:
     at = f" at {n_seeds} seeds" if n_seeds else ""
-    if n_seeds and edge > 0 and se > 0:
-        need = int(math.ceil(n_seeds * (2 * se / edge) ** 2))
-        if need > 100 * n_seeds:   # on the tolerance's edge: more seeds are no answer
-            return (f"undecided{at} ({diff:+.2g}, on the tolerance's edge ±{tol:.2g}: no "
-                    "practical number of seeds decides it)")
+    need = seeds_to_decide(diff, se, tol, n_seeds)
+    if need == 0:
+        return (f"undecided{at} ({diff:+.2g}, on the tolerance's edge ±{tol:.2g}: no "
+                "practical number of seeds decides it)")
+    if need:
         return f"undecided{at} ({diff:+.2g}; ≈ {need} seeds would decide)"
     return f"undecided{at} ({diff:+.2g})"
 
