@@ -43,17 +43,6 @@ def pm(m, se, scale=100.0):
     return f"{scale * m:+.1f} ± {scale * se:.1f}"
 
 
-def seed_scatter(values, seeds) -> float:
-    """Scatter of the seeds' means over what their windows' scatter implies (1: windows
-    independent of the realisation)."""
-    u = np.unique(seeds)
-    if len(u) < 3:
-        return math.nan
-    per_seed = np.array([values[seeds == s].mean() for s in u])
-    within = math.sqrt(np.mean([values[seeds == s].var(ddof=1) / (seeds == s).sum() for s in u]))
-    return float(per_seed.std(ddof=1) / within)
-
-
 def main() -> str:
     lines = ["# What the signed momentum balance measures\n",
              ("Made by `PYTHONPATH=workflow python studies/column_uniformity/balance_terms.py` "
@@ -83,7 +72,7 @@ def main() -> str:
         ms = {k: balance.seed_mean_se(v, seeds) for k, v in t.items()}
         mark = "" if ms["balance"][2] == "seeds" else " w"
         r = float(np.corrcoef(t["balance"], t["predicted"])[0, 1])
-        sc = (seed_scatter(t["balance"], seeds), seed_scatter(t["gradient_core"], seeds))
+        sc = tuple(balance.seed_scatter(t[k], seeds) for k in ("balance", "gradient_core"))
         scs = "—" if math.isnan(sc[0]) else f"{sc[0]:.1f}; {sc[1]:.1f}"
         if n_seeds >= 3:
             lag, icc = balance.seed_persistence(t["balance"], seeds)

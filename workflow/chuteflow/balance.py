@@ -28,6 +28,8 @@ import math
 import numpy as np
 import xarray as xr
 
+from .errors import window_balance
+
 TERMS = ("balance", "gradient", "density", "predicted", "walls", "gradient_width",
          "gradient_core", "gradient_outer")
 
@@ -61,47 +63,57 @@ def window_terms(prof: xr.Dataset, wall_exclusion: float) -> dict:
     b = float(prof.attrs["half_width"])
     c = b - wall_exclusion
     cos_t = math.cos(math.radians(float(prof.attrs["tilt_deg"])))
-    y = prof["y"].values
-    core = np.abs(y) <= c
-    balance = np.array([np.polyfit(y[core], t[core], 1)[0] / cos_t - 1.0
-                        for t in prof["tau_window"].values])
-    density = prof["rho_window"].values @ slope_weights(y, c) - 1.0
+    density = prof["rho_window"].values @ slope_weights(prof["y"].values, c) - 1.0
     length = float(prof.attrs["band_h_hi"]) - float(prof.attrs["band_h_lo"])
     y_cell = prof["y_cell"].values
     grad = (prof["cut_sigma_x_upper_y_window"].values
             - prof["cut_sigma_x_lower_y_window"].values) / length / cos_t
+    weighted = grad @ cell_weights(y_cell, c)
     inner = np.abs(y_cell) <= 0.5 * b
-    return {"balance": balance, "gradient": grad @ cell_weights(y_cell, c), "density": density,
-            "predicted": grad @ cell_weights(y_cell, c) + density,
+    # the balance itself as the profile stage and the error model compute it
+    return {"balance": window_balance(prof, wall_exclusion), "gradient": weighted,
+            "density": density, "predicted": weighted + density,
             "walls": -prof["budget_wall_window"].values - 1.0,
             "gradient_width": grad.mean(axis=1),
             "gradient_core": grad[:, inner].mean(axis=1),
             "gradient_outer": grad[:, ~inner].mean(axis=1)}
 
 
+def _by_seed(values: np.ndarray, seeds: np.ndarray) -> list[np.ndarray]:
+    """The windows of each seed, in seed order."""
+    return [values[seeds == s] for s in np.unique(seeds)]
+
+
 def seed_mean_se(values: np.ndarray, seeds: np.ndarray) -> tuple[float, float, str]:
     """Mean over seeds of their window means and its error: between seeds with >= 3 seeds,
     else between windows (which misses the realisation's own variance: marked "windows")."""
-    u = np.unique(seeds)
-    per_seed = np.array([values[seeds == s].mean() for s in u])
-    if len(u) >= 3:
-        return float(per_seed.mean()), float(per_seed.std(ddof=1) / math.sqrt(len(u))), "seeds"
+    per_seed = np.array([w.mean() for w in _by_seed(values, seeds)])
+    if len(per_seed) >= 3:
+        return (float(per_seed.mean()), float(per_seed.std(ddof=1) / math.sqrt(len(per_seed))),
+                "seeds")
     return float(values.mean()), float(values.std(ddof=1) / math.sqrt(len(values))), "windows"
+
+
+def seed_scatter(values: np.ndarray, seeds: np.ndarray) -> float:
+    """Scatter of the seeds' means over what their windows' scatter implies (1: windows
+    independent of the realisation); NaN below 3 seeds."""
+    runs = _by_seed(values, seeds)
+    if len(runs) < 3:
+        return math.nan
+    within = math.sqrt(np.mean([w.var(ddof=1) / len(w) for w in runs]))
+    return float(np.std([w.mean() for w in runs], ddof=1) / within)
 
 
 def seed_persistence(values: np.ndarray, seeds: np.ndarray) -> tuple[float, float]:
     """How much of a per-window quantity belongs to its run: the lag-1 correlation of
     consecutive windows about their seed's mean (-1/(n-1) for n independent windows) and
     the intraclass correlation, the between-seed share of the variance (0: none)."""
-    u = np.unique(seeds)
-    a, b = [], []
-    for s in u:
-        w = values[seeds == s] - values[seeds == s].mean()
-        a.extend(w[:-1])
-        b.extend(w[1:])
-    a, b = np.array(a), np.array(b)
+    runs = _by_seed(values, seeds)
+    dev = [w - w.mean() for w in runs]
+    a = np.concatenate([d[:-1] for d in dev])
+    b = np.concatenate([d[1:] for d in dev])
     lag1 = float((a * b).sum() / math.sqrt((a * a).sum() * (b * b).sum()))
-    n = np.mean([(seeds == s).sum() for s in u])
-    within = float(np.mean([values[seeds == s].var(ddof=1) for s in u]))
-    between = max(float(np.var([values[seeds == s].mean() for s in u], ddof=1)) - within / n, 0.0)
+    n = np.mean([len(w) for w in runs])
+    within = float(np.mean([w.var(ddof=1) for w in runs]))
+    between = max(float(np.var([w.mean() for w in runs], ddof=1)) - within / n, 0.0)
     return lag1, between / (between + within)

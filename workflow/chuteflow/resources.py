@@ -21,16 +21,21 @@ RUNTIME_GRAIN_STEPS_PER_S = 2.0e5
 RUNTIME_LAMMPS_GRAIN_STEPS_PER_S = 3.0e6
 
 
+def _grains(config: dict, scene: Scene, packing: str) -> int:
+    """The grains of `packing` (its column height x 2b at the packed fraction)."""
+    pk = pack_params(packing, config)["pack"]
+    ph = config["physics"]
+    return grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
+                       ph["grain_diameters"], ph["fraction_small"])
+
+
 def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
     """A cluster runtime (minutes) for one DEM run: its grains (column height x 2b at the
     packed fraction) times the steps of a run that becomes steady late (min_travel plus
     measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S (LAMMPS: its own step and
     RUNTIME_LAMMPS_GRAIN_STEPS_PER_S a rank), twice over; at least 30.  `sim` is the scene's
     own section (scene.scene_params: its width's numerics or LAMMPS tier)."""
-    pk = pack_params(packing_id(scene, config["scenes"]), config)["pack"]
-    ph = config["physics"]
-    n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
-                    ph["grain_diameters"], ph["fraction_small"])
+    n = _grains(config, scene, packing_id(scene, config["scenes"]))
     travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
     if sim.get("engine", "pymunk") == "lammps":
         dt, rate = sim["lammps"]["dt"], RUNTIME_LAMMPS_GRAIN_STEPS_PER_S * lammps_ranks(sim)
@@ -47,10 +52,8 @@ def pack_runtime_minutes(config: dict, packing: str) -> int:
     2,419 CPU-s, 2.6e5 grain-steps/s), and a tall column takes minutes to an hour."""
     scene, _ = parse_packing_id(packing)
     pk = pack_params(packing, config)["pack"]
-    ph = config["physics"]
-    n = grain_count(scene.width, column_height(scene, pk), pk["packed_fraction"],
-                    ph["grain_diameters"], ph["fraction_small"])
     steps = pk["max_settle_time"] / pk["numerics"]["dt"]
+    n = _grains(config, scene, packing)
     return max(15, int(math.ceil(2.0 * n * steps / RUNTIME_GRAIN_STEPS_PER_S / 60.0)))
 
 
