@@ -51,6 +51,15 @@ def test_a_manifest_without_configfiles_is_refused(widths_copy, tmp_path):
     assert "studies/bad/study.yaml: expected `configfiles" in res.stdout + res.stderr
 
 
+def test_a_study_one_level_down_is_a_target(widths_copy, tmp_path):
+    """studies/<engine>/<study>/ (as studies/lammps/preset) is reanalysed like a top one."""
+    d = copy_workflow(tmp_path / "wf")
+    for sub in ("profiles", "fits"):
+        shutil.copytree(widths_copy / "studies/widths" / sub, d / "studies/eng/nested" / sub)
+    shutil.copy2(widths_copy / "studies/widths/study.yaml", d / "studies/eng/nested/study.yaml")
+    assert dry_run_jobs(d, "studies/eng/nested/post/summary.csv") == {"reanalyse_study": 1}
+
+
 def test_refit_changes_only_the_fit_setting_asked_for(tmp_path):
     """`python -m chuteflow refit STUDY --set weighting=...`: a study's fits redone from its
     own profiles with one fit setting changed.  Refitting with the weighting a file already

@@ -11,11 +11,19 @@ packings, seeds 1-2 (refitted from its per-window files here).  Writes equivalen
 quantity with its reported error (LAMMPS: the larger of the bootstrap's and the campaign's
 seed-level variance model's, since 2 seeds cannot estimate their own seed scatter) and
 z = (LAMMPS - pymunk) / combined error; and figures/u_lammps_pymunk.png.
+
+The LAMMPS preset at today's default margins (2 x 2b) against the margins campaign, whose
+seeds 1-2 are the very same packings (studies/lammps/preset/):
+
+    python studies/lammps/equivalence.py --lammps studies/lammps/preset \
+        --pymunk studies/margins --margins "2 × 2b"
 """
 from __future__ import annotations
 
+import argparse
 import csv
 import math
+import shlex
 import sys
 from pathlib import Path
 
@@ -36,13 +44,14 @@ LABELS = {"beta": "β (d)", "delta_10": "δ₁₀ (d)", "u_wall": "wall slip (V)
           "u_inf": "U∞ (V)", "momentum_balance": "momentum balance"}
 
 
-def _lammps(group: str, var_ds, p_fit: dict) -> dict:
-    return fits.reported_values(open_dataset(HERE / "profiles" / f"{group}.nc"), p_fit, var_ds,
-                                QUANTITIES)
+def _lammps(folder: Path, group: str, var_ds, p_fit: dict) -> dict:
+    return fits.reported_values(open_dataset(folder / "profiles" / f"{group}.nc"), p_fit,
+                                var_ds, QUANTITIES)
 
 
-def _pymunk(group: str, seeds, var_ds, p_fit: dict) -> dict:
-    full = open_dataset(WIDTHS / "profiles" / f"{group}.nc")
+def _pymunk(folder: Path, group: str, seeds, var_ds, p_fit: dict) -> tuple[dict, int]:
+    """The reference's reported values (of `seeds`, or all) and its number of seeds."""
+    full = open_dataset(folder / "profiles" / f"{group}.nc")
     prof = errors.select_seeds(full, seeds) if seeds is not None else full
     out = fits.reported_values(prof, p_fit, var_ds if seeds else None, QUANTITIES)
     if seeds is not None:
@@ -50,46 +59,65 @@ def _pymunk(group: str, seeds, var_ds, p_fit: dict) -> dict:
         half = errors.half_summary(full, seeds, p_fit,
                                    float(prof.attrs.get("wall_exclusion", 2.0)), var_ds)
         out["momentum_balance"] = (half["momentum_balance"], half["momentum_balance_se"])
-    return out
+    return out, len(np.unique(full["seed"].values))
 
 
-def _cost(group: str) -> str:
-    rows = []
-    for f in sorted((HERE / "benchmarks").glob(f"{group}_s*.tsv")):
-        rows.append(float(list(csv.DictReader(f.open(), delimiter="\t"))[-1]["cpu_time"]))
-    return f"{np.mean(rows) / 60:.1f}" if rows else "?"
+def _cost(folder: Path, group: str) -> str:
+    """Mean CPU minutes a run: the simulate benchmarks copied to benchmarks/, else the cost
+    collect.py stored with each run's windows."""
+    rows = [float(list(csv.DictReader(f.open(), delimiter="\t"))[-1]["cpu_time"])
+            for f in sorted((folder / "benchmarks").glob(f"{group}_s*.tsv"))]
+    if not rows:
+        rows = [float(open_dataset(f).attrs.get("cost_benchmark_cpu_time", np.nan))
+                for f in sorted((folder / "windows").glob(f"{group}_s*.nc"))]
+    return f"{np.nanmean(rows) / 60:.1f}" if rows else "?"
 
 
-def main() -> int:
-    var_ds = open_dataset(WIDTHS / "seed_variance.nc")
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--lammps", type=Path, default=HERE,
+                    help="LAMMPS study folder (profiles/, fits/); writes equivalence.md there")
+    ap.add_argument("--pymunk", type=Path, default=WIDTHS,
+                    help="pymunk campaign on the same packings (profiles/, seed_variance.nc)")
+    ap.add_argument("--margins", default="2b", help="the band's distance from plate and lid")
+    a = ap.parse_args(argv)
+    var_ds = open_dataset(a.pymunk / "seed_variance.nc")
     # today's fit settings (config/config.yaml), the errors from the seed-variance model here
     p_fit = {**yaml.safe_load((ROOT / "config/config.yaml").read_text())["fit"],
              "seed_variance": None}
-    head = ("| 2b | quantity | LAMMPS (2 seeds × 4) | pymunk, same packings (seeds 1–2) | z | "
-            "pymunk, 8 seeds | z |")
-    lines = [head, "|---|---|---|---|---|---|---|"]
-    groups = sorted(p.stem for p in (HERE / "fits").glob("w*_t0_lid_free.nc"))
+    groups = sorted(p.stem for p in (a.lammps / "fits").glob("w*_t0_lid_free.nc"))
+    rows, n_ref = [], set()
     for g in groups:
-        lm, p2, p8 = _lammps(g, var_ds, p_fit), _pymunk(g, [1, 2], var_ds, p_fit), \
-            _pymunk(g, None, var_ds, p_fit)
+        lm = _lammps(a.lammps, g, var_ds, p_fit)
+        (p2, _), (p8, n) = (_pymunk(a.pymunk, g, [1, 2], var_ds, p_fit),
+                            _pymunk(a.pymunk, g, None, var_ds, p_fit))
+        n_ref.add(n)
         w = g[1:].split("_")[0]
         for q in QUANTITIES:
             scale = 100.0 if q == "momentum_balance" else 1.0
-            (a, ea), (b, eb), (c, ec) = lm[q], p2[q], p8[q]
-            z2, z8 = (a - b) / math.hypot(ea, eb), (a - c) / math.hypot(ea, ec)
+            (x, ex), (y, ey), (c, ec) = lm[q], p2[q], p8[q]
+            z2, z8 = (x - y) / math.hypot(ex, ey), (x - c) / math.hypot(ex, ec)
             unit = " (%)" if q == "momentum_balance" else ""
-            lines.append(f"| {w} | {LABELS[q]}{unit} | {scale * a:.3f} ± {scale * ea:.3f} | "
-                         f"{scale * b:.3f} ± {scale * eb:.3f} | {z2:+.2f} | "
-                         f"{scale * c:.3f} ± {scale * ec:.3f} | {z8:+.2f} |")
-    u_side_by_side(groups, [(HERE, "LAMMPS, 2 seeds", "-"), (WIDTHS, "pymunk, 8 seeds", "--")],
-                   HERE / "figures" / "u_lammps_pymunk.png",
+            rows.append(f"| {w} | {LABELS[q]}{unit} | {scale * x:.3f} ± {scale * ex:.3f} | "
+                        f"{scale * y:.3f} ± {scale * ey:.3f} | {z2:+.2f} | "
+                        f"{scale * c:.3f} ± {scale * ec:.3f} | {z8:+.2f} |")
+    ref = (f"{n_ref.pop()} seeds" if len(n_ref) == 1
+           else f"all seeds ({min(n_ref)}–{max(n_ref)})")
+    head = ("| 2b | quantity | LAMMPS (2 seeds × 4) | pymunk, same packings (seeds 1–2) | z | "
+            f"pymunk, {ref} | z |")
+    lines = [head, "|---|---|---|---|---|---|---|", *rows]
+    u_side_by_side(groups, [(a.lammps, "LAMMPS, 2 seeds", "-"),
+                            (a.pymunk, f"pymunk, {ref}", "--")],
+                   a.lammps / "figures" / "u_lammps_pymunk.png",
                    "u(y), soft (LAMMPS) against rigid (pymunk) contacts; bands ±2 s.e.",
-                   lambda g: f"LAMMPS {_cost(g)} CPU-min a run")
-    text = ("LAMMPS against pymunk, lid scene, margins 2b, 4 windows a seed "
-            "(`python studies/lammps/equivalence.py`). Errors: the reported ones (LAMMPS and "
+                   lambda g: f"LAMMPS {_cost(a.lammps, g)} CPU-min a run")
+    given = sys.argv[1:] if argv is None else list(argv)
+    cmd = " ".join(["python studies/lammps/equivalence.py", *map(shlex.quote, given)])
+    text = (f"LAMMPS against pymunk, lid scene, margins {a.margins}, 4 windows a seed "
+            f"(`{cmd}`). Errors: the reported ones (LAMMPS and "
             "pymunk seeds 1–2: the larger of bootstrap and the campaign's seed-level variance "
-            "model; pymunk 8 seeds: its own between-seed error).\n\n" + "\n".join(lines) + "\n")
-    (HERE / "equivalence.md").write_text(text)
+            f"model; pymunk {ref}: its own between-seed error).\n\n" + "\n".join(lines) + "\n")
+    (a.lammps / "equivalence.md").write_text(text)
     print(text)
     return 0
 

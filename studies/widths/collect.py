@@ -79,7 +79,8 @@ def collect_runs(results: Path, cfg: dict, out: Path,
     return new
 
 
-def assemble(cfg: dict, out: Path, series: dict | None = None, seed_variance=None) -> dict:
+def assemble(cfg: dict, out: Path, series: dict | None = None, seed_variance=None,
+             machine: str | None = None) -> dict:
     """Group profiles, fits, beta_vs_width, seed variance and the split-half check; Fig. 6
     draws `series` (fig_beta's inputs `full`, `blocked`, `lammps`, `lammps_full`: lists of
     fit files) beside the campaign."""
@@ -108,7 +109,7 @@ def assemble(cfg: dict, out: Path, series: dict | None = None, seed_variance=Non
     if many:
         errors.write_seed_variance(many, p_fit, str(out / "seed_variance.nc"))
     (out / "weighting.md").write_text(weighting_table(prof_paths, fit_paths, p_fit))
-    (out / "cost.md").write_text(cost_table(groups))
+    (out / "cost.md").write_text(cost_table(groups, *([machine] if machine else [])))
     full = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 8]
     if full:
         default_fits = default_preset(cfg, out, full)
@@ -192,8 +193,9 @@ def weighting_table(prof_paths, fit_paths, p_fit: dict) -> str:
             "(χ²/dof against the noise alone ≫ 1).\n\n" + "\n".join(rows) + "\n")
 
 
-def cost_table(groups: dict) -> str:
-    """CPU time of the campaign's runs (the simulate rule's benchmark files) per width."""
+def cost_table(groups: dict, machine: str = "this 2-core Intel Xeon VM") -> str:
+    """CPU time of the campaign's runs (the simulate rule's benchmark files) per width, on
+    `machine` (the campaigns before 2026-12-21 ran on the Xeon; later ones say theirs)."""
     rows = ["| group | runs | DEM CPU (core-hours) | mean per run (min) |", "|---|---|---|---|"]
     total = 0.0
     for g, files in sorted(groups.items()):
@@ -203,7 +205,7 @@ def cost_table(groups: dict) -> str:
                     f"{np.nanmean(cpu) / 60:.1f} |")
     rows.append(f"| all | {sum(len(f) for f in groups.values())} | {total / 3600:.2f} | |")
     return ("CPU time of the campaign's DEM runs so far (simulate benchmark files; packings "
-            "not included), on this 2-core Intel Xeon VM.\n\n" + "\n".join(rows) + "\n")
+            f"not included), on {machine}.\n\n" + "\n".join(rows) + "\n")
 
 
 def default_preset(cfg: dict, out: Path, profile_paths: list[str]) -> str:
@@ -251,6 +253,9 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=HERE)
     ap.add_argument("--seed-variance", type=Path, default=None,
                     help="fit errors from this campaign's seed-level variance (few seeds)")
+    ap.add_argument("--machine", default=None,
+                    help="what the runs ran on, for cost.md (default: the 2-core Xeon VM "
+                         "of the campaigns before 2026-12-21)")
     for flag, what in (("--full-column", "free-surface columns (studies/full_column)"),
                        ("--blocked", "rotation-blocked scenes (studies/blocked)"),
                        ("--lammps", "LAMMPS lid scenes (studies/lammps)"),
@@ -267,7 +272,7 @@ def main(argv=None):
               "lammps": fits_in(a.lammps), "lammps_full": fits_in(a.lammps_full)}
     with keeping_unchanged_files():   # a re-collect rewrites only what moved
         new = collect_runs(a.results, cfg, a.out)
-        seeds = assemble(cfg, a.out, series, a.seed_variance)
+        seeds = assemble(cfg, a.out, series, a.seed_variance, a.machine)
     print(f"collected {len(new)} new runs; groups: "
           + ", ".join(f"{g} ({len(s)} seeds)" for g, s in seeds.items()))
     return 0

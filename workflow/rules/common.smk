@@ -210,8 +210,13 @@ def tradeoff_point_runs(wildcards):
 
 # --- studies ----------------------------------------------------------------------------
 # A committed study folder with a study.yaml (the configs its runs used) can be reanalysed
-# by the current code: studies/<study>/post/ (workflow/rules/studies.smk).
-STUDIES = sorted(p.parent.name for p in Path("studies").glob("*/study.yaml"))
+# by the current code: studies/<study>/post/ (workflow/rules/studies.smk); a study may sit
+# one level down (studies/lammps/preset: <study> is then lammps/preset).
+STUDIES = sorted(
+    p.parent.relative_to("studies").as_posix()
+    for pattern in ("*/study.yaml", "*/*/study.yaml")
+    for p in Path("studies").glob(pattern)
+)
 
 
 def study_inputs(wildcards):
