@@ -86,9 +86,10 @@ def main(argv=None) -> int:
     p_fit = {**yaml.safe_load((ROOT / "config/config.yaml").read_text())["fit"],
              "seed_variance": None}
     groups = sorted(p.stem for p in (a.lammps / "fits").glob("w*_t0_lid_free.nc"))
-    rows, n_ref = [], set()
+    rows, n_ref, n_lm = [], set(), set()
     for g in groups:
         lm = _lammps(a.lammps, g, var_ds, p_fit)
+        n_lm.add(len(np.unique(open_dataset(a.lammps / "profiles" / f"{g}.nc")["seed"].values)))
         (p2, _), (p8, n) = (_pymunk(a.pymunk, g, [1, 2], var_ds, p_fit),
                             _pymunk(a.pymunk, g, None, var_ds, p_fit))
         n_ref.add(n)
@@ -103,10 +104,11 @@ def main(argv=None) -> int:
                         f"{scale * c:.3f} ± {scale * ec:.3f} | {z8:+.2f} |")
     ref = (f"{n_ref.pop()} seeds" if len(n_ref) == 1
            else f"all seeds ({min(n_ref)}–{max(n_ref)})")
-    head = ("| 2b | quantity | LAMMPS (2 seeds × 4) | pymunk, same packings (seeds 1–2) | z | "
-            f"pymunk, {ref} | z |")
+    lm_seeds = "/".join(str(n) for n in sorted(n_lm))
+    head = (f"| 2b | quantity | LAMMPS ({lm_seeds} seeds × 4) | pymunk, same packings "
+            f"(seeds 1–2) | z | pymunk, {ref} | z |")
     lines = [head, "|---|---|---|---|---|---|---|", *rows]
-    u_side_by_side(groups, [(a.lammps, "LAMMPS, 2 seeds", "-"),
+    u_side_by_side(groups, [(a.lammps, f"LAMMPS, {lm_seeds} seeds", "-"),
                             (a.pymunk, f"pymunk, {ref}", "--")],
                    a.lammps / "figures" / "u_lammps_pymunk.png",
                    "u(y), soft (LAMMPS) against rigid (pymunk) contacts; bands ±2 s.e.",
