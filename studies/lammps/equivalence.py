@@ -63,10 +63,13 @@ def _pymunk(folder: Path, group: str, seeds, var_ds, p_fit: dict) -> tuple[dict,
 
 
 def _cost(folder: Path, group: str) -> str:
-    """Mean CPU minutes a run: the simulate benchmarks copied to benchmarks/, else the cost
-    collect.py stored with each run's windows."""
+    """Mean CPU minutes a run: the simulate benchmarks copied to benchmarks/, else runs.csv's
+    stepping time (one rank: its CPU), else the cost collect.py stored with each run's windows."""
     rows = [float(list(csv.DictReader(f.open(), delimiter="\t"))[-1]["cpu_time"])
             for f in sorted((folder / "benchmarks").glob(f"{group}_s*.tsv"))]
+    if not rows and (folder / "runs.csv").exists():   # the whole run's, over resumes
+        rows = [float(r["stepping_s"]) for r in csv.DictReader((folder / "runs.csv").open())
+                if r["scene"].rsplit("_s", 1)[0] == group]
     if not rows:
         rows = [float(open_dataset(f).attrs.get("cost_benchmark_cpu_time", np.nan))
                 for f in sorted((folder / "windows").glob(f"{group}_s*.nc"))]

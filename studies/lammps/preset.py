@@ -13,12 +13,19 @@ config/lammps.yaml`).  Into studies/lammps/preset/:
 3. equivalence.md and figures/u_lammps_pymunk.png against the margins campaign, whose seeds
    1-2 ran on these very packings at these margins (studies/lammps/equivalence.py).
 Raw runs are never copied.
+
+    python studies/lammps/preset.py --stiffer KN_RESULTS
+
+The rigid-limit check at 2b = 16 (studies/lammps/kn/w16_kn2e4.yaml: the same seeds at twice the
+stiffness): its windows, profile and fit into studies/lammps/kn/w16_kn2e4/ and its runs.csv,
+then kn/w16.md, the two stiffnesses side by side with z.
 """
 from __future__ import annotations
 
 import argparse
 import csv
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -77,17 +84,65 @@ def write_runs(results: Path, out: Path) -> list[dict]:
     return list(rows.values())
 
 
+def stiffer(results: Path, group: str = "w16_t0_lid_free") -> str:
+    """The preset's `group` at its stiffness against the same seeds at a stiffer one."""
+    out = HERE / "kn" / "w16_kn2e4"
+    cfg = collect.load_config(Path("config/config.yaml"), Path("config/lammps.yaml"),
+                              HERE / "kn" / "w16_kn2e4.yaml")
+    collect.collect_runs(results, cfg, out, f"{group}_s*.nc")
+    files = sorted((out / "windows").glob(f"{group}_s*.nc"))
+    p_fit = {**cfg["fit"], "seed_variance": None}
+    collect.assemble_group(cfg, out, group, files, p_fit)
+    runs = write_runs(results, out)
+    var_ds = open_dataset(STUDIES / "margins" / "seed_variance.nc")
+    soft = equivalence._lammps(OUT, group, var_ds, p_fit)
+    hard = equivalence._lammps(out, group, var_ds, p_fit)
+    rows_soft = [r for r in csv.DictReader((OUT / "runs.csv").open()) if r["scene"].startswith(group)]
+    ov = lambda rows, k: "/".join(f"{100 * float(r[k]):.2f}" for r in rows)  # noqa: E731
+    lines = ["| quantity | kn 1e4 (the preset) | kn 2e4 | z |", "|---|---|---|---|"]
+    for q in equivalence.QUANTITIES:
+        scale = 100.0 if q == "momentum_balance" else 1.0
+        (x, ex), (y, ey) = soft[q], hard[q]
+        unit = " (%)" if q == "momentum_balance" else ""
+        lines.append(f"| {equivalence.LABELS[q]}{unit} | {scale * x:.3f} ± {scale * ex:.3f} | "
+                     f"{scale * y:.3f} ± {scale * ey:.3f} | {(y - x) / math.hypot(ex, ey):+.2f} |")
+    lines.append(f"| median per-sample largest overlap, seed by seed (% of d) | "
+                 f"{ov(rows_soft, 'overlap_max_p50')} | {ov(runs, 'overlap_max_p50')} | |")
+    lines.append(f"| largest overlap (% of d) | {ov(rows_soft, 'overlap_max')} | "
+                 f"{ov(runs, 'overlap_max')} | |")
+    text = ("LAMMPS at 2b = 16, lid scene, margins 2 × 2b, the same packings and seeds (1, 2) at the "
+            "preset's kn = 10⁴ and at 2·10⁴ (`python studies/lammps/preset.py --stiffer "
+            "results/lammps_w16_kn2e4`). Errors: the reported ones (the larger of bootstrap and "
+            "the margins campaign's seed-level variance model); z = (2·10⁴ − 10⁴) / combined "
+            "error (the same packings may correlate the two; if so this z understates a difference).\n\n" + "\n".join(lines) + "\n")
+    (HERE / "kn" / "w16.md").write_text(text)
+    return text
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("results", type=Path)
+    ap.add_argument("results", type=Path, nargs="?")
     ap.add_argument("--machine", default=None, help="what the runs ran on, for cost.md")
+    ap.add_argument("--stiffer", type=Path, default=None,
+                    help="results of studies/lammps/kn/w16_kn2e4.yaml: the 2b = 16 check")
     a = ap.parse_args(argv)
+    if a.stiffer:
+        print(stiffer(a.stiffer))
+        return 0
+    if a.results is None:
+        ap.error("RESULTS (the preset's results folder) or --stiffer KN_RESULTS is needed")
     machine = ["--machine", a.machine] if a.machine else []
     collect.main([str(a.results), "--config", "config/config.yaml", "--overlay",
                   "config/lammps.yaml", "--out", str(OUT), "--seed-variance",
                   "studies/margins/seed_variance.nc", *machine])
     rows = write_runs(a.results, OUT)
     print(f"runs.csv: {len(rows)} runs")
+    resumed = [r["scene"] for r in rows if int(r["resumed"])]
+    if resumed:   # a benchmark times the rule's last job only
+        with open(OUT / "cost.md", "a") as fh:
+            fh.write(f"\nResumed from a checkpoint: {', '.join(sorted(resumed))}; a resumed run's "
+                     "benchmark covers its last segment only. The whole run's stepping time "
+                     "(one rank: ≈ its CPU time) is `stepping_s` in runs.csv.\n")
     if any((OUT / "fits").glob("w*_t0_lid_free.nc")):
         equivalence.main(["--lammps", str(OUT), "--pymunk", "studies/margins",
                           "--margins", "2 × 2b"])
