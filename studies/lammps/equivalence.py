@@ -44,9 +44,26 @@ LABELS = {"beta": "β (d)", "delta_10": "δ₁₀ (d)", "u_wall": "wall slip (V)
           "u_inf": "U∞ (V)", "momentum_balance": "momentum balance"}
 
 
-def _lammps(folder: Path, group: str, var_ds, p_fit: dict) -> dict:
-    return fits.reported_values(open_dataset(folder / "profiles" / f"{group}.nc"), p_fit,
-                                var_ds, QUANTITIES)
+def _lammps(folder: Path, group: str, var_ds, p_fit: dict) -> tuple[dict, int]:
+    """A LAMMPS group's reported values and its number of seeds."""
+    prof = open_dataset(folder / "profiles" / f"{group}.nc")
+    return (fits.reported_values(prof, p_fit, var_ds, QUANTITIES),
+            len(np.unique(prof["seed"].values)))
+
+
+def label(q: str) -> str:
+    return LABELS[q] + (" (%)" if q == "momentum_balance" else "")
+
+
+def cell(q: str, value: tuple) -> str:
+    """`value ± error` of a quantity as the tables print it (the balance in %)."""
+    scale = 100.0 if q == "momentum_balance" else 1.0
+    return f"{scale * value[0]:.3f} ± {scale * value[1]:.3f}"
+
+
+def z(a: tuple, b: tuple) -> float:
+    """(a − b) / combined error of two (value, error) pairs."""
+    return (a[0] - b[0]) / math.hypot(a[1], b[1])
 
 
 def _pymunk(folder: Path, group: str, seeds, var_ds, p_fit: dict) -> tuple[dict, int]:
@@ -91,20 +108,15 @@ def main(argv=None) -> int:
     groups = sorted(p.stem for p in (a.lammps / "fits").glob("w*_t0_lid_free.nc"))
     rows, n_ref, n_lm = [], set(), set()
     for g in groups:
-        lm = _lammps(a.lammps, g, var_ds, p_fit)
-        n_lm.add(len(np.unique(open_dataset(a.lammps / "profiles" / f"{g}.nc")["seed"].values)))
+        lm, n = _lammps(a.lammps, g, var_ds, p_fit)
+        n_lm.add(n)
         (p2, _), (p8, n) = (_pymunk(a.pymunk, g, [1, 2], var_ds, p_fit),
                             _pymunk(a.pymunk, g, None, var_ds, p_fit))
         n_ref.add(n)
         w = g[1:].split("_")[0]
         for q in QUANTITIES:
-            scale = 100.0 if q == "momentum_balance" else 1.0
-            (x, ex), (y, ey), (c, ec) = lm[q], p2[q], p8[q]
-            z2, z8 = (x - y) / math.hypot(ex, ey), (x - c) / math.hypot(ex, ec)
-            unit = " (%)" if q == "momentum_balance" else ""
-            rows.append(f"| {w} | {LABELS[q]}{unit} | {scale * x:.3f} ± {scale * ex:.3f} | "
-                        f"{scale * y:.3f} ± {scale * ey:.3f} | {z2:+.2f} | "
-                        f"{scale * c:.3f} ± {scale * ec:.3f} | {z8:+.2f} |")
+            rows.append(f"| {w} | {label(q)} | {cell(q, lm[q])} | {cell(q, p2[q])} | "
+                        f"{z(lm[q], p2[q]):+.2f} | {cell(q, p8[q])} | {z(lm[q], p8[q]):+.2f} |")
     ref = (f"{n_ref.pop()} seeds" if len(n_ref) == 1
            else f"all seeds ({min(n_ref)}–{max(n_ref)})")
     lm_seeds = "/".join(str(n) for n in sorted(n_lm))

@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -95,17 +94,14 @@ def stiffer(results: Path, group: str = "w16_t0_lid_free") -> str:
     collect.assemble_group(cfg, out, group, files, p_fit)
     runs = write_runs(results, out)
     var_ds = open_dataset(STUDIES / "margins" / "seed_variance.nc")
-    soft = equivalence._lammps(OUT, group, var_ds, p_fit)
-    hard = equivalence._lammps(out, group, var_ds, p_fit)
+    (soft, _), (hard, _) = (equivalence._lammps(OUT, group, var_ds, p_fit),
+                            equivalence._lammps(out, group, var_ds, p_fit))
     rows_soft = [r for r in csv.DictReader((OUT / "runs.csv").open()) if r["scene"].startswith(group)]
     ov = lambda rows, k: "/".join(f"{100 * float(r[k]):.2f}" for r in rows)  # noqa: E731
     lines = ["| quantity | kn 1e4 (the preset) | kn 2e4 | z |", "|---|---|---|---|"]
     for q in equivalence.QUANTITIES:
-        scale = 100.0 if q == "momentum_balance" else 1.0
-        (x, ex), (y, ey) = soft[q], hard[q]
-        unit = " (%)" if q == "momentum_balance" else ""
-        lines.append(f"| {equivalence.LABELS[q]}{unit} | {scale * x:.3f} ± {scale * ex:.3f} | "
-                     f"{scale * y:.3f} ± {scale * ey:.3f} | {(y - x) / math.hypot(ex, ey):+.2f} |")
+        lines.append(f"| {equivalence.label(q)} | {equivalence.cell(q, soft[q])} | "
+                     f"{equivalence.cell(q, hard[q])} | {equivalence.z(hard[q], soft[q]):+.2f} |")
     lines.append(f"| median per-sample largest overlap, seed by seed (% of d) | "
                  f"{ov(rows_soft, 'overlap_max_p50')} | {ov(runs, 'overlap_max_p50')} | |")
     lines.append(f"| largest overlap (% of d) | {ov(rows_soft, 'overlap_max')} | "
