@@ -1,0 +1,169 @@
+"""The material's own friction law, mu(I) and phi(I), from simple-shear cells.
+
+A run (chuteflow.dem_lammps.shear_cell) samples the stresses of a homogeneously sheared,
+pressure-controlled periodic cell.  Here: one run's file, its steady-state means with block
+errors, and the fit of the series to the local rheology of GDR MiDi (2004) / Jop et al.
+(2006),
+
+    mu(I)  = mu_s + (mu_2 - mu_s) / (1 + I_0 / I),      phi(I) = phi_max - a_phi I,
+
+with I = gamma_dot d / sqrt(P / rho_s) from the measured shear rate and pressure.  The
+fit reports when a parameter sits on its bound (`*_at_bound`).  The series and its
+provenance: studies/rheology/.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import xarray as xr
+from scipy import optimize
+
+from .io import provenance, scalar, var, write_dataset
+
+STRESS = "rho_s g d"
+
+
+def cell_name(cell: dict, contact: dict) -> str:
+    """A run's id from what sets its physics: pressure, inertial number, kn, seed."""
+    return (f"P{cell['pressure']:g}_I{cell['inertial_number']:g}_kn{contact['kn']:g}"
+            f"_s{cell['seed']}")
+
+
+def run_cell(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
+    """Run one shear cell and write its samples to `path` (netCDF, atomically)."""
+    from .dem_lammps.params import LammpsNumerics
+    from .dem_lammps.shear_cell import ShearCell, ShearRun
+
+    spec = ShearCell(**cell)
+    numerics = LammpsNumerics.from_params(contact)
+    t0 = time.perf_counter()
+    run = ShearRun(spec, numerics, progress=progress)
+    try:
+        out = run.run()
+    finally:
+        run.close()
+    ds = samples_dataset(out, spec, numerics)
+    ds.attrs.update(provenance("rheology_cell", {"cell": cell, "contact": contact},
+                               time.perf_counter() - t0,
+                               stepping_seconds=float(out["wall_seconds"])))
+    write_dataset(ds, path)
+    return ds
+
+
+def samples_dataset(out: dict, spec, numerics) -> xr.Dataset:
+    """A run's samples as a self-describing dataset (stresses: compression positive)."""
+    dims = ("sample",)
+    d = {
+        "strain": var(out["strain"], dims, "1", "accumulated shear strain"),
+        "p_xx": var(out["pxx"] + out["kxx"], dims, STRESS, "normal stress along the flow"),
+        "p_yy": var(out["pyy"] + out["kyy"], dims, STRESS, "normal stress across the flow"),
+        "tau": var(-(out["pxy"] + out["kxy"]), dims, STRESS, "shear stress"),
+        "kinetic_yy": var(out["kyy"], dims, STRESS,
+                          "kinetic part of p_yy (fluctuations about the linear profile)"),
+        "fraction": var(out["fraction"], dims, "1", "solid area fraction"),
+        "shear_rate": var(out["profile_rate"], dims, "sqrt(g/d)",
+                          "shear rate of the grains' velocity profile (linear fit)"),
+        "imposed_shear_rate": scalar(spec.shear_rate, "sqrt(g/d)",
+                                     "shear rate imposed by the Lees-Edwards box"),
+        "target_pressure": scalar(spec.pressure, STRESS, "target contact p_yy"),
+        "settle_strain": scalar(spec.settle_strain, "1",
+                                "strain before the steady-state averages start"),
+        "kn": scalar(numerics.kn, "rho_s g d", "normal contact stiffness (per d of overlap)"),
+        "n_grains": scalar(spec.n_grains, "1", "number of grains"),
+    }
+    return xr.Dataset(d)
+
+
+def block_mean(x: np.ndarray, n_blocks: int = 5) -> tuple[float, float]:
+    """Mean and its standard error from `n_blocks` contiguous blocks (correlated series)."""
+    x = np.asarray(x, float)
+    blocks = np.array([b.mean() for b in np.array_split(x, n_blocks)])
+    return float(x.mean()), float(blocks.std(ddof=1) / math.sqrt(n_blocks))
+
+
+def steady_means(ds: xr.Dataset, n_blocks: int = 5) -> dict:
+    """mu, I, phi, P and their block errors over the steady part (strain > settle)."""
+    keep = ds["strain"].values > float(ds["settle_strain"])
+    p = ds["p_yy"].values[keep]
+    tau = ds["tau"].values[keep]
+    rate = ds["shear_rate"].values[keep]
+    res = {}
+    for name, series in (("pressure", p), ("fraction", ds["fraction"].values[keep]),
+                         ("shear_rate", rate), ("tau", tau)):
+        res[name], res[f"{name}_se"] = block_mean(series, n_blocks)
+    # ratios of means, errors from the blocks of the ratio (strongly correlated tau and P)
+    res["mu"], res["mu_se"] = _ratio(tau, p, n_blocks)
+    res["inertial_number"], res["inertial_number_se"] = _ratio(rate, np.sqrt(p), n_blocks)
+    res["homogeneity"] = float(res["shear_rate"] / float(ds["imposed_shear_rate"]))
+    return res
+
+
+def _ratio(a, b, n_blocks):
+    blocks = [x.mean() / y.mean() for x, y in zip(np.array_split(a, n_blocks),
+                                                 np.array_split(b, n_blocks))]
+    return float(a.mean() / b.mean()), float(np.std(blocks, ddof=1) / math.sqrt(n_blocks))
+
+
+def mu_of_i(inertial, mu_s, mu_2, i_0):
+    inertial = np.asarray(inertial, float)
+    return mu_s + (mu_2 - mu_s) / (1.0 + i_0 / inertial)
+
+
+MU_BOUNDS = {"mu_s": (0.0, 1.0), "mu_2": (0.0, 2.0), "i_0": (1e-4, 10.0)}
+
+
+def fit_mu_i(inertial, mu, mu_se) -> dict:
+    """Weighted least squares of mu(I); the parameters, their standard errors, chi2/dof and
+    which parameter sits on its bound (MU_BOUNDS)."""
+    inertial, mu, mu_se = (np.asarray(v, float) for v in (inertial, mu, mu_se))
+    if len(inertial) < 4:
+        raise ValueError(f"fit_mu_i needs >= 4 points, got {len(inertial)}")
+    names = ("mu_s", "mu_2", "i_0")
+    lo = [MU_BOUNDS[n][0] for n in names]
+    hi = [MU_BOUNDS[n][1] for n in names]
+    p0 = [float(mu.min()), float(mu.max()) + 0.1, 0.1]
+    p0 = [min(max(v, a + 1e-6), b - 1e-6) for v, a, b in zip(p0, lo, hi)]
+    popt, pcov = optimize.curve_fit(mu_of_i, inertial, mu, p0=p0, sigma=mu_se,
+                                    absolute_sigma=True, bounds=(lo, hi))
+    resid = (mu - mu_of_i(inertial, *popt)) / mu_se
+    dof = max(len(mu) - 3, 1)
+    err = np.sqrt(np.diag(pcov))
+    out = {"chi2_dof": float(np.sum(resid ** 2) / dof)}
+    for n, v, e, a, b in zip(names, popt, err, lo, hi):
+        out[n], out[f"{n}_se"] = float(v), float(e)
+        out[f"{n}_at_bound"] = int(bool(np.isclose(v, a, rtol=1e-3, atol=1e-6)
+                                        or np.isclose(v, b, rtol=1e-3, atol=1e-6)))
+    return out
+
+
+def fit_phi_i(inertial, phi, phi_se) -> dict:
+    """phi(I) = phi_max - a_phi I, weighted."""
+    w = 1.0 / np.asarray(phi_se, float) ** 2
+    A = np.column_stack([np.ones_like(inertial), -np.asarray(inertial, float)])
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    coef = cov @ (A.T @ (w * np.asarray(phi, float)))
+    return {"phi_max": float(coef[0]), "phi_max_se": float(math.sqrt(cov[0, 0])),
+            "a_phi": float(coef[1]), "a_phi_se": float(math.sqrt(cov[1, 1]))}
+
+
+def rheology_dataset(points: list[dict], mu_fit: dict, phi_fit: dict, params: dict,
+                     wall_seconds: float = 0.0) -> xr.Dataset:
+    """The series (one row a run) and the fitted law, for the model stage to read
+    (`mu_s`, `mu_2`, `i_0` and their errors)."""
+    dims = ("run",)
+    cols = {k: np.array([p[k] for p in points]) for k in points[0] if k != "name"}
+    d = {"run_name": (dims, np.array([p["name"] for p in points]),
+                      {"long_name": "shear-cell run id", "units": "1"})}
+    units = {"pressure": STRESS, "tau": STRESS, "shear_rate": "sqrt(g/d)"}
+    for k, v in cols.items():
+        base = k[:-3] if k.endswith("_se") else k
+        d[k] = var(v, dims, units.get(base, "1"), k.replace("_", " "))
+    for k, v in {**mu_fit, **phi_fit}.items():
+        flag = k.endswith("_at_bound")
+        d[k] = scalar(v, "flag" if flag else "1",
+                      ("1 if the fit's " + k[:-9] + " sits on its bound") if flag else k)
+    ds = xr.Dataset(d)
+    ds.attrs.update(provenance("rheology", params, wall_seconds))
+    return ds
