@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-from chuteflow.rheology import cell_name, run_cell
+from chuteflow.rheology import cell_name, kolmogorov_name, run_cell, run_kolmogorov
 
 HERE = Path(__file__).parent
 
@@ -37,6 +37,18 @@ def main(argv=None) -> int:
                     continue
                 print(f"--- {name}", flush=True)
                 run_cell(cell, contact, path, progress=lambda m: print(m, flush=True))
+    for block in spec.get("kolmogorov", []):
+        for seed in block["seeds"]:
+            for mu_max in block["mu_max"]:
+                cell = {**spec.get("kolmogorov_cell", {}), **block.get("cell", {}),
+                        "mu_max": mu_max, "seed": seed}
+                contact = {**spec["contact"], **block.get("contact", {})}
+                name = kolmogorov_name(cell, contact)
+                path = a.out / f"{name}.nc"
+                if (a.only and name not in a.only) or path.exists():
+                    continue
+                print(f"--- {name}", flush=True)
+                run_kolmogorov(cell, contact, path, progress=lambda m: print(m, flush=True))
     return 0
 
 

@@ -52,6 +52,46 @@ def run_cell(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
     return ds
 
 
+def kolmogorov_name(cell: dict, contact: dict) -> str:
+    return (f"kolmogorov_P{cell['pressure']:g}_mu{cell['mu_max']:g}_kn{contact['kn']:g}"
+            f"_s{cell['seed']}")
+
+
+def run_kolmogorov(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
+    """Run one creep cell (chuteflow.dem_lammps.shear_cell.KolmogorovCell) and write its
+    block-averaged profiles across y to `path`."""
+    from .dem_lammps.params import LammpsNumerics
+    from .dem_lammps.shear_cell import KolmogorovCell, KolmogorovRun
+
+    spec = KolmogorovCell(**cell)
+    numerics = LammpsNumerics.from_params(contact)
+    t0 = time.perf_counter()
+    run = KolmogorovRun(spec, numerics, progress=progress)
+    try:
+        out = run.run()
+    finally:
+        run.close()
+    dims = ("block", "y")
+    height = float(np.mean(out["height"]))
+    ds = xr.Dataset({
+        "u": var(out["u"], dims, "sqrt(g d)", "mean velocity along the force"),
+        "p_xx": var(out["p_xx"], dims, STRESS, "contact normal stress along x"),
+        "p_yy": var(out["p_yy"], dims, STRESS, "contact normal stress along y"),
+        "tau": var(out["tau"], dims, STRESS, "contact shear stress"),
+        "fraction": var(out["fraction"], dims, "1", "solid area fraction"),
+        "force_amplitude": scalar(out["force_amplitude"], "1",
+                                  "body force amplitude f_0 (in units of g)"),
+        "height": scalar(height, "d", "mean cell height L_y"),
+        "target_pressure": scalar(spec.pressure, STRESS, "target contact p_yy"),
+        "mu_max": scalar(spec.mu_max, "1", "imposed shear stress amplitude over P"),
+    }, coords={"y": var(out["y"] * height, ("y",), "d", "height in the cell (bin centre)")})
+    ds.attrs.update(provenance("rheology_kolmogorov", {"cell": cell, "contact": contact},
+                               time.perf_counter() - t0,
+                               stepping_seconds=float(out["wall_seconds"])))
+    write_dataset(ds, path)
+    return ds
+
+
 def samples_dataset(out: dict, spec, numerics) -> xr.Dataset:
     """A run's samples as a self-describing dataset (stresses: compression positive)."""
     dims = ("sample",)
@@ -84,9 +124,12 @@ def block_mean(x: np.ndarray, n_blocks: int = 5) -> tuple[float, float]:
 
 
 def steady_means(ds: xr.Dataset, n_blocks: int = 5) -> dict:
-    """mu, I, phi, P and their block errors over the steady part (strain > settle)."""
+    """mu = tau / P (P the in-plane mean pressure), mu_yy = tau / p_yy, I, phi, P and
+    their block errors over the steady part (strain > settle)."""
     keep = ds["strain"].values > float(ds["settle_strain"])
-    p = ds["p_yy"].values[keep]
+    p_yy = ds["p_yy"].values[keep]
+    # the in-plane mean pressure, as the NGF stage takes P = (sigma_x + sigma_y) / 2
+    p = 0.5 * (ds["p_xx"].values[keep] + p_yy)
     tau = ds["tau"].values[keep]
     rate = ds["shear_rate"].values[keep]
     res = {}
@@ -95,6 +138,9 @@ def steady_means(ds: xr.Dataset, n_blocks: int = 5) -> dict:
         res[name], res[f"{name}_se"] = block_mean(series, n_blocks)
     # ratios of means, errors from the blocks of the ratio (strongly correlated tau and P)
     res["mu"], res["mu_se"] = _ratio(tau, p, n_blocks)
+    res["mu_yy"], res["mu_yy_se"] = _ratio(tau, p_yy, n_blocks)
+    res["normal_stress_ratio"], res["normal_stress_ratio_se"] = _ratio(
+        ds["p_xx"].values[keep], p_yy, n_blocks)
     res["inertial_number"], res["inertial_number_se"] = _ratio(rate, np.sqrt(p), n_blocks)
     res["homogeneity"] = float(res["shear_rate"] / float(ds["imposed_shear_rate"]))
     return res
