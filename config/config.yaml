@@ -59,10 +59,10 @@ simulate:
              # drop a separated contact at once: re-formed contacts otherwise report (and
              # may apply) stale impulses, and the band's force budget does not close
              collision_persistence: 1}
-  # 2b = 44: dt 0.02 trips the 3% overlap guard after 26 d (lid stress grows with b), so
-  # dt 0.01; the plate at 0.1 keeps the inertial number of 2b = 16 at 0.05 (3.3e-3 vs 3.1e-3)
-  # and gives the dt-0.01 reference's beta at half its cost (trade study, README)
-  wide_numerics: {min_width: 40, dt: 0.01, plate_speed: 0.1}
+  # 2b >= 40: the lid stress grows with b, so dt 0.02 trips the overlap guard (dt 0.01), and
+  # the plate at twice plate_speed keeps about the inertial number of the narrower bins at
+  # half the cost (the rate series: studies/rate/README.md)
+  wide_numerics: {min_width: 40, dt: 0.01, plate_speed_scale: 2.0}
   # a free-surface column at dt 0.02 trips the 3% overlap guard at its start (2b = 28)
   full_numerics: {dt: 0.01}
   sample_travel: 0.25           # plate travel between samples (d)

@@ -66,6 +66,9 @@ BAD = [  # (dotted key, bad value, text the message must contain)
     ("simulate.lammps_wide", [{"min_width": 24, "kn": -3.0e4}], "kn"),  # a tier's stiffness
     ("simulate.lammps_wide", [{"kn": 3.0e4}], "min_width"),           # a tier without its bins
     ("simulate.lammps_wide", [{"min_width": 24, "kt": 1.0}], "kt"),     # a key no tier has
+    # a fixed wide-bin speed would replace an overlay's plate speed silently
+    ("simulate.wide_numerics", {"min_width": 40, "plate_speed": 0.1}, "plate_speed_scale"),
+    ("simulate.wide_numerics", {"min_width": 40, "plate_speed_scale": -1}, "plate_speed_scale"),
 ]
 
 

@@ -83,9 +83,12 @@ def test_two_level_bootstrap_is_not_degenerate_with_two_seeds():
 def test_wide_bins_take_their_plate_speed_and_dt():
     from chuteflow import simulate
     sim = {"plate_speed": 0.05, "numerics": {"dt": 0.02, "iterations": 20},
-           "wide_numerics": {"min_width": 40, "dt": 0.01, "plate_speed": 0.1}}
+           "wide_numerics": {"min_width": 40, "dt": 0.01, "plate_speed_scale": 2.0}}
     wide = simulate.scene_params(sim, 44)
     assert wide["plate_speed"] == 0.1 and wide["numerics"] == {"dt": 0.01, "iterations": 20}
+    # an overlay's plate speed reaches the wide bins in the same proportion
+    slow = simulate.scene_params({**sim, "plate_speed": 0.025}, 44)
+    assert slow["plate_speed"] == 0.05
     narrow = simulate.scene_params(sim, 28)
     assert narrow["plate_speed"] == 0.05 and narrow["numerics"]["dt"] == 0.02
     assert "wide_numerics" not in wide and "wide_numerics" not in narrow

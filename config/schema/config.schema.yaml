@@ -184,13 +184,14 @@ properties:
       wide_numerics:
         type: object
         additionalProperties: false
-        description: "numerics (and plate speed) overrides for bins with 2b >= min_width (wide bins need a smaller dt and, at equal inertial number, a faster plate)"
+        description: "numerics overrides and the plate speed's scale for bins with 2b >= min_width (wide bins need a smaller dt and, at equal inertial number, a faster plate)"
         required: [min_width]
         properties:
           min_width: {type: number, minimum: 4, description: "bins at least this wide (2b, d) take these overrides"}
           dt: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "time step (sqrt(d/g)) in wide bins"}
           iterations: {type: integer, minimum: 1, maximum: 1000, description: "solver iterations in wide bins"}
-          plate_speed: {type: number, exclusiveMinimum: 0, maximum: 10, description: "plate speed (sqrt(g d)) in wide bins"}
+          plate_speed_scale: {type: number, exclusiveMinimum: 0, maximum: 20, description: "wide bins run at plate_speed_scale x simulate.plate_speed (an overlay's plate speed reaches every width)"}
+          plate_speed: {description: "removed: refused by the config check (use plate_speed_scale)"}
       full_numerics:
         type: object
         additionalProperties: false

@@ -11,7 +11,6 @@ import sys
 from pathlib import Path
 
 import yaml
-
 from chuteflow.rheology import cell_name, kolmogorov_name, run_cell, run_kolmogorov
 
 HERE = Path(__file__).parent

@@ -163,6 +163,12 @@ def check(config: dict) -> None:
                 f"scenes.tilts: tilt {t:g} deg is at or beyond the flow limit 90 - "
                 f"physics.wall_friction_angle_deg = {limit:g} deg (no flow possible)")
     sim = config["simulate"]
+    if "plate_speed" in (sim.get("wide_numerics") or {}):
+        raise ConfigError(
+            "simulate.wide_numerics.plate_speed is not a key: a fixed wide-bin speed would "
+            "replace an overlay's simulate.plate_speed without a word; set "
+            "simulate.wide_numerics.plate_speed_scale (wide bins run at that x "
+            "simulate.plate_speed; 1 for one speed at every width)")
     if sim["max_travel"] < sim["min_travel"] + sim["window_travel"] * sim["measure_windows"]:
         raise ConfigError(
             "simulate.max_travel must be >= simulate.min_travel + window_travel x "

@@ -48,15 +48,20 @@ def closed_form_mu_p(y, half_width, tilt_deg, phi_deg):
     return tau, P
 
 
-def fluidity(y, tau, P, A, mu_s, eps=1e-6):
-    """Fluidity shape G(y) for unit wall fluidity (g = g_w G): xi^2 G'' = G, G(+-b) = 1."""
+def fluidity(y, tau, P, A, mu_s, eps=1e-6, two_sided=False):
+    """Fluidity shape G(y) for unit wall fluidity (g = g_w G): xi^2 G'' = G, G(+-b) = 1.
+
+    two_sided: xi = A d / sqrt(|mu - mu_s|) on both sides of yield (a measured mu_s may lie
+    below the wall's stress ratio; the local source is left out, the quasi-static limit in
+    which the walls' fluidity drives the flow); otherwise xi is capped where mu >= mu_s."""
     y = np.asarray(y, float)
     n = len(y)
     h = y[1] - y[0]
     if not np.allclose(np.diff(y), h):
         raise ModelError("ngf.fluidity needs a uniform grid")
     mu = np.abs(tau) / P
-    inv_xi2 = np.maximum(mu_s - mu, eps) / A ** 2
+    gap = np.abs(mu_s - mu) if two_sided else mu_s - mu
+    inv_xi2 = np.maximum(gap, eps) / A ** 2
     # G'' - G/xi^2 = 0 in the interior, Dirichlet G = 1 at both walls.
     ab = np.zeros((3, n))
     ab[0, 1:] = 1.0 / h ** 2
@@ -70,9 +75,9 @@ def fluidity(y, tau, P, A, mu_s, eps=1e-6):
     return linalg.solve_banded((1, 1), ab, rhs), mu
 
 
-def shape_profile(y, tau, P, A, mu_s, eps=1e-6):
+def shape_profile(y, tau, P, A, mu_s, eps=1e-6, two_sided=False):
     """u(y) = 1 + c S(y): the zero-mean shape S for unit amplitude c."""
-    G, mu = fluidity(y, tau, P, A, mu_s, eps)
+    G, mu = fluidity(y, tau, P, A, mu_s, eps, two_sided)
     dudy = -np.sign(tau) * mu * G
     s = integrate.cumulative_trapezoid(dudy, y, initial=0.0)
     return s - integrate.trapezoid(s, y) / (y[-1] - y[0])
@@ -91,6 +96,35 @@ def velocity_profile(y_out, half_width, tilt_deg, A, mu_s, c, phi_deg=18.0, n=80
         raise ModelError(f"ngf: need A > 0 and 0 <= mu_s < 5 (got A={A}, mu_s={mu_s})")
     u = 1.0 + c * shape_profile(grid, t, p, A, mu_s, eps)
     return np.interp(y_out, grid, u)
+
+
+def local_fluidity(mu, P, mu_s, mu_2, i_0):
+    """g_loc = gamma_dot_loc / mu = sqrt(P / rho_s d^2) I(mu) / mu, with the local law
+    I(mu) = I_0 (mu - mu_s) / (mu_2 - mu) inverted from mu(I) (chuteflow.rheology); 0 below
+    yield, and capped just under mu_2 (where I diverges)."""
+    mu = np.abs(np.asarray(mu, float))
+    over = np.clip(mu - mu_s, 0.0, None)
+    inertial = i_0 * over / np.maximum(mu_2 - mu, 1e-3 * (mu_2 - mu_s))
+    return np.sqrt(np.asarray(P, float)) * inertial / np.maximum(mu, 1e-9)
+
+
+def periodic_fluidity(y, mu, P, A, mu_s, mu_2, i_0, eps=1e-6):
+    """The full NGF, xi^2 g'' = g - g_loc with xi = A d / sqrt(|mu - mu_s|), on a periodic
+    uniform grid `y` (period n h): the fluidity g of a body-force-driven periodic cell."""
+    y = np.asarray(y, float)
+    n = len(y)
+    h = y[1] - y[0]
+    if not np.allclose(np.diff(y), h):
+        raise ModelError("ngf.periodic_fluidity needs a uniform grid")
+    if not A > 0:
+        raise ModelError(f"ngf: need A > 0 (got {A})")
+    k = np.maximum(np.abs(np.abs(mu) - mu_s), eps) / A ** 2   # 1 / xi^2
+    M = np.zeros((n, n))
+    i = np.arange(n)
+    M[i, i] = -2.0 / h ** 2 - k
+    M[i, (i + 1) % n] += 1.0 / h ** 2
+    M[i, (i - 1) % n] += 1.0 / h ** 2
+    return linalg.solve(M, -k * local_fluidity(mu, P, mu_s, mu_2, i_0))
 
 
 def _binned(yc, bw, b, shape_grid, grid):

@@ -204,7 +204,7 @@ def rheology_dataset(points: list[dict], mu_fit: dict, phi_fit: dict, params: di
                       {"long_name": "shear-cell run id", "units": "1"})}
     units = {"pressure": STRESS, "tau": STRESS, "shear_rate": "sqrt(g/d)"}
     for k, v in cols.items():
-        base = k[:-3] if k.endswith("_se") else k
+        base = k.removesuffix("_se")
         d[k] = var(v, dims, units.get(base, "1"), k.replace("_", " "))
     for k, v in {**mu_fit, **phi_fit}.items():
         flag = k.endswith("_at_bound")
@@ -213,3 +213,81 @@ def rheology_dataset(points: list[dict], mu_fit: dict, phi_fit: dict, params: di
     ds = xr.Dataset(d)
     ds.attrs.update(provenance("rheology", params, wall_seconds))
     return ds
+
+
+# --- the creep test: the nonlocal amplitude A (studies/rheology/) -----------------------
+def kolmogorov_profile(ds: xr.Dataset) -> dict:
+    """A creep cell's block means: u, its shear rate (periodic central difference) with
+    block errors, the shear stress as its first harmonic (the body force is one harmonic),
+    and the in-plane mean pressure."""
+    y = ds["y"].values
+    n_blocks = ds.sizes["block"]
+    u_b = ds["u"].values
+    h = float(y[1] - y[0])
+    rate_b = (np.roll(u_b, -1, axis=1) - np.roll(u_b, 1, axis=1)) / (2 * h)
+    height = float(ds["height"])
+    phase = 2 * math.pi * (y + 0.5 * h - h * 0.5) / height
+    tau = ds["tau"].values.mean(axis=0)
+    basis = np.column_stack([np.ones_like(y), np.cos(phase), np.sin(phase)])
+    coef, *_ = np.linalg.lstsq(basis, tau, rcond=None)
+    P = 0.5 * (ds["p_xx"].values + ds["p_yy"].values).mean(axis=0)
+    return {"y": y, "u": u_b.mean(0), "rate": rate_b.mean(0),
+            "rate_se": rate_b.std(axis=0, ddof=1) / math.sqrt(n_blocks),
+            "tau": basis @ coef, "tau_measured": tau, "P": P, "height": height}
+
+
+def predicted_rate(prof: dict, A: float, mu_s: float, mu_2: float, i_0: float,
+                   refine: int = 4) -> np.ndarray:
+    """NGF's shear rate |mu| g at the profile's bins (chuteflow.ngf.periodic_fluidity),
+    signed as the measured stress."""
+    from . import ngf
+
+    y, h = prof["y"], float(prof["y"][1] - prof["y"][0])
+    n = len(y) * refine
+    fine = y[0] - 0.5 * h + (np.arange(n) + 0.5) * h / refine
+    period = len(y) * h
+    tau = np.interp(fine, y, prof["tau"], period=period)
+    P = np.interp(fine, y, prof["P"], period=period)
+    mu = tau / P
+    g = ngf.periodic_fluidity(fine, mu, P, A, mu_s, mu_2, i_0)
+    rate = (np.abs(mu) * g * np.sign(tau)).reshape(len(y), refine).mean(axis=1)
+    sign = np.sign(np.sum(prof["rate"] * prof["tau"])) or 1.0
+    return sign * rate
+
+
+def fit_nonlocal_amplitude(profs: list[dict], mu_s: float, mu_2: float, i_0: float,
+                           bounds=(0.02, 20.0)) -> dict:
+    """A by least squares of the measured shear rate against NGF's (periodic cell, full
+    local law from the fitted mu(I), every other number measured), all profiles at once;
+    A's error from chi2 + 1 scaled by chi2/dof when the fit is worse than its noise."""
+    def chi2(log_a):
+        a = math.exp(log_a)
+        return float(sum(np.sum(((p["rate"] - predicted_rate(p, a, mu_s, mu_2, i_0))
+                                 / np.maximum(p["rate_se"], 1e-9)) ** 2) for p in profs))
+
+    grid = np.linspace(math.log(bounds[0]), math.log(bounds[1]), 41)
+    vals = [chi2(g) for g in grid]
+    k = int(np.argmin(vals))
+    lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    res = optimize.minimize_scalar(chi2, bounds=(lo, hi), method="bounded")
+    best = float(res.x)
+    dof = max(sum(len(p["y"]) for p in profs) - 1, 1)
+    c_min = float(res.fun)
+    scale = max(c_min / dof, 1.0)
+    # the log A where chi2 rises by scale (one sigma), on each side
+    target = c_min + scale
+
+    def side(direction):
+        step, x = 0.01, best
+        while abs(x - best) < 5.0:
+            x += direction * step
+            if chi2(x) > target:
+                return x
+            step *= 1.3
+        return best + direction * 5.0
+
+    a = math.exp(best)
+    a_lo, a_hi = math.exp(side(-1)), math.exp(side(+1))
+    return {"A": a, "A_lo": a_lo, "A_hi": a_hi, "A_se": 0.5 * (a_hi - a_lo),
+            "chi2_dof": c_min / dof,
+            "A_at_bound": int(np.isclose(best, grid[0]) or np.isclose(best, grid[-1]))}

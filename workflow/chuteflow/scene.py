@@ -179,7 +179,18 @@ def wall_rod_positions(half_width: float, x_min: float, x_max: float,
 
 
 # --- the simulate section one scene runs with (imported by the Snakefile: no pymunk) ---
-WIDE_TOP_LEVEL = ("plate_speed",)
+WIDE_ONLY = ("plate_speed_scale",)   # wide_numerics keys that are not numerics
+
+
+def wide_plate_speed(sim: dict, width: float) -> float:
+    """The plate speed a bin 2b = width runs at: simulate.plate_speed, times
+    wide_numerics.plate_speed_scale in wide bins, so an overlay's plate speed reaches
+    every width in the same proportion."""
+    wide = sim.get("wide_numerics")
+    v = float(sim["plate_speed"])
+    if wide and width >= wide["min_width"]:
+        return v * float(wide.get("plate_speed_scale", 1.0))
+    return v
 
 
 
@@ -194,8 +205,8 @@ def lammps_tier(tiers: list[dict], width: float) -> dict:
 def scene_params(sim: dict, width: float, n_seeds: int = 1, column: str = "lid") -> dict:
     """The simulate section one scene runs with: wide bins (2b >= wide_numerics.min_width)
     take `wide_numerics` over `numerics` (the lid stress grows with b, so contacts need a
-    smaller dt, and the same inertial number allows a faster plate); `plate_speed` there
-    replaces the section's.  Free-surface columns then take `full_numerics` (their start,
+    smaller dt, and the same inertial number allows a faster plate): their plate runs at
+    `plate_speed_scale` x `plate_speed` (wide_plate_speed).  Free-surface columns then take `full_numerics` (their start,
     the whole column set moving at once, overlaps more).  The `wide_numerics` and
     `full_numerics` keys themselves are dropped, so a change to one reruns only the scenes
     it applies to; so are `lammps` and `lammps_wide` unless `engine` is lammps, whose scenes
@@ -214,8 +225,8 @@ def scene_params(sim: dict, width: float, n_seeds: int = 1, column: str = "lid")
     if wide and width >= wide["min_width"]:
         out["numerics"] = {**out["numerics"],
                            **{k: v for k, v in wide.items()
-                              if k != "min_width" and k not in WIDE_TOP_LEVEL}}
-        out.update({k: wide[k] for k in WIDE_TOP_LEVEL if k in wide})
+                              if k != "min_width" and k not in WIDE_ONLY}}
+        out["plate_speed"] = wide_plate_speed(sim, width)
     full = sim.get("full_numerics")
     if full and column == "full":
         out["numerics"] = {**out["numerics"], **full}

@@ -94,8 +94,8 @@ def commands(cell, numerics: LammpsNumerics, width: float, height: float) -> lis
             f"region box prism 0 {width:.10g} 0 {height:.10g} -0.5 0.5 0 0 0",
             "create_box 1 box"], [
             "set type 1 density/disc 1.0",
-            f"pair_style gran/hooke/history {kn:.10g} {kt:.10g} {gn:.10g} {0.5 * gn:.10g} "
-            f"{cell.friction:.10g} 1",
+            (f"pair_style gran/hooke/history {kn:.10g} {kt:.10g} {gn:.10g} {0.5 * gn:.10g} "
+            f"{cell.friction:.10g} 1"),
             "pair_coeff * *",
             f"neighbor {numerics.skin:g} bin", "neigh_modify delay 0 every 1 check yes",
             "fix integrate all nve/sphere disc", "fix enforce2d all enforce2d",
@@ -154,9 +154,9 @@ class PeriodicCell:
         """Isotropic compression at rest to P_xx = P_yy = target; the time it took."""
         p = self.cell.pressure
         rate = 0.05
-        self._cmds([f"fix deform all deform/pressure 1 x pressure {p:.10g} {rate:g} "
+        self._cmds([(f"fix deform all deform/pressure 1 x pressure {p:.10g} {rate:g} "
                     f"y pressure {p:.10g} {rate:g} couple xy normalize/pressure yes "
-                    f"max/rate 0.01 remap x",
+                    f"max/rate 0.01 remap x"),
                     "fix_modify deform press pv",
                     "fix damp all viscous 0.5"])
         t, chunk = 0.0, 2000
@@ -191,9 +191,9 @@ class ShearRun(PeriodicCell):
         # start from the affine profile, so no transient wave crosses the box
         v0 = rate * (x[:, 1] - 0.5 * ly)
         self._set_vx(v0)
-        self._cmds([f"fix deform all deform/pressure 1 xy erate/rescale {rate:.10g} "
+        self._cmds([(f"fix deform all deform/pressure 1 xy erate/rescale {rate:.10g} "
                     f"y pressure {c.pressure:.10g} {c.gain:g} normalize/pressure yes "
-                    f"max/rate {max(0.1 * rate, 1e-5):.6g} remap v flip yes",
+                    f"max/rate {max(0.1 * rate, 1e-5):.6g} remap v flip yes"),
                     "fix_modify deform press pv"])
         steps = max(1, int(round(c.sample_strain / (rate * self.numerics.dt))))
         n_samples = int(math.ceil(c.strain / c.sample_strain))
@@ -287,8 +287,8 @@ class KolmogorovRun(PeriodicCell):
         f0 = 2 * math.pi * c.mu_max * c.pressure * lx / area_grains   # tau amplitude mu_max P
         self._cmds([f"variable fx atom mass*{f0:.10g}*sin(2*PI*(y-ylo)/ly)",
                     "fix kolmogorov all addforce v_fx 0.0 0.0",
-                    f"fix deform all deform/pressure 1 y pressure {c.pressure:.10g} "
-                    f"{c.gain:g} normalize/pressure yes max/rate 1e-3 remap x",
+                    (f"fix deform all deform/pressure 1 y pressure {c.pressure:.10g} "
+                    f"{c.gain:g} normalize/pressure yes max/rate 1e-3 remap x"),
                     "fix_modify deform press pv", "run 0"])
         steps = max(1, int(round(c.sample_time / self.numerics.dt)))
         n_samples = int(math.ceil(c.duration / c.sample_time))

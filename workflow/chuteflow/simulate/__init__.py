@@ -26,7 +26,7 @@ config sections physics and simulate.
 """
 from __future__ import annotations
 
-from ..scene import WIDE_TOP_LEVEL, scene_params
+from ..scene import WIDE_ONLY, scene_params, wide_plate_speed
 from .checkpoint import Checkpoint, RunState, checkpoint_for
 from .driver import SceneRun, Setup, make_chute, run, run_scene
 from .lid import LidServo, lid_force
@@ -49,7 +49,7 @@ __all__ = [
                       "GRAIN_DENSITY_G_CM3",
                       "GRAIN_DIAMETER_MM",
                       "RUN_VARIABLES",
-                      "WIDE_TOP_LEVEL",
+                      "WIDE_ONLY",
                       "WINDOW_KEYS",
                       "Checkpoint",
                       "LidServo",
@@ -72,5 +72,6 @@ __all__ = [
                       "run",
                       "run_scene",
                       "scene_params",
+                      "wide_plate_speed",
                       "window_profile",
 ]
