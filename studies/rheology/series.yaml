@@ -7,7 +7,8 @@ series:
   - {cell: {pressure: 20.0}, seeds: [1], inertial_numbers: [0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001]}
   # the second pressure at the same kn (kn/(P d) = 200): the rigid limit's check
   - {cell: {pressure: 50.0}, seeds: [1], inertial_numbers: [0.1, 0.01, 0.001]}
-  - {cell: {pressure: 20.0}, seeds: [2], inertial_numbers: [0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001]}
+  # a second realisation: do the block errors cover what another seed gives?
+  - {cell: {pressure: 20.0}, seeds: [2], inertial_numbers: [0.1, 0.01, 0.002]}
 # the creep test (KolmogorovCell): the nonlocal amplitude A from the plugs between the
 # flowing layers (studies/rheology/README.md)
 kolmogorov_cell: {n_grains: 1000, aspect: 2.0, duration: 1500.0, settle_time: 300.0}
