@@ -122,6 +122,8 @@ ngf:                            # nonlocal granular fluidity, beside eq. 4
   phi_deg: 18.0
   stresses: closed_form         # closed_form (eq. 3/8) or measured (DEM profiles)
   grid_points: 801
+  parameters: fit               # fit: A, mu_s at the calibration scene; measured: from `rheology`
+  rheology: data/rheology.nc    # the material's mu_s and A (studies/rheology/README.md)
 
 tradeoff:                       # speed against accuracy: snakemake results/figures/fig_tradeoff.png
   reference: reference          # errors of each point against `reference` or `reference_*` of its scene

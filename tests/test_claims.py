@@ -227,3 +227,46 @@ def test_theories_are_judged_on_the_asymmetry_itself():
     assert row.verdict.startswith("eq. 4")
     assert row.ours == pytest.approx(0.5, abs=0.05)
     assert "DEM +3.0 d" in row.verdict and "NGF 3.00 d" in row.verdict
+
+
+def _walls(p, mu_lo, mu_up, se):
+    return p.assign(wall_mu_lower=((), mu_lo), wall_mu_upper=((), mu_up),
+                    wall_mu_lower_se=((), se), wall_mu_upper_se=((), se))
+
+
+def test_wall_friction_is_judged_per_width_with_its_standard_error():
+    from chuteflow.claims_paper import wall_friction
+    profs = [_walls(profile(10), 0.31, 0.31, 0.002), _walls(profile(44), 0.29, 0.29, 0.002)]
+    rows = wall_friction(profs)
+    assert [r.claim.split("2b = ")[1].split(",")[0] for r in rows] == ["10", "44"]
+    deg = math.degrees(math.atan(0.31))
+    assert rows[0].ours == pytest.approx(deg)
+    # the standard error of the angle, not the spread of a trend across widths
+    assert rows[0].uncertainty == pytest.approx(
+        math.degrees(0.5 * math.hypot(0.002, 0.002) / (1 + 0.31 ** 2)))
+    assert rows[0].ours != rows[1].ours
+
+
+def test_an_undecided_verdict_also_says_how_far_from_the_paper_it_lies():
+    # the wall slip: far from the paper's value in its errors, but on the tolerance's edge
+    v = verdicts.verdict(0.5085, 0.006, "slip_free", 8)
+    assert v.startswith("undecided") and "15 se from the paper's value" in v
+
+
+def test_the_concentration_layer_has_an_error_and_is_compared_with_the_velocity_layer():
+    from chuteflow.claims_paper import concentration
+    y = np.linspace(-22, 22, 177)
+    b = 22.0
+    def c_of(layer):   # a dip next to each wall, `layer` d wide
+        return 0.82 - 0.1 * np.clip(1 - (b - np.abs(y)) / layer, 0, 1)
+    rng = np.random.default_rng(0)
+    cw = np.array([c_of(8.0 + rng.normal(0, 0.5)) for _ in range(8)])
+    d = xr.Dataset({"C": ("y", cw.mean(0)), "C_window": (("window", "y"), cw)},
+                   coords={"y": y}, attrs={"half_width": b, "width": 44.0, "tilt_deg": 0.0,
+                                           "variant": "free"})
+    key = (44.0, 0.0, "free")
+    rows = concentration({key: d}, {key: fit(44, beta_lo=8.0, beta_up=8.0)})
+    layer, ratio = rows
+    assert 6 < layer.ours < 9 and 0 < layer.uncertainty < 1
+    assert "velocity layer" in ratio.claim and ratio.ours == pytest.approx(layer.ours / 8.0)
+    assert ratio.uncertainty > 0

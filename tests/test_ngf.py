@@ -71,3 +71,54 @@ def test_fit_recovers_a_known_profile():
     assert r["c"] == pytest.approx(1.5, rel=1e-2)
     assert r["A"] == pytest.approx(0.8, rel=2e-2)
     assert r["mu_s"] == pytest.approx(0.40, rel=2e-2)
+
+
+def test_two_sided_equals_one_sided_below_yield():
+    b = 8.0
+    grid = np.linspace(-b, b, 801)
+    t, P = ngf.closed_form_mu_p(grid, b, 0, 18.0)
+    one = ngf.shape_profile(grid, t, P, 0.8, 0.40)
+    two = ngf.shape_profile(grid, t, P, 0.8, 0.40, two_sided=True)
+    np.testing.assert_allclose(one, two, atol=1e-12)
+
+
+def test_fit_finds_a_mu_s_below_the_walls_stress_ratio():
+    # the wall's stress ratio tan 18 deg = 0.325 > mu_s: the old fit could not reach it
+    b = 8.0
+    y = np.arange(-7.5, 8.0, 1.0)
+    grid = np.linspace(-b, b, 801)
+    t, P = ngf.closed_form_mu_p(grid, b, 0, 18.0)
+    S = ngf.shape_profile(grid, t, P, 0.6, 0.27, two_sided=True)
+    u = 1.0 + 1.2 * ngf._binned(y, 1.0, b, S, grid)
+    r = ngf.fit([{"y": y, "u": u, "u_se": np.full_like(u, 0.005), "half_width": b,
+                  "tilt_deg": 0.0}])
+    assert r["mu_s"] == pytest.approx(0.27, abs=0.01) and r["mu_s"] < r["mu_max"]
+    assert r["A"] == pytest.approx(0.6, rel=0.05) and not r["at_bound"]
+
+
+def test_wall_slip_sets_the_amplitude():
+    b = 8.0
+    y = np.arange(-7.5, 8.0, 1.0)
+    grid = np.linspace(-b, b, 801)
+    t, P = ngf.closed_form_mu_p(grid, b, 0, 18.0)
+    S = ngf._binned(y, 1.0, b, ngf.shape_profile(grid, t, P, 0.6, 0.27, two_sided=True), grid)
+    u = 1.0 + 1.7 * S
+    assert ngf.wall_slip_amplitude({"u": u}, S) == pytest.approx(1.7, rel=1e-12)
+
+
+def test_periodic_fluidity_limits():
+    n = 200
+    y = np.arange(n) * 0.2
+    P = np.full(n, 20.0)
+    mu = 0.4 * np.cos(2 * np.pi * y / (n * 0.2))
+    law = dict(mu_s=0.27, mu_2=0.86, i_0=0.45)
+    g_loc = ngf.local_fluidity(mu, P, **law)
+    # a tiny cooperativity length: the local law; a long one spreads flow into the plugs
+    local = ngf.periodic_fluidity(y, mu, P, 1e-3, **law)
+    np.testing.assert_allclose(local, g_loc, atol=1e-3 * g_loc.max())
+    wide = ngf.periodic_fluidity(y, mu, P, 1.0, **law)
+    plug = np.abs(mu) < 0.1
+    assert np.all(g_loc[plug] == 0) and np.all(wide[plug] > 0)
+    assert np.all(wide >= -1e-12)
+    # below yield everywhere: no flow at all
+    assert np.allclose(ngf.periodic_fluidity(y, 0.5 * mu, P, 1.0, **law), 0.0)

@@ -324,6 +324,10 @@ properties:
                  description: "stresses the model is solved with: closed_form (eq. 3/8) or measured (the DEM profiles)"}
       grid_points: {type: integer, minimum: 51, maximum: 100001,
                     description: "grid points across the bin of the fluidity solver; more: accurate wall layers, linear cost"}
+      parameters: {type: string, enum: [fit, measured],
+                   description: "A and mu_s: measured on the material (the file ngf.rheology; nothing fitted to the chute but each scene's wall slip) or fit at the calibration scene"}
+      rheology: {type: string,
+                 description: "netCDF with the material's mu_s, A and their errors (studies/rheology/analyse.py writes it); read when parameters is measured"}
   tradeoff:
     type: object
     additionalProperties: false

@@ -1,6 +1,7 @@
-"""Reduce the shear-cell runs of studies/rheology/runs/ to mu(I) and phi(I): the table
-(series.md), the figure (figures/mu_I.png) and the fitted law (mu_of_I.nc, which the model
-stage can read through `model.rheology`).
+"""Reduce the shear-cell runs of studies/rheology/runs/ to mu(I) and phi(I), and the
+creep cells to the nonlocal amplitude A: the table (series.md), the figures
+(figures/mu_I.png, figures/creep.png) and the material's parameters (data/rheology.nc,
+which the NGF stage reads with `ngf.parameters: measured`).
 
     python studies/rheology/analyse.py
 
@@ -25,6 +26,7 @@ from chuteflow import rheology
 from chuteflow.io import write_dataset
 
 HERE = Path(__file__).parent
+DATA = HERE.parent.parent / "data" / "rheology.nc"
 MAIN = (20.0, 1.0e4)
 KEYS = ("mu", "mu_yy", "inertial_number", "fraction", "pressure", "normal_stress_ratio")
 
@@ -116,6 +118,47 @@ def figure(groups: dict, mu_fit: dict, phi_fit: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def creep(run_dir: Path, mu_fit: dict) -> tuple[list, dict] | tuple[list, None]:
+    """The creep cells' profiles and A fitted to all of them (and to each alone)."""
+    profs = []
+    for f in sorted(run_dir.glob("kolmogorov_*.nc")):
+        with xr.open_dataset(f, engine="netcdf4") as ds:
+            pr = rheology.kolmogorov_profile(ds)
+            pr["name"] = f.stem
+            pr["mu_max"] = float(ds["mu_max"])
+            pr["seconds"] = float(ds.attrs.get("stepping_seconds", np.nan))
+            profs.append(pr)
+    if not profs:
+        return [], None
+    law = (mu_fit["mu_s"], mu_fit["mu_2"], mu_fit["i_0"])
+    for pr in profs:
+        pr["fit"] = rheology.fit_nonlocal_amplitude([pr], *law)
+    return profs, rheology.fit_nonlocal_amplitude(profs, *law)
+
+
+def creep_figure(profs: list, a_fit: dict, mu_fit: dict, path: Path) -> None:
+    law = (mu_fit["mu_s"], mu_fit["mu_2"], mu_fit["i_0"])
+    fig, axes = plt.subplots(1, len(profs), figsize=(3.4 * len(profs), 3.4), squeeze=False,
+                             constrained_layout=True)
+    for ax, pr in zip(axes[0], profs):
+        ax.errorbar(pr["y"], pr["rate"], yerr=pr["rate_se"], fmt="o", ms=3, color="k",
+                    label="DEM")
+        for A, st, lab in ((a_fit["A"], "C0-", f"NGF, A = {a_fit['A']:.2f} (all cells)"),
+                           (1e-3, "C3:", "local μ(I) alone")):
+            ax.plot(pr["y"], rheology.predicted_rate(pr, A, *law), st, lw=1.2, label=lab)
+        ax2 = ax.twinx()
+        ax2.plot(pr["y"], np.abs(pr["tau"] / pr["P"]), color="0.6", lw=0.8)
+        ax2.axhline(mu_fit["mu_s"], color="0.6", lw=0.8, ls=":")
+        ax2.set_ylabel("|τ| / P (grey; dotted: μ_s)", color="0.4", fontsize=8)
+        ax.set_xlabel("y (d)")
+        ax.set_ylabel("shear rate du/dy (√(g/d))")
+        ax.set_title(f"{pr['name'].replace('kolmogorov_', '')}: μ_max = {pr['mu_max']:g}",
+                     fontsize=8)
+        ax.legend(fontsize=7, frameon=False, loc="lower left")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     groups = points(HERE / "runs")
     main_rows = groups[MAIN]
@@ -133,6 +176,30 @@ def main(argv=None) -> int:
                                    {"series": "studies/rheology/series.yaml",
                                     "pressure": MAIN[0], "kn": MAIN[1]})
     write_dataset(ds, HERE / "mu_of_I.nc")
+    profs, a_fit = creep(HERE / "runs", mu_fit)
+    if a_fit is not None:
+        creep_figure(profs, a_fit, mu_fit, HERE / "figures" / "creep.png")
+        lines = ["", ("Creep cells (Kolmogorov: f0 sin(2 pi y / L_y), P = 20), the nonlocal "
+                 "amplitude A of NGF with the mu(I) above (A's range: chi2 + chi2/dof):"), "",
+                 "| cell | A | range | chi2/dof | stepping (s) |", "|---|---|---|---|---|"]
+        for pr in profs:
+            f = pr["fit"]
+            lines.append(f"| {pr['name']} | {f['A']:.3f} | {f['A_lo']:.3f}-{f['A_hi']:.3f} | "
+                         f"{f['chi2_dof']:.2f} | {pr['seconds']:.0f} |")
+        lines.append(f"| all, jointly | {a_fit['A']:.3f} | {a_fit['A_lo']:.3f}-"
+                     f"{a_fit['A_hi']:.3f} | {a_fit['chi2_dof']:.2f} | |")
+        with open(HERE / "series.md", "a") as fh:
+            fh.write("\n".join(lines) + "\n")
+        # A's error: half the spread of the cells' own values or the joint fit's, the larger
+        per_cell = np.array([pr["fit"]["A"] for pr in profs])
+        spread = float(per_cell.std(ddof=1) / math.sqrt(len(per_cell))) if len(profs) > 1 else 0.0
+        material = {**mu_fit, "A": a_fit["A"], "A_se": max(a_fit["A_se"], spread),
+                    "A_at_bound": a_fit["A_at_bound"], "A_chi2_dof": a_fit["chi2_dof"]}
+        out = rheology.rheology_dataset(keep, material, phi_fit,
+                                        {"series": "studies/rheology/series.yaml",
+                                         "creep_cells": [pr["name"] for pr in profs]})
+        DATA.parent.mkdir(exist_ok=True)
+        write_dataset(out, DATA)
     print((HERE / "series.md").read_text())
     return 0
 

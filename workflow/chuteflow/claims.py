@@ -58,7 +58,7 @@ def table(beta, par, pred, profs: list, fitsd: list, ng=None) -> list[Claim]:
             model_parameter(par, "alpha", "alpha (fit at calibration scene)"),
             model_parameter(par, "dtau", "dtau (rho g d, fit at calibration scene)"),
             wall_slip(fby, ref_w, "free"), wall_slip(fby, ref_w, "blocked"),
-            beta_blocked(fby, ref_w), concentration(by), wall_friction(profs),
+            beta_blocked(fby, ref_w), *concentration(by, fby), *wall_friction(profs),
             asymmetry(fby, ref_w), momentum_vertical(profs, fby), band_budget(profs, fby),
             momentum_tilted(profs),
             excluded_runs(profs), unsteady_profiles(profs), validity_limit(par, pred),

@@ -157,9 +157,41 @@ def ngf_comparison(ng) -> list[Claim]:
         out.append(Claim(f"which theory predicts the {what} better: mean rms error",
                          "(not in the paper)", n_, math.nan,
                          f"smaller rms: {better}, by {abs(e - n_):.3f} (Eyring {e:.3f} with 2 "
-                         f"parameters, NGF {n_:.3f} with 3; no error estimate, so not a "
-                         "verdict: two realisations have ranked them differently)"))
+                         f"parameters fitted to the chute, NGF {n_:.3f} with "
+                         f"{_ngf_parameters(ng)}; no error estimate, so not a verdict)"))
+    beta = ngf_beta(ng)
+    if beta is not None:
+        out.append(beta)
     return out
+
+
+def _ngf_parameters(ng) -> str:
+    n = int(ng.attrs.get("n_params_ngf", 3))
+    where = ("A and mu_s measured on the material"
+             if ng.attrs.get("ngf_parameters") == "measured" else "A and mu_s fitted")
+    return (f"{n} fitted" if n else "none fitted") + f" ({where}; each scene's wall slip)"
+
+
+def ngf_beta(ng) -> Claim | None:
+    """NGF's beta and delta_10 against the DEM's, vertical free bins, and the growth
+    from the narrowest to the widest: does the theory carry the width dependence?"""
+    t = ng["tilt_deg"].values
+    sel = (t == 0) & np.array([not str(n).endswith("blocked") for n in ng["scene"].values])
+    if sel.sum() < 2 or "beta_ngf" not in ng:
+        return None
+    w = ng["width"].values[sel]
+    order = np.argsort(w)
+    w = w[order]
+    b_n, b_d = ng["beta_ngf"].values[sel][order], ng["beta_dem"].values[sel][order]
+    d_n, d_d = ng["delta_10_ngf"].values[sel][order], ng["delta_10_dem"].values[sel][order]
+    rows = ", ".join(f"{x:g}: {bn:.2f}/{bd:.2f} (δ₁₀ {dn:.2f}/{dd:.2f})"
+                     for x, bn, bd, dn, dd in zip(w, b_n, b_d, d_n, d_d))
+    grow_n, grow_d = b_n[-1] - b_n[0], b_d[-1] - b_d[0]
+    return Claim(f"beta's growth from 2b = {w[0]:g} to {w[-1]:g} predicted by NGF (d)",
+                 "(not in the paper)", float(grow_n), math.nan,
+                 f"DEM {grow_d:+.2f} d; NGF/DEM beta by width: {rows}; NGF with "
+                 f"{_ngf_parameters(ng)}; the DEM's beta here is its mean profile's fit "
+                 "(no error: the fits table has it)")
 
 
 def profile_asymmetry(y, u, half_width) -> tuple[float, float]:
@@ -237,10 +269,12 @@ def beta_blocked(fby: dict, width: float) -> Claim | None:
                  vd if steady_fit(fb) else "unsteady profile: not a valid measurement")
 
 
-def concentration_layer(d) -> float:
+def concentration_layer(d, c=None) -> float:
     """Distance from the wall over which C stays below 95% of the way from its wall
-    minimum to the central plateau (mean over |y| < b/4), averaged over both walls."""
-    y, c = d["y"].values, d["C"].values
+    minimum to the central plateau (mean over |y| < b/4), averaged over both walls
+    (the profile's C, or the one given as `c`)."""
+    y = d["y"].values
+    c = d["C"].values if c is None else np.asarray(c, float)
     b = float(d.attrs["half_width"])
     plateau = float(np.mean(c[np.abs(y) <= b / 4]))
     out = []
@@ -256,19 +290,52 @@ def concentration_layer(d) -> float:
     return float(np.nanmean(out))
 
 
-def concentration(by: dict) -> Claim:
+def concentration_layer_se(d) -> float:
+    """The layer's standard error from its windows (each window's C profile; windows
+    10 d of travel apart are independent, so their scatter over sqrt(n))."""
+    if "C_window" not in d or d.sizes.get("window", 0) < 3:
+        return math.nan
+    vals = np.array([concentration_layer(d, cw) for cw in d["C_window"].values])
+    vals = vals[np.isfinite(vals)]
+    return float(np.std(vals, ddof=1) / math.sqrt(len(vals))) if len(vals) >= 3 else math.nan
+
+
+def concentration(by: dict, fby: dict | None = None) -> list[Claim]:
+    """The concentration layer at the widest vertical bin, with its error, and what the
+    paper compares: the concentration layer against the velocity layer (10 d against
+    5 d: twice as thick)."""
     widest = max((k for k in by if k[1] == 0 and k[2] == "free"), key=lambda k: k[0])
-    thick = concentration_layer(by[widest])
-    return Claim(f"concentration boundary layer at 2b = {widest[0]:g} (d)", "≈ 10", thick,
-                 math.nan, verdict(thick, math.nan, "concentration_layer"))
+    d = by[widest]
+    thick, se = concentration_layer(d), concentration_layer_se(d)
+    rows = [Claim(f"concentration boundary layer at 2b = {widest[0]:g} (d)", "≈ 10", thick, se,
+                  verdict(thick, se, "concentration_layer"))]
+    f = (fby or {}).get(widest)
+    if f is not None and np.isfinite(thick):
+        beta = float(f["beta"])
+        beta_se = float(f["beta_err"]) if "beta_err" in f else float(f["beta_se"])
+        ratio = thick / beta
+        r_se = ratio * math.hypot(se / thick if np.isfinite(se) else 0.0, beta_se / beta)
+        rows.append(Claim(f"concentration layer over the velocity layer beta at "
+                          f"2b = {widest[0]:g}", "≈ 2 (10 d against 5 d)", ratio, r_se,
+                          verdict(ratio, r_se, "layer_ratio")))
+    return rows
 
 
-def wall_friction(profs) -> Claim:
-    mu = [float(p["wall_friction_angle_deg"]) for p in profs
-          if float(p.attrs["tilt_deg"]) == 0 and p.attrs["variant"] == "free"]
-    return Claim("effective wall friction angle (deg), vertical bins, free rotation", "18 (MD)",
-                 float(np.mean(mu)), float(np.std(mu) / math.sqrt(max(len(mu), 1))),
-                 verdict(float(np.mean(mu)), float(np.std(mu)), "wall_friction_deg"))
+def wall_friction(profs) -> list[Claim]:
+    """The effective wall friction angle atan(|F_x|/|F_y|) per vertical free width, with the
+    standard error of the walls' friction (not a mean over widths: it falls with 2b)."""
+    out = []
+    for p in sorted((p for p in profs if float(p.attrs["tilt_deg"]) == 0
+                     and p.attrs["variant"] == "free"), key=lambda p: float(p.attrs["width"])):
+        mu = 0.5 * (float(p["wall_mu_lower"]) + float(p["wall_mu_upper"]))
+        mu_se = 0.5 * math.hypot(float(p["wall_mu_lower_se"]), float(p["wall_mu_upper_se"]))
+        deg = math.degrees(math.atan(mu))
+        se = math.degrees(mu_se / (1 + mu * mu))
+        n = int(p.attrs.get("seeds", 0)) or None
+        out.append(Claim(f"effective wall friction angle (deg) at 2b = {p.attrs['width']:g}, "
+                         "free rotation", "18 (MD)", deg, se,
+                         verdict(deg, se, "wall_friction_deg", n)))
+    return out
 
 
 def asymmetry(fby: dict, width: float) -> Claim | None:

@@ -126,6 +126,12 @@ def _module_syntax(name: str, stamp: tuple[int, int]) -> str:
     return code_syntax((_HERE / name).read_text())
 
 
+def ngf_rheology_input(config: dict) -> list[str]:
+    """The material-measurement file the NGF stage reads (ngf.parameters: measured)."""
+    ng = config["ngf"]
+    return [ng["rheology"]] if ng.get("parameters", "fit") == "measured" else []
+
+
 def results_root(config: dict) -> str:
     """The results root of a run: results/, or results/<run_name>/ for a named preset
     (PyPSA-Eur's `run: name`), so that presets do not overwrite one another."""
@@ -162,6 +168,14 @@ def check(config: dict) -> None:
             raise ConfigError(
                 f"scenes.tilts: tilt {t:g} deg is at or beyond the flow limit 90 - "
                 f"physics.wall_friction_angle_deg = {limit:g} deg (no flow possible)")
+    ng = config["ngf"]
+    if ng.get("parameters", "fit") == "measured":
+        path = ng.get("rheology")
+        if not path or not Path(path).is_file():
+            raise ConfigError(
+                f"ngf.parameters: measured needs ngf.rheology to name the material's "
+                f"measured mu_s and A (a netCDF file such as data/rheology.nc, written by "
+                f"studies/rheology/analyse.py); got {path!r}, which is not a file")
     sim = config["simulate"]
     if "plate_speed" in (sim.get("wide_numerics") or {}):
         raise ConfigError(

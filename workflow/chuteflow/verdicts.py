@@ -20,6 +20,7 @@ PAPER = {
     "slip_free": (the_paper.SLIP_FREE, 0.15),         # wall slip velocity, MD in a 15 d bin
     "slip_blocked": (the_paper.SLIP_BLOCKED, 0.15),   # the same with rotation blocked
     "concentration_layer": (the_paper.CONCENTRATION_LAYER, 0.3),
+    "layer_ratio": (the_paper.CONCENTRATION_LAYER / the_paper.BETA, 0.3),  # 10 d / 5 d
     "wall_friction_deg": (the_paper.WALL_FRICTION_DEG, 0.1),
     "validity_deg": (the_paper.VALIDITY_DEG, None),   # model predicts u < 0 at the lower wall above
     "flow_limit_deg": (the_paper.FLOW_LIMIT_DEG, None),  # 90 deg - delta, delta = 21 deg
@@ -55,6 +56,12 @@ def verdict(ours: float, se: float, key: str, n_seeds: int | None = None) -> str
     return undecided(diff, se, tol, n_seeds)
 
 
+def _distance(diff: float, se: float) -> str:
+    """How far ours lies from the paper's value in its own standard errors, said beside a
+    verdict that rests on the tolerance."""
+    return f", {abs(diff) / se:.0f} se from the paper's value" if se > 0 and np.isfinite(se) else ""
+
+
 def seeds_to_decide(diff: float, se: float, tol: float, n_seeds: int | None) -> int | None:
     """The seeds at which +-2 se (shrinking as 1/sqrt(n)) clears the tolerance's edge; None
     when that cannot be said (no seeds or error) and 0 on the edge itself, where more seeds
@@ -67,14 +74,18 @@ def seeds_to_decide(diff: float, se: float, tol: float, n_seeds: int | None) -> 
 
 
 def undecided(diff: float, se: float, tol: float, n_seeds: int | None) -> str:
+    """Undecided against the tolerance; the text also says how many standard errors ours
+    lies from the paper's value, which a tolerance verdict alone would hide."""
     at = f" at {n_seeds} seeds" if n_seeds else ""
     need = seeds_to_decide(diff, se, tol, n_seeds)
+    far = _distance(diff, se)
     if need == 0:
-        return (f"undecided{at} ({diff:+.2g}, on the tolerance's edge ±{tol:.2g}: no "
+        return (f"undecided{at} ({diff:+.2g}{far}; on the tolerance's edge ±{tol:.2g}: no "
                 "practical number of seeds decides it)")
     if need:
-        return f"undecided{at} ({diff:+.2g}; ≈ {need} seeds would decide)"
-    return f"undecided{at} ({diff:+.2g})"
+        return (f"undecided{at} ({diff:+.2g}{far}, against a tolerance of ±{tol:.2g}; "
+                f"≈ {need} seeds would decide)")
+    return f"undecided{at} ({diff:+.2g}{far})"
 
 
 def split_verdict(f, q: str, key: str, transform=None) -> str:

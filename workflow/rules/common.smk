@@ -10,6 +10,7 @@ from chuteflow.config import (
     calibration_group,
     code_version,
     lammps_ranks,
+    ngf_rheology_input,
     pack_params,
     results_root,
     scene_group,

@@ -56,9 +56,10 @@ rule dtau_laws:
 
 
 rule ngf_fit:
-    """Nonlocal granular fluidity fitted at the same calibration scene."""
+    """Nonlocal granular fluidity: A, mu_s measured on the material, or fitted."""
     input:
         calibration=f"{RESULTS}profiles/{CALIBRATION}.nc",
+        rheology=ngf_rheology_input(config),
     output:
         f"{RESULTS}model/ngf_params.nc",
     log:
