@@ -17,6 +17,7 @@ physics:
   fraction_small: 0.5           # by number
   friction_angle_deg: 19.5      # grain-grain contact friction (aluminium)
   wall_friction_angle_deg: 19.5 # grain-wall-rod contact friction
+  wall: {kind: rods, rod_diameter: 1.0, rod_spacing: 1.0}  # touching rods (rods | flat)
   plate_friction_angle_deg: 19.5
   restitution: 0.0
 

@@ -66,6 +66,12 @@ BAD = [  # (dotted key, bad value, text the message must contain)
     ("simulate.lammps_wide", [{"min_width": 24, "kn": -3.0e4}], "kn"),  # a tier's stiffness
     ("simulate.lammps_wide", [{"kn": 3.0e4}], "min_width"),           # a tier without its bins
     ("simulate.lammps_wide", [{"min_width": 24, "kt": 1.0}], "kt"),     # a key no tier has
+    ("physics.wall", {"kind": "rods", "rod_diameter": 1.0, "rod_spacing": 0.5}, "rod_spacing"),
+    ("physics.wall", {"kind": "rods", "rod_diameter": 1.0, "rod_spacing": 2.0}, "rod_spacing"),
+    ("physics.wall", {"kind": "velcro"}, "velcro"),
+    ("physics.wall", {"kind": "rods", "rod_diameter": -1.0}, "rod_diameter"),
+    ("ngf", {"phi_deg": 18.0, "stresses": "measured", "grid_points": 801,
+             "parameters": "measured", "rheology": "data/no_such_file.nc"}, "ngf.rheology"),
     # a fixed wide-bin speed would replace an overlay's plate speed silently
     ("simulate.wide_numerics", {"min_width": 40, "plate_speed": 0.1}, "plate_speed_scale"),
     ("simulate.wide_numerics", {"min_width": 40, "plate_speed_scale": -1}, "plate_speed_scale"),

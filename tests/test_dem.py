@@ -379,3 +379,43 @@ def test_overlap_guard_passes_one_spike_and_stops_a_sustained_overlap():
     # ... while a long quiet run may have one in a hundred
     assert dem.check_sustained_overlap([0.01] * 150 + [0.04] + [0.01] * 48, 0.032, 0.03,
                                        where) == 2
+
+
+def _physics(**wall):
+    from chuteflow.dem.params import Physics
+    return Physics.from_params({"friction_angle_deg": 19.5, "wall_friction_angle_deg": 19.5,
+                                "plate_friction_angle_deg": 19.5, "restitution": 0.0,
+                                "wall": wall})
+
+
+@pytest.mark.parametrize("wall,shapes", [({"kind": "rods", "rod_diameter": 1.0}, "circle"),
+                                         ({"kind": "rods", "rod_diameter": 2.0,
+                                           "rod_spacing": 2.5}, "circle"),
+                                         ({"kind": "flat"}, "segment")])
+def test_the_walls_follow_their_geometry_and_keep_the_inner_edge_at_b(wall, shapes):
+    import pymunk
+    from chuteflow.dem import geometry
+    ph = _physics(**wall)
+    space = pymunk.Space()
+    geometry.add_walls(space, 5.0, (-10.0, 0.0), 0.3, 0.0, ph.wall_kind, ph.rod_diameter,
+                       ph.rod_spacing)
+    got = list(space.shapes)
+    if shapes == "circle":
+        assert all(isinstance(s, pymunk.Circle) for s in got)
+        assert {round(s.radius, 9) for s in got} == {0.5 * ph.rod_diameter}
+        ys = sorted({round(s.offset.y - np.sign(s.offset.y) * s.radius, 9) for s in got})
+        xs = sorted({round(s.offset.x, 9) for s in got})
+        assert np.allclose(np.diff(xs), ph.rod_spacing)
+    else:
+        assert len(got) == 2 and all(isinstance(s, pymunk.Segment) for s in got)
+        ys = sorted(round(s.a.y, 9) for s in got)
+    assert ys == [-5.0, 5.0]          # inner edges at y = -b, +b whatever the geometry
+
+
+def test_lammps_walls_follow_the_same_geometry():
+    from chuteflow.dem_lammps import script
+    rx, ry, d = script.wall_rows(5.0, (-10.0, 0.0), "rods", 2.0, 2.5)
+    assert d == 2.0 and np.allclose(np.diff(np.unique(rx)), 2.5)
+    assert np.allclose(np.unique(np.abs(ry)) - 0.5 * d, 5.0)
+    _fx, fy, fd = script.wall_rows(5.0, (-10.0, 0.0), "flat")
+    assert fd == script.FLAT_D and np.allclose(np.unique(np.abs(fy)) - 0.5 * fd, 5.0)

@@ -95,6 +95,14 @@ properties:
                            description: "grain-grain contact friction angle (degree); tan 19.5 deg for the aluminium rods"}
       wall_friction_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90,
                                 description: "grain-wall-rod contact friction angle (degree); it also sets the flow limit of the tilts"}
+      wall:
+        type: object
+        additionalProperties: false
+        description: "the walls' geometry: rows of rods (diameter, centre spacing along the flow; touching when equal) or flat frictional walls; packings follow it"
+        properties:
+          kind: {type: string, enum: [rods, flat], description: "rods (the experiment's) or flat (a smooth frictional wall)"}
+          rod_diameter: {type: number, exclusiveMinimum: 0, maximum: 10, description: "rod diameter (d)"}
+          rod_spacing: {type: number, exclusiveMinimum: 0, maximum: 20, description: "distance between rod centres along the flow (d); at least rod_diameter, and the gap below the smallest grain"}
       plate_friction_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90,
                                  description: "grain-plate contact friction angle (degree)"}
       restitution: {type: number, minimum: 0, maximum: 1,

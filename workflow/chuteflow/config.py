@@ -168,6 +168,18 @@ def check(config: dict) -> None:
             raise ConfigError(
                 f"scenes.tilts: tilt {t:g} deg is at or beyond the flow limit 90 - "
                 f"physics.wall_friction_angle_deg = {limit:g} deg (no flow possible)")
+    wall = ph.get("wall") or {}
+    d_rod = wall.get("rod_diameter", 1.0)
+    spacing = wall.get("rod_spacing", d_rod)
+    if wall.get("kind", "rods") == "rods":
+        if spacing < d_rod:
+            raise ConfigError(f"physics.wall.rod_spacing = {spacing:g} is below "
+                              f"physics.wall.rod_diameter = {d_rod:g}: the rods would overlap")
+        if spacing - d_rod >= min(ph["grain_diameters"]):
+            raise ConfigError(
+                f"physics.wall.rod_spacing = {spacing:g} leaves gaps of {spacing - d_rod:g} d "
+                f"between rods, not below the smallest grain "
+                f"({min(ph['grain_diameters']):g} d): grains would leave through the walls")
     ng = config["ngf"]
     if ng.get("parameters", "fit") == "measured":
         path = ng.get("rheology")

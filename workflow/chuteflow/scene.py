@@ -169,11 +169,13 @@ def shape_friction(contact_mu: float, partner_shape_friction: float) -> float:
 
 
 def wall_rod_positions(half_width: float, x_min: float, x_max: float,
-                       rod_diameter: float = 1.0):
-    """Centres of the touching wall rods: two rows whose inner edges are at y = -b, +b."""
+                       rod_diameter: float = 1.0, rod_spacing: float | None = None):
+    """Centres of the wall rods, `rod_spacing` apart along x (touching by default): two
+    rows whose inner edges are at y = -b, +b."""
     import numpy as np
 
-    xs = np.arange(math.floor(x_min), math.ceil(x_max) + rod_diameter, rod_diameter)
+    step = rod_diameter if rod_spacing is None else rod_spacing
+    xs = np.arange(math.floor(x_min), math.ceil(x_max) + step, step)
     yc = half_width + 0.5 * rod_diameter
     return xs, yc
 

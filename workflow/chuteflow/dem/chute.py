@@ -46,7 +46,7 @@ class Chute:
         self._e_grain = math.sqrt(physics.restitution)
         self.wall_x_range = geometry.add_walls(
             s, self.b, wall_x_range, shape_friction(physics.wall_friction, self._f_grain),
-            self._e_grain)
+            self._e_grain, physics.wall_kind, physics.rod_diameter, physics.rod_spacing)
         self.plate = geometry.add_plate(
             s, self.b, plate_x, shape_friction(physics.plate_friction, self._f_grain),
             self._e_grain)

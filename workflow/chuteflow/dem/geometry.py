@@ -38,15 +38,21 @@ def creation_order(x: np.ndarray, y: np.ndarray, spatial: bool) -> np.ndarray:
 
 
 def add_walls(space: pymunk.Space, half_width: float, wall_x_range, friction: float,
-              elasticity: float) -> tuple[float, float]:
-    """Static rods of diameter 1 at y = -(b + 1/2) and +(b + 1/2), touching; returns the x
-    range the rods span."""
-    xs, yc = wall_rod_positions(half_width, *wall_x_range)
+              elasticity: float, kind: str = "rods", rod_diameter: float = 1.0,
+              rod_spacing: float = 1.0) -> tuple[float, float]:
+    """The two walls, inner edges at y = -b and +b: static rods (diameter, spacing along
+    x) or flat segments; returns the x range they span."""
     wall_filter = pymunk.ShapeFilter(categories=CAT_WALL,
                                      mask=pymunk.ShapeFilter.ALL_MASKS() ^ (CAT_LID | CAT_PLATE))
+    xs, yc = wall_rod_positions(half_width, *wall_x_range, rod_diameter, rod_spacing)
     for sign in (-1.0, 1.0):
-        for xr in xs:
-            c = pymunk.Circle(space.static_body, 0.5, (float(xr), sign * yc))
+        if kind == "flat":
+            shapes = [pymunk.Segment(space.static_body, (float(xs[0]), sign * half_width),
+                                     (float(xs[-1]), sign * half_width), 0.0)]
+        else:
+            shapes = [pymunk.Circle(space.static_body, 0.5 * rod_diameter,
+                                    (float(xr), sign * yc)) for xr in xs]
+        for c in shapes:
             c.friction, c.elasticity, c.filter = friction, elasticity, wall_filter
             space.add(c)
     return float(xs[0]), float(xs[-1])

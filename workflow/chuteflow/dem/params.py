@@ -19,13 +19,22 @@ class Physics:
     wall_friction: float     # grain-wall-rod contact friction coefficient
     plate_friction: float    # grain-bottom-plate contact friction coefficient
     restitution: float = 0.0
+    # the walls' geometry (physics.wall): rows of rods of this diameter, centres this far
+    # apart along the flow (touching when equal), or flat frictional walls at y = -b, +b
+    wall_kind: str = "rods"
+    rod_diameter: float = 1.0
+    rod_spacing: float = 1.0
 
     @classmethod
     def from_params(cls, p: dict) -> "Physics":
+        wall = p.get("wall") or {}
+        d_rod = float(wall.get("rod_diameter", 1.0))
         return cls(friction=math.tan(math.radians(p["friction_angle_deg"])),
                    wall_friction=math.tan(math.radians(p["wall_friction_angle_deg"])),
                    plate_friction=math.tan(math.radians(p["plate_friction_angle_deg"])),
-                   restitution=float(p["restitution"]))
+                   restitution=float(p["restitution"]),
+                   wall_kind=str(wall.get("kind", "rods")), rod_diameter=d_rod,
+                   rod_spacing=float(wall.get("rod_spacing") or d_rod))
 
 
 # Chipmunk's spatial hash: cell side (d) and table cells per grain.  The cell is 1.5 d

@@ -12,6 +12,12 @@ from .library import instance, load
 from .params import LammpsNumerics
 
 
+def wall_geometry(physics: Physics) -> dict:
+    """The walls' geometry of `physics` as script.wall_rows takes it."""
+    return {"kind": physics.wall_kind, "rod_diameter": physics.rod_diameter,
+            "rod_spacing": physics.rod_spacing}
+
+
 class LammpsChute:
     """Grains between two rows of touching wall rods, a bottom plate, optionally a lid, in
     one LAMMPS instance (GRANULAR: gran/hooke/history): serial, or spread over
@@ -41,7 +47,7 @@ class LammpsChute:
         self._setup_needed = True
         self.wall_x_range = tuple(float(v) for v in wall_x_range)
         x, y = np.asarray(x, float), np.asarray(y, float)
-        bod = script.bodies(self.b, wall_x_range, plate_x, lid_x)
+        bod = script.bodies(self.b, wall_x_range, plate_x, lid_x, wall_geometry(physics))
         self.n_lid = int(np.sum(bod["type"] == script.LID_T))
         self.lid = self.n_lid if lid_x is not None else None   # driver: `chute.lid is not None`
         self._lid_force = float(lid_force)
@@ -91,7 +97,8 @@ class LammpsChute:
                         rotation_blocked: bool) -> list[str]:
         friction = {"grain": physics.friction, "wall": physics.wall_friction,
                     "plate": physics.plate_friction, "lid": 0.0}
-        return (script.material_commands(self.n_lid, self.b, rotation_blocked)
+        rod_d = script.FLAT_D if physics.wall_kind == "flat" else physics.rod_diameter
+        return (script.material_commands(self.n_lid, self.b, rotation_blocked, rod_d)
                 + script.pair_commands(friction, numerics.kn, numerics.kt_ratio * numerics.kn,
                                        numerics.gamma_n)
                 + script.neighbor_commands(numerics.skin)

@@ -14,6 +14,8 @@ in y (`fix setforce`), as pymunk's lid: no gravity, no rotation, frictionless.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..scene import wall_rod_positions
@@ -31,14 +33,29 @@ def flat_row(half_width: float, x_centre: float) -> tuple[np.ndarray, np.ndarray
     return np.full(len(y), float(x_centre)), y
 
 
-def bodies(half_width: float, wall_x_range, plate_x: float, lid_x: float | None) -> dict:
-    """x, y, diameter and type of every rod, plate and lid disk (after the grains)."""
-    xs, yc = wall_rod_positions(half_width, *wall_x_range)
-    rx = np.concatenate([xs, xs])
-    ry = np.concatenate([np.full(len(xs), -yc), np.full(len(xs), yc)])
+def wall_rows(half_width: float, wall_x_range, kind: str = "rods",
+              rod_diameter: float = 1.0, rod_spacing: float = 1.0):
+    """x, y and diameter of the walls' disks: the rods, or for a flat wall a row of small
+    disks (FLAT_D, FLAT_D / 2 apart: bumps 3% of d high) with inner edges at y = -b, +b."""
+    if kind == "flat":
+        xs = np.arange(math.floor(wall_x_range[0]), math.ceil(wall_x_range[1]) + 1e-9,
+                       0.5 * FLAT_D)
+        yc, dia = half_width + 0.5 * FLAT_D, FLAT_D
+    else:
+        xs, yc = wall_rod_positions(half_width, *wall_x_range, rod_diameter, rod_spacing)
+        dia = rod_diameter
+    return (np.concatenate([xs, xs]),
+            np.concatenate([np.full(len(xs), -yc), np.full(len(xs), yc)]), dia)
+
+
+def bodies(half_width: float, wall_x_range, plate_x: float, lid_x: float | None,
+           wall: dict | None = None) -> dict:
+    """x, y, diameter and type of every rod, plate and lid disk (after the grains); `wall`:
+    the walls' geometry (wall_rows' keyword arguments)."""
+    rx, ry, rod_d = wall_rows(half_width, wall_x_range, **(wall or {}))
     # the plate's surface at plate_x, grains above it (x < plate_x); the lid's below lid_x
     px, py = flat_row(half_width, plate_x + 0.5 * FLAT_D)
-    parts = [(rx, ry, 1.0, ROD), (px, py, FLAT_D, PLATE_T)]
+    parts = [(rx, ry, rod_d, ROD), (px, py, FLAT_D, PLATE_T)]
     if lid_x is not None:
         lx, ly = flat_row(half_width, lid_x - 0.5 * FLAT_D)
         parts.append((lx, ly, FLAT_D, LID_T))
@@ -65,9 +82,11 @@ def box_commands(x_lo: float, x_hi: float, y_half: float) -> list[str]:
             "create_box 4 box"]
 
 
-def material_commands(n_lid: int, half_width: float, rotation_blocked: bool) -> list[str]:
+def material_commands(n_lid: int, half_width: float, rotation_blocked: bool,
+                      rod_diameter: float = 1.0) -> list[str]:
     """Diameters of rods, plate and lid, disk masses (density/disc: m = pi r^2), groups."""
-    cmds = [f"set type {ROD} diameter 1.0", f"set type {PLATE_T} diameter {FLAT_D:g}",
+    cmds = [f"set type {ROD} diameter {rod_diameter:.10g}",
+            f"set type {PLATE_T} diameter {FLAT_D:g}",
             f"set type {LID_T} diameter {FLAT_D:g}",
             "group grains type 1", f"group frozen type {ROD} {PLATE_T}",
             f"group plate type {PLATE_T}", f"group lid type {LID_T}",
