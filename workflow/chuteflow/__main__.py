@@ -3,7 +3,9 @@
 `python -m chuteflow beta-checks results [--out studies/beta_width]` the beta(2b) checks;
 `python -m chuteflow config-doc` prints config/README.md (every config key);
 `python -m chuteflow presets-table default=results [--project paper=config/paper.yaml]`
-the presets table (cost and precision of real reproductions, projections)."""
+the presets table (cost and precision of real reproductions, projections);
+`python -m chuteflow status [results]` every DEM run: done, running (progress, rate, time
+left), stopped or failed."""
 import argparse
 import json
 import sys
@@ -163,11 +165,27 @@ def _parser() -> argparse.ArgumentParser:
     rf.add_argument("studies", nargs="+", help="folders with profiles/ and fits/")
     rf.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a fit-section setting, e.g. weighting=none (repeatable)")
+    st = sub.add_parser("status", help="every DEM run below results folders: done, running "
+                        "(progress, rate, time left), stopped or failed")
+    st.add_argument("folders", nargs="*", default=["results"])
+    st.add_argument("--stale-seconds", type=float, default=120.0,
+                    help="a log quiet this long is not running")
     return ap
 
 
 def main(argv=None):
     args = _parser().parse_args(argv)
+    if args.cmd == "status":
+        from pathlib import Path
+
+        from .status import collect, table
+
+        missing = [f for f in args.folders if not Path(f).is_dir()]
+        if missing:
+            print(f"error: no such results folder: {', '.join(missing)}", file=sys.stderr)
+            return 2
+        print(table(collect([Path(f) for f in args.folders], args.stale_seconds)), end="")
+        return 0
     if args.cmd == "widths-table":
         from .tables import widths_table
 

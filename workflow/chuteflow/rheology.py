@@ -161,8 +161,9 @@ MU_BOUNDS = {"mu_s": (0.0, 1.0), "mu_2": (0.0, 2.0), "i_0": (1e-4, 10.0)}
 
 
 def fit_mu_i(inertial, mu, mu_se) -> dict:
-    """Weighted least squares of mu(I); the parameters, their standard errors, chi2/dof and
-    which parameter sits on its bound (MU_BOUNDS)."""
+    """Weighted least squares of mu(I); the parameters, their standard errors (scaled by
+    sqrt(chi2/dof) when the points scatter more than their errors), chi2/dof and which
+    parameter sits on its bound (MU_BOUNDS)."""
     inertial, mu, mu_se = (np.asarray(v, float) for v in (inertial, mu, mu_se))
     if len(inertial) < 4:
         raise ValueError(f"fit_mu_i needs >= 4 points, got {len(inertial)}")
@@ -175,8 +176,9 @@ def fit_mu_i(inertial, mu, mu_se) -> dict:
                                     absolute_sigma=True, bounds=(lo, hi))
     resid = (mu - mu_of_i(inertial, *popt)) / mu_se
     dof = max(len(mu) - 3, 1)
-    err = np.sqrt(np.diag(pcov))
-    out = {"chi2_dof": float(np.sum(resid ** 2) / dof)}
+    chi2_dof = float(np.sum(resid ** 2) / dof)
+    err = np.sqrt(np.diag(pcov) * max(chi2_dof, 1.0))
+    out = {"chi2_dof": chi2_dof}
     for n, v, e, a, b in zip(names, popt, err, lo, hi):
         out[n], out[f"{n}_se"] = float(v), float(e)
         out[f"{n}_at_bound"] = int(bool(np.isclose(v, a, rtol=1e-3, atol=1e-6)
