@@ -331,7 +331,8 @@ def wall_friction(profs) -> list[Claim]:
         mu_se = 0.5 * math.hypot(float(p["wall_mu_lower_se"]), float(p["wall_mu_upper_se"]))
         deg = math.degrees(math.atan(mu))
         se = math.degrees(mu_se / (1 + mu * mu))
-        n = int(p.attrs.get("seeds", 0)) or None
+        seeds = str(p.attrs.get("seeds", ""))
+        n = len([t for t in seeds.split(",") if t.strip()]) or None
         out.append(Claim(f"effective wall friction angle (deg) at 2b = {p.attrs['width']:g}, "
                          "free rotation", "18 (MD)", deg, se,
                          verdict(deg, se, "wall_friction_deg", n)))

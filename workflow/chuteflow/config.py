@@ -142,6 +142,42 @@ def results_root(config: dict) -> str:
     return f"results/{name}/" if name else "results/"
 
 
+def _check_wall(ph: dict) -> None:
+    wall = ph.get("wall") or {}
+    d_rod = wall.get("rod_diameter", 1.0)
+    spacing = wall.get("rod_spacing", d_rod)
+    if wall.get("kind", "rods") != "rods":
+        return
+    if spacing < d_rod:
+        raise ConfigError(f"physics.wall.rod_spacing = {spacing:g} is below "
+                          f"physics.wall.rod_diameter = {d_rod:g}: the rods would overlap")
+    if spacing - d_rod >= min(ph["grain_diameters"]):
+        raise ConfigError(
+            f"physics.wall.rod_spacing = {spacing:g} leaves gaps of {spacing - d_rod:g} d "
+            f"between rods, not below the smallest grain "
+            f"({min(ph['grain_diameters']):g} d): grains would leave through the walls")
+
+
+def _check_ngf(ng: dict) -> None:
+    if ng.get("parameters", "fit") != "measured":
+        return
+    path = ng.get("rheology")
+    if not path or not Path(path).is_file():
+        raise ConfigError(
+            f"ngf.parameters: measured needs ngf.rheology to name the material's "
+            f"measured mu_s and A (a netCDF file such as data/rheology.nc, written by "
+            f"studies/rheology/analyse.py); got {path!r}, which is not a file")
+
+
+def _check_wide(sim: dict) -> None:
+    if "plate_speed" in (sim.get("wide_numerics") or {}):
+        raise ConfigError(
+            "simulate.wide_numerics.plate_speed is not a key: a fixed wide-bin speed would "
+            "replace an overlay's simulate.plate_speed without a word; set "
+            "simulate.wide_numerics.plate_speed_scale (wide bins run at that x "
+            "simulate.plate_speed; 1 for one speed at every width)")
+
+
 def check(config: dict) -> None:
     """Cross-key checks the schema cannot express; messages name the keys."""
     sc, ph, mo = config["scenes"], config["physics"], config["model"]
@@ -168,33 +204,10 @@ def check(config: dict) -> None:
             raise ConfigError(
                 f"scenes.tilts: tilt {t:g} deg is at or beyond the flow limit 90 - "
                 f"physics.wall_friction_angle_deg = {limit:g} deg (no flow possible)")
-    wall = ph.get("wall") or {}
-    d_rod = wall.get("rod_diameter", 1.0)
-    spacing = wall.get("rod_spacing", d_rod)
-    if wall.get("kind", "rods") == "rods":
-        if spacing < d_rod:
-            raise ConfigError(f"physics.wall.rod_spacing = {spacing:g} is below "
-                              f"physics.wall.rod_diameter = {d_rod:g}: the rods would overlap")
-        if spacing - d_rod >= min(ph["grain_diameters"]):
-            raise ConfigError(
-                f"physics.wall.rod_spacing = {spacing:g} leaves gaps of {spacing - d_rod:g} d "
-                f"between rods, not below the smallest grain "
-                f"({min(ph['grain_diameters']):g} d): grains would leave through the walls")
-    ng = config["ngf"]
-    if ng.get("parameters", "fit") == "measured":
-        path = ng.get("rheology")
-        if not path or not Path(path).is_file():
-            raise ConfigError(
-                f"ngf.parameters: measured needs ngf.rheology to name the material's "
-                f"measured mu_s and A (a netCDF file such as data/rheology.nc, written by "
-                f"studies/rheology/analyse.py); got {path!r}, which is not a file")
+    _check_wall(ph)
+    _check_ngf(config["ngf"])
     sim = config["simulate"]
-    if "plate_speed" in (sim.get("wide_numerics") or {}):
-        raise ConfigError(
-            "simulate.wide_numerics.plate_speed is not a key: a fixed wide-bin speed would "
-            "replace an overlay's simulate.plate_speed without a word; set "
-            "simulate.wide_numerics.plate_speed_scale (wide bins run at that x "
-            "simulate.plate_speed; 1 for one speed at every width)")
+    _check_wide(sim)
     if sim["max_travel"] < sim["min_travel"] + sim["window_travel"] * sim["measure_windows"]:
         raise ConfigError(
             "simulate.max_travel must be >= simulate.min_travel + window_travel x "

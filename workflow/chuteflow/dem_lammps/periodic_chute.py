@@ -219,17 +219,7 @@ class PeriodicColumnRun:
                 self.sigma_w *= 1 + change
                 self._set_push(self.sigma_w)
             if i >= n_settle:
-                w = (i - n_settle) // per_window
-                s = np.array(self.lmp.numpy.extract_compute("sa", 1, 2)[: self.n])
-                centre = 0.5 * (x[self.n + self.n_rods:, 1].mean() + x[self.n:self.n + self.n_rods, 1].mean())
-                yy = x[: self.n, 1] - centre
-                k = np.clip(((yy + b) / c.width * n_bins).astype(int), 0, n_bins - 1)
-                cell = c.length * c.width / n_bins
-                u = (v[:, 0] + V) / V                    # relative to the walls, in V
-                for name, wgt in (("mass", self.m), ("momentum", self.m * u),
-                                  ("sxx", -s[:, 0] / cell), ("syy", -s[:, 1] / cell),
-                                  ("sxy", -s[:, 3] / cell), ("area", self.m / cell)):
-                    acc[name][w] += np.bincount(k, weights=wgt, minlength=n_bins)
+                self._accumulate(acc, (i - n_settle) // per_window, x, v, n_bins)
             now = time.perf_counter()
             if now - last > 15 or i == n_samples - 1:
                 done = (i + 1) / n_samples
@@ -246,6 +236,23 @@ class PeriodicColumnRun:
                 "history": {k: np.array(v) for k, v in hist.items()},
                 "n_settle": n_settle, "n_grains": self.n, "weight": self.weight,
                 "wall_seconds": time.perf_counter() - t0, "compress_time": t_compress}
+
+    def _accumulate(self, acc: dict, window: int, x, v, n_bins: int) -> None:
+        """Add one sample's grains to the window's bins across the channel (1 d wide,
+        centred between the rod rows): mass, momentum relative to the walls (in V),
+        contact stress and grain area."""
+        c = self.c
+        s = np.array(self.lmp.numpy.extract_compute("sa", 1, 2)[: self.n])
+        rods = x[self.n:]
+        centre = 0.5 * (rods[self.n_rods:, 1].mean() + rods[: self.n_rods, 1].mean())
+        yy = x[: self.n, 1] - centre
+        k = np.clip(((yy + c.half_width) / c.width * n_bins).astype(int), 0, n_bins - 1)
+        cell = c.length * c.width / n_bins
+        u = (v[:, 0] + c.plate_speed) / c.plate_speed
+        for name, wgt in (("mass", self.m), ("momentum", self.m * u),
+                          ("sxx", -s[:, 0] / cell), ("syy", -s[:, 1] / cell),
+                          ("sxy", -s[:, 3] / cell), ("area", self.m / cell)):
+            acc[name][window] += np.bincount(k, weights=wgt, minlength=n_bins)
 
     def close(self):
         self.lmp.close()
