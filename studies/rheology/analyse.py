@@ -34,7 +34,7 @@ KEYS = ("mu", "mu_yy", "inertial_number", "fraction", "pressure", "normal_stress
 def points(run_dir: Path) -> dict:
     """(target P, kn) -> list of points, one per target I, seeds combined."""
     groups = defaultdict(lambda: defaultdict(list))
-    for f in sorted(run_dir.glob("*.nc")):
+    for f in sorted(run_dir.glob("P*.nc")):
         with xr.open_dataset(f, engine="netcdf4") as ds:
             m = rheology.steady_means(ds)
             key = (float(ds["target_pressure"]), float(ds["kn"]))
@@ -79,8 +79,10 @@ def table(groups: dict, mu_fit: dict, phi_fit: dict) -> str:
     bound = [k[:-9] for k, v in mu_fit.items() if k.endswith("_at_bound") and v]
     lines += ["", ("Fit of the main series (P = 20, kn = 1e4), "
               "mu(I) = mu_s + (mu_2 - mu_s) / (1 + I_0 / I):"), "",
-              f"- mu_s = {mu_fit['mu_s']:.4f} ± {mu_fit['mu_s_se']:.4f}, "
-              f"mu_2 = {mu_fit['mu_2']:.3f} ± {mu_fit['mu_2_se']:.3f}, "
+              f"- mu_s = {mu_fit['mu_s']:.4f} ± {mu_fit['mu_s_se']:.4f}"
+              + (f" (the fit's own ± {mu_fit['mu_s_fit_se']:.4f}, widened to cover the mean of "
+                 "the points at I <= 0.002)" if "mu_s_fit_se" in mu_fit else "") + ", "
+              + f"mu_2 = {mu_fit['mu_2']:.3f} ± {mu_fit['mu_2_se']:.3f}, "
               f"I_0 = {mu_fit['i_0']:.3f} ± {mu_fit['i_0_se']:.3f}; "
               f"chi2/dof = {mu_fit['chi2_dof']:.2f}; "
               + (f"on a bound: {', '.join(bound)}" if bound else "no parameter on a bound"),
@@ -138,7 +140,7 @@ def creep(run_dir: Path, mu_fit: dict) -> tuple[list, dict] | tuple[list, None]:
 
 def creep_figure(profs: list, a_fit: dict, mu_fit: dict, path: Path) -> None:
     law = (mu_fit["mu_s"], mu_fit["mu_2"], mu_fit["i_0"])
-    fig, axes = plt.subplots(1, len(profs), figsize=(3.4 * len(profs), 3.4), squeeze=False,
+    fig, axes = plt.subplots(1, len(profs), figsize=(3.6 * len(profs), 4.2), squeeze=False,
                              constrained_layout=True)
     for ax, pr in zip(axes[0], profs):
         ax.errorbar(pr["y"], pr["rate"], yerr=pr["rate_se"], fmt="o", ms=3, color="k",
@@ -154,7 +156,8 @@ def creep_figure(profs: list, a_fit: dict, mu_fit: dict, path: Path) -> None:
         ax.set_ylabel("shear rate du/dy (√(g/d))")
         ax.set_title(f"{pr['name'].replace('kolmogorov_', '')}: μ_max = {pr['mu_max']:g}",
                      fontsize=8)
-        ax.legend(fontsize=7, frameon=False, loc="lower left")
+        ax.legend(fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.18),
+                  ncol=1)
     fig.savefig(path, dpi=150)
     plt.close(fig)
 
@@ -165,6 +168,12 @@ def main(argv=None) -> int:
     i = np.array([r["inertial_number"] for r in main_rows])
     mu_fit = rheology.fit_mu_i(i, [r["mu"] for r in main_rows],
                                [r["mu_se"] for r in main_rows])
+    # mu_s's error also covers the slowest points (I <= 2e-3), which the law's plateau
+    # need not follow exactly
+    slow = [r["mu"] for r in main_rows if r["inertial_number"] <= 2.5e-3]
+    if slow:
+        mu_fit["mu_s_fit_se"] = mu_fit["mu_s_se"]
+        mu_fit["mu_s_se"] = max(mu_fit["mu_s_se"], abs(float(np.mean(slow)) - mu_fit["mu_s"]))
     phi_fit = rheology.fit_phi_i(i, np.array([r["fraction"] for r in main_rows]),
                                  np.array([r["fraction_se"] for r in main_rows]))
     (HERE / "figures").mkdir(exist_ok=True)
