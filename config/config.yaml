@@ -121,9 +121,9 @@ model:
 
 ngf:                            # nonlocal granular fluidity, beside eq. 4
   phi_deg: 18.0
-  stresses: closed_form         # closed_form (eq. 3/8) or measured (DEM profiles)
+  stresses: measured            # measured (DEM profiles) or closed_form (eq. 3/8)
   grid_points: 801
-  parameters: fit               # fit: A, mu_s at the calibration scene; measured: from `rheology`
+  parameters: measured          # measured: A, mu_s from `rheology`; fit: at the calibration scene
   rheology: data/rheology.nc    # the material's mu_s and A (studies/rheology/README.md)
 
 tradeoff:                       # speed against accuracy: snakemake results/figures/fig_tradeoff.png

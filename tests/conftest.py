@@ -29,7 +29,7 @@ def snakemake_bin():
 def copy_workflow(dest: Path) -> Path:
     """A minimal copy of the workflow (no results) to run Snakemake in isolation."""
     dest.mkdir(parents=True, exist_ok=True)
-    for item in ("Snakefile", "workflow", "config"):
+    for item in ("Snakefile", "workflow", "config", "data"):
         src = ROOT / item
         if src.is_dir():
             shutil.copytree(src, dest / item, ignore=shutil.ignore_patterns("__pycache__"))

@@ -169,7 +169,9 @@ def _ngf_parameters(ng) -> str:
     n = int(ng.attrs.get("n_params_ngf", 3))
     where = ("A and mu_s measured on the material"
              if ng.attrs.get("ngf_parameters") == "measured" else "A and mu_s fitted")
-    return (f"{n} fitted" if n else "none fitted") + f" ({where}; each scene's wall slip)"
+    stresses = ng.attrs.get("ngf_stresses", "")
+    return ((f"{n} fitted" if n else "none fitted") + f" ({where}; each scene's wall slip"
+            + (f"; {stresses.replace('_', ' ')} stresses" if stresses else "") + ")")
 
 
 def ngf_beta(ng) -> Claim | None:
