@@ -28,6 +28,7 @@ from chuteflow.io import write_dataset
 HERE = Path(__file__).parent
 DATA = HERE.parent.parent / "data" / "rheology.nc"
 MAIN = (20.0, 1.0e4)
+JAMMED_SPEED = 1e-3   # sqrt(g d): a creep cell slower than this everywhere never flowed
 KEYS = ("mu", "mu_yy", "inertial_number", "fraction", "pressure", "normal_stress_ratio")
 
 
@@ -130,16 +131,22 @@ def creep(run_dir: Path, mu_fit: dict) -> tuple[list, dict] | tuple[list, None]:
             pr["mu_max"] = float(ds["mu_max"])
             pr["seconds"] = float(ds.attrs.get("stepping_seconds", np.nan))
             profs.append(pr)
-    if not profs:
-        return [], None
-    law = (mu_fit["mu_s"], mu_fit["mu_2"], mu_fit["i_0"])
+    # a cell that never started to flow (its packing holds the stress statically: a
+    # static friction above mu_s) says nothing about A; it is listed, not fitted
     for pr in profs:
+        pr["jammed"] = float(np.max(np.abs(pr["u"]))) < JAMMED_SPEED
+    flowing = [pr for pr in profs if not pr["jammed"]]
+    if not flowing:
+        return profs, None
+    law = (mu_fit["mu_s"], mu_fit["mu_2"], mu_fit["i_0"])
+    for pr in flowing:
         pr["fit"] = rheology.fit_nonlocal_amplitude([pr], *law)
-    return profs, rheology.fit_nonlocal_amplitude(profs, *law)
+    return profs, rheology.fit_nonlocal_amplitude(flowing, *law)
 
 
 def creep_figure(profs: list, a_fit: dict, mu_fit: dict, path: Path) -> None:
     law = (mu_fit["mu_s"], mu_fit["mu_2"], mu_fit["i_0"])
+    profs = [pr for pr in profs if not pr["jammed"]]
     fig, axes = plt.subplots(1, len(profs), figsize=(3.6 * len(profs), 4.2), squeeze=False,
                              constrained_layout=True)
     for ax, pr in zip(axes[0], profs):
@@ -192,6 +199,10 @@ def main(argv=None) -> int:
                  "amplitude A of NGF with the mu(I) above (A's range: chi2 + chi2/dof):"), "",
                  "| cell | A | range | chi2/dof | stepping (s) |", "|---|---|---|---|---|"]
         for pr in profs:
+            if pr["jammed"]:
+                lines.append(f"| {pr['name']} | jammed: never flowed (max u below "
+                             f"{JAMMED_SPEED:g}), not fitted | | | {pr['seconds']:.0f} |")
+                continue
             f = pr["fit"]
             lines.append(f"| {pr['name']} | {f['A']:.3f} | {f['A_lo']:.3f}-{f['A_hi']:.3f} | "
                          f"{f['chi2_dof']:.2f} | {pr['seconds']:.0f} |")
@@ -200,13 +211,15 @@ def main(argv=None) -> int:
         with open(HERE / "series.md", "a") as fh:
             fh.write("\n".join(lines) + "\n")
         # A's error: half the spread of the cells' own values or the joint fit's, the larger
-        per_cell = np.array([pr["fit"]["A"] for pr in profs])
-        spread = float(per_cell.std(ddof=1) / math.sqrt(len(per_cell))) if len(profs) > 1 else 0.0
+        per_cell = np.array([pr["fit"]["A"] for pr in profs if not pr["jammed"]])
+        spread = (float(per_cell.std(ddof=1) / math.sqrt(len(per_cell)))
+                  if len(per_cell) > 1 else 0.0)
         material = {**mu_fit, "A": a_fit["A"], "A_se": max(a_fit["A_se"], spread),
                     "A_at_bound": a_fit["A_at_bound"], "A_chi2_dof": a_fit["chi2_dof"]}
         out = rheology.rheology_dataset(keep, material, phi_fit,
                                         {"series": "studies/rheology/series.yaml",
-                                         "creep_cells": [pr["name"] for pr in profs]})
+                                         "creep_cells": [pr["name"] for pr in profs
+                                                         if not pr["jammed"]]})
         DATA.parent.mkdir(exist_ok=True)
         write_dataset(out, DATA)
     print((HERE / "series.md").read_text())
