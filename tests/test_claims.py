@@ -270,3 +270,16 @@ def test_the_concentration_layer_has_an_error_and_is_compared_with_the_velocity_
     assert 6 < layer.ours < 9 and 0 < layer.uncertainty < 1
     assert "velocity layer" in ratio.claim and ratio.ours == pytest.approx(layer.ours / 8.0)
     assert ratio.uncertainty > 0
+
+
+def test_a_fit_on_its_bound_says_so_in_the_claims():
+    from chuteflow.claims_paper import _ngf_parameters, model_parameter
+    par = xr.Dataset({"alpha": ((), 0.5), "alpha_se": ((), 0.02), "at_bound": ((), 1)})
+    assert model_parameter(par, "alpha", "alpha").verdict.startswith("the fit sits on a bound")
+    par["at_bound"] = ((), 0)
+    assert "bound" not in model_parameter(par, "alpha", "alpha").verdict
+    ng = xr.Dataset(attrs={"n_params_ngf": 3, "ngf_parameters": "fit", "ngf_at_bound": 1})
+    assert "the fit sits on a bound" in _ngf_parameters(ng)
+    ng.attrs.update(n_params_ngf=0, ngf_parameters="measured", ngf_at_bound=0)
+    text = _ngf_parameters(ng)
+    assert text.startswith("none fitted") and "measured on the material" in text

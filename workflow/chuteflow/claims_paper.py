@@ -88,8 +88,11 @@ def _trend_halves(key: str, widths, fitsd: list):
 
 # --- the model's parameters and predictions -------------------------------------------
 def model_parameter(par, name: str, what: str) -> Claim:
+    """A fitted parameter of eq. 4 against the paper's; a fit on a bound says so first."""
     value, se = float(par[name]), float(par[f"{name}_se"])
-    return Claim(what, f"{PAPER[name][0]:g}", value, se, verdict(value, se, name))
+    on_bound = "at_bound" in par and int(par["at_bound"])
+    return Claim(what, f"{PAPER[name][0]:g}", value, se,
+                 ("the fit sits on a bound: " if on_bound else "") + verdict(value, se, name))
 
 
 def validity_limit(par, pred=None) -> Claim:
@@ -170,8 +173,9 @@ def _ngf_parameters(ng) -> str:
     where = ("A and mu_s measured on the material"
              if ng.attrs.get("ngf_parameters") == "measured" else "A and mu_s fitted")
     stresses = ng.attrs.get("ngf_stresses", "")
+    bound = "; the fit sits on a bound" if int(ng.attrs.get("ngf_at_bound", 0)) else ""
     return ((f"{n} fitted" if n else "none fitted") + f" ({where}; each scene's wall slip"
-            + (f"; {stresses.replace('_', ' ')} stresses" if stresses else "") + ")")
+            + (f"; {stresses.replace('_', ' ')} stresses" if stresses else "") + bound + ")")
 
 
 def ngf_beta(ng) -> Claim | None:

@@ -300,5 +300,5 @@ def predictions_dataset(par, eyr, profs: list, labels: list[str], p: dict) -> xr
        attrs={"title": "NGF predictions beside the stress-fluctuation model", "A": A,
               "mu_s": mu_s, "n_params_ngf": n_fit, "n_params_eyring": 2,
               "ngf_parameters": str(par.attrs.get("parameters", "fit")),
-              "ngf_stresses": p["stresses"],
+              "ngf_stresses": p["stresses"], "ngf_at_bound": int(par["at_bound"]),
               "calibration": str(par.attrs["calibration"]).rsplit("/", 1)[-1][:-3]})
