@@ -88,3 +88,15 @@ def test_refit_changes_only_the_fit_setting_asked_for(tmp_path):
     with pytest.raises(FileNotFoundError, match="w10_t0_lid_free.nc"):
         reanalyse.refit(study, {})
     assert main(["refit", str(study), "--set", "weighting"]) == 2
+
+
+def test_a_reanalysis_takes_todays_post_fit_sections_whatever_git_can_show():
+    """The runs' commit supplies what made the runs (scenes, physics, simulate, profile,
+    fit); the stages a reanalysis reruns take today's sections, so the target gives the
+    same claims in a clone with history and in a copy without it."""
+    files = [ROOT / "config/config.yaml", ROOT / "config/widths.yaml"]
+    today = reanalyse.merged_config(files)
+    then = reanalyse.merged_config(files, commit="9f1b8a4")
+    for section in reanalyse.POST_SECTIONS:
+        assert then[section] == today[section]
+    assert then["scenes"] == today["scenes"]

@@ -58,17 +58,28 @@ def _config_text(path, commit: str | None) -> str:
     return Path(path).read_text()
 
 
+# the sections of the stages a reanalysis reruns: always today's, so that it answers "what
+# does today's analysis say of these runs" whether or not git can show the runs' commit
+POST_SECTIONS = ("model", "ngf", "figures")
+
+
 def merged_config(configfiles, commit: str | None = None) -> dict:
     """config.yaml and overlays, merged as Snakemake merges --configfile.  With `commit`
     (the one a study's runs ran at), each file as it was then, merged over today's
-    config/config.yaml, which supplies the keys added since."""
+    config/config.yaml, which supplies the keys added since; the post-fit stages'
+    sections (POST_SECTIONS) are today's files' in every case."""
     configfiles = list(configfiles)
     if not configfiles:
         raise ValueError("reanalysis needs at least one config file (config/config.yaml)")
-    cfg = yaml.safe_load(Path(configfiles[0]).read_text()) if commit else {}
+    now = {}
+    for f in configfiles:
+        now = _merge(now, yaml.safe_load(Path(f).read_text()) or {})
+    if not commit:
+        return now
+    cfg = yaml.safe_load(Path(configfiles[0]).read_text())
     for f in configfiles:
         cfg = _merge(cfg, yaml.safe_load(_config_text(f, commit)) or {})
-    return cfg
+    return {**cfg, **{k: now[k] for k in POST_SECTIONS if k in now}}
 
 
 def run(src, out, cfg: dict, from_runs: bool = False, log=sys.stderr) -> None:
