@@ -81,8 +81,10 @@ def table(groups: dict, mu_fit: dict, phi_fit: dict) -> str:
     lines += ["", ("Fit of the main series (P = 20, kn = 1e4), "
               "mu(I) = mu_s + (mu_2 - mu_s) / (1 + I_0 / I):"), "",
               f"- mu_s = {mu_fit['mu_s']:.4f} ± {mu_fit['mu_s_se']:.4f}"
-              + (f" (the fit's own ± {mu_fit['mu_s_fit_se']:.4f}, widened to cover the mean of "
-                 "the points at I <= 0.002)" if "mu_s_fit_se" in mu_fit else "") + ", "
+              + ((f" (widened from the fit's ± {mu_fit['mu_s_fit_se']:.4f} to cover the mean of "
+                  "the points at I <= 0.002)") if mu_fit.get("mu_s_fit_se", mu_fit["mu_s_se"])
+                 < mu_fit["mu_s_se"] else " (it covers the mean of the points at I <= 0.002)")
+              + ", "
               + f"mu_2 = {mu_fit['mu_2']:.3f} ± {mu_fit['mu_2_se']:.3f}, "
               f"I_0 = {mu_fit['i_0']:.3f} ± {mu_fit['i_0_se']:.3f}; "
               f"chi2/dof = {mu_fit['chi2_dof']:.2f}; "
