@@ -48,6 +48,9 @@ def lid_values(width: float) -> dict:
     out["mu_wall_contacts"] = (mu, 0.5 * math.hypot(float(p["wall_mu_lower_se"]),
                                                      float(p["wall_mu_upper_se"])))
     seeds = len(str(p.attrs["seeds"]).split(","))
+    # one seed's scatter (the campaign's per-seed sd): a one-seed periodic value's error
+    out["seed_sd"] = {k: float(np.std(f[f"{k}_per_seed"].values, ddof=1))
+                      for k in ("beta", "delta_10", "u_wall", "u_inf") if f"{k}_per_seed" in f}
     return out | {"seeds": seeds}
 
 
@@ -79,6 +82,8 @@ def compare_width(runs: list[xr.Dataset]) -> dict:
     rows, chi2 = [], 0.0
     for key in ("beta", "delta_10", "u_wall", "u_inf", "sigma_x", "sigma_y"):
         a, ae = s[key], s[f"{key}_se"]
+        if s["seeds"] == 1:     # no scatter of its own: the lid campaign's one-seed sd
+            ae = lid["seed_sd"].get(key, math.nan)
         b, be = lid[key]
         z = (a - b) / math.hypot(ae, be) if np.isfinite(ae) else math.nan
         rows.append((key, a, ae, b, be, z))
@@ -100,7 +105,9 @@ def markdown(results: list[dict]) -> str:
              "and the widths campaign (`studies/margins/`). Periodic: LAMMPS, mean ± "
              "standard error over its seeds (4 windows of 10 d each); lid: the campaign's "
              "reported values. Stresses in ρ_s g d, the core |y| < b/2. Rule for chance: "
-             f"the joint χ² of a width's z over its k quantities; p < {P_CHANCE:g} differs."), ""]
+             f"the joint χ² of a width's z over its k quantities; p < {P_CHANCE:g} differs. "
+             "A width with one periodic seed takes the lid campaign's one-seed standard "
+             "deviation as that seed's error (stresses: none, so no z)."), ""]
     for r in results:
         lines += [(f"## 2b = {r['width']:g} (period L = {r['length']:g} d, {r['grains']} grains; "
                   f"{r['seeds']} seeds against {r['lid_seeds']})"), "",
@@ -128,7 +135,7 @@ def main(argv=None) -> int:
     for f in sorted(a.runs.glob("w*.nc")):
         ds = xr.open_dataset(f, engine="netcdf4")
         by_width.setdefault(float(ds.attrs["width"]), []).append(ds)
-    results = [compare_width(v) for _, v in sorted(by_width.items()) if len(v) >= 2]
+    results = [compare_width(v) for _, v in sorted(by_width.items())]
     (HERE / "compare.md").write_text(markdown(results))
     print((HERE / "compare.md").read_text())
     return 0
