@@ -221,12 +221,14 @@ STUDIES = sorted(
 
 
 def study_inputs(wildcards):
-    """A study's manifest and its committed profiles and fits."""
+    """A study's manifest, its committed profiles and fits, and the material's measured
+    parameters the NGF stage reads (a new measurement reruns the reanalysis)."""
     d = Path("studies") / wildcards.study
     return {
         "manifest": str(d / "study.yaml"),
         "profiles": sorted(str(p) for p in (d / "profiles").glob("*.nc")),
         "fits": sorted(str(p) for p in (d / "fits").glob("*.nc")),
+        "rheology": ngf_rheology_input(config),
     }
 
 
