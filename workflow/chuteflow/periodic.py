@@ -10,7 +10,6 @@ coarse-graining of chuteflow.profile.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import xarray as xr
@@ -26,17 +25,11 @@ def column_name(cell: dict) -> str:
 
 def run_column(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
     """Run one periodic column and write its window profiles and control history."""
-    from .dem_lammps.params import LammpsNumerics
+    from .dem_lammps.library import run_closed
     from .dem_lammps.periodic_chute import PeriodicColumn, PeriodicColumnRun
 
-    spec = PeriodicColumn(**cell)
-    numerics = LammpsNumerics.from_params(contact)
-    t0 = time.perf_counter()
-    run = PeriodicColumnRun(spec, numerics, progress=progress)
-    try:
-        out = run.run()
-    finally:
-        run.close()
+    spec, _, out, seconds = run_closed(PeriodicColumn, PeriodicColumnRun, cell, contact,
+                                       progress)
     w2, hist = ("window", "y"), out["history"]
     ds = xr.Dataset({
         "u_window": var(out["u"], w2, "1", "velocity relative to the walls, in V"),
@@ -55,7 +48,7 @@ def run_column(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
         attrs={"width": spec.width, "half_width": spec.half_width, "length": spec.length,
                "plate_speed": spec.plate_speed, "column": "periodic"})
     ds.attrs.update(provenance("periodic_column", {"cell": cell, "contact": contact},
-                               time.perf_counter() - t0,
+                               seconds,
                                stepping_seconds=float(out["wall_seconds"])))
     write_dataset(ds, path)
     return ds

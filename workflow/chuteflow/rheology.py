@@ -14,7 +14,6 @@ provenance: studies/rheology/.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import xarray as xr
@@ -33,20 +32,13 @@ def cell_name(cell: dict, contact: dict) -> str:
 
 def run_cell(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
     """Run one shear cell and write its samples to `path` (netCDF, atomically)."""
-    from .dem_lammps.params import LammpsNumerics
+    from .dem_lammps.library import run_closed
     from .dem_lammps.shear_cell import ShearCell, ShearRun
 
-    spec = ShearCell(**cell)
-    numerics = LammpsNumerics.from_params(contact)
-    t0 = time.perf_counter()
-    run = ShearRun(spec, numerics, progress=progress)
-    try:
-        out = run.run()
-    finally:
-        run.close()
+    spec, numerics, out, seconds = run_closed(ShearCell, ShearRun, cell, contact, progress)
     ds = samples_dataset(out, spec, numerics)
     ds.attrs.update(provenance("rheology_cell", {"cell": cell, "contact": contact},
-                               time.perf_counter() - t0,
+                               seconds,
                                stepping_seconds=float(out["wall_seconds"])))
     write_dataset(ds, path)
     return ds
@@ -60,17 +52,11 @@ def kolmogorov_name(cell: dict, contact: dict) -> str:
 def run_kolmogorov(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
     """Run one creep cell (chuteflow.dem_lammps.shear_cell.KolmogorovCell) and write its
     block-averaged profiles across y to `path`."""
-    from .dem_lammps.params import LammpsNumerics
+    from .dem_lammps.library import run_closed
     from .dem_lammps.shear_cell import KolmogorovCell, KolmogorovRun
 
-    spec = KolmogorovCell(**cell)
-    numerics = LammpsNumerics.from_params(contact)
-    t0 = time.perf_counter()
-    run = KolmogorovRun(spec, numerics, progress=progress)
-    try:
-        out = run.run()
-    finally:
-        run.close()
+    spec, _, out, seconds = run_closed(KolmogorovCell, KolmogorovRun, cell, contact,
+                                       progress)
     dims = ("block", "y")
     height = float(np.mean(out["height"]))
     ds = xr.Dataset({
@@ -86,7 +72,7 @@ def run_kolmogorov(cell: dict, contact: dict, path, progress=None) -> xr.Dataset
         "mu_max": scalar(spec.mu_max, "1", "imposed shear stress amplitude over P"),
     }, coords={"y": var(out["y"] * height, ("y",), "d", "height in the cell (bin centre)")})
     ds.attrs.update(provenance("rheology_kolmogorov", {"cell": cell, "contact": contact},
-                               time.perf_counter() - t0,
+                               seconds,
                                stepping_seconds=float(out["wall_seconds"])))
     write_dataset(ds, path)
     return ds

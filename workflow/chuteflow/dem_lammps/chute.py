@@ -8,7 +8,7 @@ import numpy as np
 
 from ..dem.params import DEMError, Physics
 from . import export, parallel, script
-from .library import instance, load
+from .library import commands, instance, load
 from .params import LammpsNumerics
 
 
@@ -63,11 +63,7 @@ class LammpsChute:
 
     # --- building ------------------------------------------------------------------
     def _commands(self, cmds: list[str]) -> None:
-        try:
-            for c in cmds:
-                self.lmp.command(c)
-        except Exception as exc:  # LAMMPS raises plain Exception
-            raise DEMError(f"LAMMPS: {exc}") from exc
+        commands(self.lmp, cmds)
 
     def _create(self, x, y, bod: dict) -> None:
         """Grains (ids 1..n in grain order) then rods, plate and lid, with their radii."""

@@ -34,6 +34,17 @@ def load():
     return lammps
 
 
+def commands(lmp, cmds) -> None:
+    """Send `cmds` to the instance `lmp`; LAMMPS' plain Exception becomes a DEMError."""
+    from ..dem.params import DEMError
+
+    try:
+        for c in cmds:
+            lmp.command(c)
+    except Exception as exc:  # LAMMPS raises plain Exception
+        raise DEMError(f"LAMMPS: {exc}") from exc
+
+
 def instance(lammps_module, comm=None):
     """A quiet LAMMPS instance (no screen output, no log file): serial, or spanning the
     ranks of the mpi4py communicator `comm` (every rank calls this, and every later
@@ -55,3 +66,23 @@ def instance(lammps_module, comm=None):
         lmp.close()
         raise LammpsUnavailable("this LAMMPS build lacks the GRANULAR package")
     return lmp
+
+
+def run_closed(spec_cls, run_cls, cell: dict, contact: dict, progress=None):
+    """Build one study cell (`spec_cls(**cell)`, the contact law of `contact`), run it on
+    its own LAMMPS instance (`run_cls`) and close that instance whatever happens; returns
+    the spec, the numerics, the run's output and the wall seconds from the build on."""
+    import time
+
+    from .params import LammpsNumerics
+
+    spec = spec_cls(**cell)
+    numerics = LammpsNumerics.from_params(contact)
+    t0 = time.perf_counter()
+    run = run_cls(spec, numerics, progress=progress)
+    try:
+        out = run.run()
+    finally:
+        run.close()
+    return spec, numerics, out, time.perf_counter() - t0
+

@@ -27,8 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dem.params import DEMError
-from .library import instance, load
+from .library import commands, instance, load
 from .params import LammpsNumerics
 
 GRAIN, ROD_LO, ROD_HI = 1, 2, 3
@@ -145,11 +144,7 @@ class PeriodicColumnRun:
         self.sigma_w = self.weight / (2 * c.length * c.k_mu_start)
 
     def _cmds(self, cmds):
-        try:
-            for cmd in cmds:
-                self.lmp.command(cmd)
-        except Exception as exc:  # LAMMPS raises plain Exception
-            raise DEMError(f"LAMMPS: {exc}") from exc
+        commands(self.lmp, cmds)
 
     def _set_push(self, sigma_w: float) -> None:
         f = sigma_w * self.c.length / self.n_rods     # per rod, inward

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dem.params import DEMError
+from .library import commands as send
 from .library import instance, load
 from .params import LammpsNumerics
 
@@ -126,11 +126,7 @@ class PeriodicCell:
         self._cmds(body)
 
     def _cmds(self, cmds):
-        try:
-            for c in cmds:
-                self.lmp.command(c)
-        except Exception as exc:  # LAMMPS raises plain Exception
-            raise DEMError(f"LAMMPS: {exc}") from exc
+        send(self.lmp, cmds)
 
     # --- state -----------------------------------------------------------------------
     def box(self) -> tuple[float, float, float]:
