@@ -35,3 +35,23 @@ def test_a_short_periodic_column_holds_its_flux_and_servos_its_walls(tmp_path):
         assert len(np.unique(sigma_w[settle:])) == 1         # and not while measuring
         assert np.all(np.isfinite(ds["drag_over_weight"].values))
         assert 7.0 < float(ds["gap"].values[-1]) < 9.0       # the rods stay about 2b apart
+
+
+def test_a_series_runs_only_the_cells_whose_files_are_missing(tmp_path):
+    from chuteflow import series
+    spec = {"contact": {"kn": 1.0}, "cell": {"n": 5},
+            "series": [{"cell": {"p": 20}, "seeds": [1, 2], "values": [0.1, 0.2]}]}
+    cells = list(series.blocks(spec, "series", "cell", ("values", "i")))
+    assert [(c["seed"], c["i"]) for c, _ in cells] == [(1, 0.1), (1, 0.2), (2, 0.1), (2, 0.2)]
+    assert all(c["n"] == 5 and c["p"] == 20 and k == {"kn": 1.0} for c, k in cells)
+
+    def write(cell, contact, path, progress=None):
+        path.write_text("x")
+    jobs = [(f"c{c['seed']}_{c['i']}", write, c, k) for c, k in cells]
+    (tmp_path / "c1_0.1.nc").write_text("done before")
+    ran = series.run_missing(jobs, tmp_path, progress=lambda m: None)
+    assert ran == ["c1_0.2", "c2_0.1", "c2_0.2"]            # a killed series resumes
+    assert (tmp_path / "c1_0.1.nc").read_text() == "done before"
+    assert series.run_missing(jobs, tmp_path, progress=lambda m: None) == []
+    assert series.run_missing(jobs, tmp_path / "o", only=["c2_0.2"],
+                              progress=lambda m: None) == ["c2_0.2"]

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import yaml
+from chuteflow import series
 from chuteflow.periodic import column_name, run_column
 
 HERE = Path(__file__).parent
@@ -22,17 +23,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=HERE / "runs", type=Path)
     a = ap.parse_args(argv)
     spec = yaml.safe_load(a.series.read_text())
-    a.out.mkdir(parents=True, exist_ok=True)
-    for block in spec["series"]:
-        for seed in block["seeds"]:
-            cell = {**spec.get("cell", {}), **block["cell"], "seed": seed}
-            contact = {**spec["contact"], **block.get("contact", {})}
-            name = column_name(cell)
-            path = a.out / f"{name}.nc"
-            if (a.only and name not in a.only) or path.exists():
-                continue
-            print(f"--- {name}", flush=True)
-            run_column(cell, contact, path, progress=lambda m: print(m, flush=True))
+    jobs = [(column_name(c), run_column, c, k)
+            for c, k in series.blocks(spec, "series", "cell")]
+    series.run_missing(jobs, a.out, a.only, progress=lambda m: print(m, flush=True))
     return 0
 
 

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 import yaml
+from chuteflow import series
 from chuteflow.rheology import cell_name, kolmogorov_name, run_cell, run_kolmogorov
 
 HERE = Path(__file__).parent
@@ -23,31 +24,13 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=HERE / "runs", type=Path)
     a = ap.parse_args(argv)
     spec = yaml.safe_load(a.series.read_text())
-    a.out.mkdir(parents=True, exist_ok=True)
-    for block in spec["series"]:
-        for seed in block["seeds"]:
-            for inertial in block["inertial_numbers"]:
-                cell = {**spec.get("cell", {}), **block.get("cell", {}),
-                        "inertial_number": inertial, "seed": seed}
-                contact = {**spec["contact"], **block.get("contact", {})}
-                name = cell_name(cell, contact)
-                path = a.out / f"{name}.nc"
-                if (a.only and name not in a.only) or path.exists():
-                    continue
-                print(f"--- {name}", flush=True)
-                run_cell(cell, contact, path, progress=lambda m: print(m, flush=True))
-    for block in spec.get("kolmogorov", []):
-        for seed in block["seeds"]:
-            for mu_max in block["mu_max"]:
-                cell = {**spec.get("kolmogorov_cell", {}), **block.get("cell", {}),
-                        "mu_max": mu_max, "seed": seed}
-                contact = {**spec["contact"], **block.get("contact", {})}
-                name = kolmogorov_name(cell, contact)
-                path = a.out / f"{name}.nc"
-                if (a.only and name not in a.only) or path.exists():
-                    continue
-                print(f"--- {name}", flush=True)
-                run_kolmogorov(cell, contact, path, progress=lambda m: print(m, flush=True))
+    jobs = [(cell_name(c, k), run_cell, c, k)
+            for c, k in series.blocks(spec, "series", "cell",
+                                      ("inertial_numbers", "inertial_number"))]
+    jobs += [(kolmogorov_name(c, k), run_kolmogorov, c, k)
+             for c, k in series.blocks(spec, "kolmogorov", "kolmogorov_cell",
+                                       ("mu_max", "mu_max"))]
+    series.run_missing(jobs, a.out, a.only, progress=lambda m: print(m, flush=True))
     return 0
 
 
