@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 from chuteflow import rheology
-from chuteflow.io import write_dataset
+from chuteflow.io import keeping_unchanged_files, write_dataset
 
 HERE = Path(__file__).parent
 DATA = HERE.parent.parent / "data" / "rheology.nc"
@@ -172,6 +172,12 @@ def creep_figure(profs: list, a_fit: dict, mu_fit: dict, path: Path) -> None:
 
 
 def main(argv=None) -> int:
+    # a rerun on unchanged runs leaves the netCDF files (and their provenance) as they are
+    with keeping_unchanged_files():
+        return _main()
+
+
+def _main() -> int:
     groups = points(HERE / "runs")
     main_rows = groups[MAIN]
     i = np.array([r["inertial_number"] for r in main_rows])
