@@ -214,7 +214,7 @@ def kolmogorov_profile(ds: xr.Dataset) -> dict:
     h = float(y[1] - y[0])
     rate_b = (np.roll(u_b, -1, axis=1) - np.roll(u_b, 1, axis=1)) / (2 * h)
     height = float(ds["height"])
-    phase = 2 * math.pi * (y + 0.5 * h - h * 0.5) / height
+    phase = 2 * math.pi * y / height
     tau = ds["tau"].values.mean(axis=0)
     basis = np.column_stack([np.ones_like(y), np.cos(phase), np.sin(phase)])
     coef, *_ = np.linalg.lstsq(basis, tau, rcond=None)

@@ -26,7 +26,7 @@ config sections physics and simulate.
 """
 from __future__ import annotations
 
-from ..scene import WIDE_ONLY, scene_params, wide_plate_speed
+from ..scene import WIDE_ONLY, scene_params
 from .checkpoint import Checkpoint, RunState, checkpoint_for
 from .driver import SceneRun, Setup, make_chute, run, run_scene
 from .lid import LidServo, lid_force
@@ -72,6 +72,5 @@ __all__ = [
                       "run",
                       "run_scene",
                       "scene_params",
-                      "wide_plate_speed",
                       "window_profile",
 ]
