@@ -55,3 +55,17 @@ def test_a_series_runs_only_the_cells_whose_files_are_missing(tmp_path):
     assert series.run_missing(jobs, tmp_path, progress=lambda m: None) == []
     assert series.run_missing(jobs, tmp_path / "o", only=["c2_0.2"],
                               progress=lambda m: None) == ["c2_0.2"]
+
+
+def test_a_cells_wall_friction_angle_names_its_file_and_sets_the_coefficient():
+    import math
+
+    from chuteflow.periodic import column_args, column_name
+
+    plain = {"width": 16, "length": 20, "seed": 2}
+    assert column_name(plain) == "w16_L20_V0.05_s2"
+    cell = {**plain, "wall_friction_deg": 10}
+    assert column_name(cell) == "w16_L20_V0.05_wf10_s2"
+    args = column_args(cell)
+    assert "wall_friction_deg" not in args
+    assert math.isclose(args["wall_friction"], math.tan(math.radians(10)))

@@ -20,7 +20,21 @@ STRESS = "rho_s g d"
 
 
 def column_name(cell: dict) -> str:
-    return f"w{cell['width']:g}_L{cell['length']:g}_V{cell.get('plate_speed', 0.05):g}_s{cell['seed']}"
+    """A cell's file name: width, period, plate speed, the walls' contact friction (only
+    where a cell sets `wall_friction_deg`) and seed."""
+    wall = f"_wf{cell['wall_friction_deg']:g}" if "wall_friction_deg" in cell else ""
+    return (f"w{cell['width']:g}_L{cell['length']:g}_V{cell.get('plate_speed', 0.05):g}"
+            f"{wall}_s{cell['seed']}")
+
+
+def column_args(cell: dict) -> dict:
+    """PeriodicColumn's arguments from a series cell: `wall_friction_deg` (the grain-rod
+    contact friction angle, as the lid scene's `physics.wall_friction_angle_deg`) becomes
+    the coefficient `wall_friction`."""
+    args = {k: v for k, v in cell.items() if k != "wall_friction_deg"}
+    if "wall_friction_deg" in cell:
+        args["wall_friction"] = math.tan(math.radians(float(cell["wall_friction_deg"])))
+    return args
 
 
 def run_column(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
@@ -28,8 +42,8 @@ def run_column(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
     from .dem_lammps.library import run_closed
     from .dem_lammps.periodic_chute import PeriodicColumn, PeriodicColumnRun
 
-    spec, _, out, seconds = run_closed(PeriodicColumn, PeriodicColumnRun, cell, contact,
-                                       progress)
+    spec, _, out, seconds = run_closed(PeriodicColumn, PeriodicColumnRun, column_args(cell),
+                                       contact, progress)
     w2, hist = ("window", "y"), out["history"]
     ds = xr.Dataset({
         "u_window": var(out["u"], w2, "1", "velocity relative to the walls, in V"),
@@ -46,7 +60,8 @@ def run_column(cell: dict, contact: dict, path, progress=None) -> xr.Dataset:
         "n_grains": scalar(out["n_grains"], "1", "grains in the period"),
     }, coords={"y": var(out["y"], ("y",), "d", "position across the channel (bin centre)")},
         attrs={"width": spec.width, "half_width": spec.half_width, "length": spec.length,
-               "plate_speed": spec.plate_speed, "column": "periodic"})
+               "plate_speed": spec.plate_speed, "column": "periodic",
+               "wall_friction": spec.wall_friction})
     ds.attrs.update(provenance("periodic_column", {"cell": cell, "contact": contact},
                                seconds,
                                stepping_seconds=float(out["wall_seconds"])))
