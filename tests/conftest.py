@@ -109,8 +109,8 @@ def pytest_collection_modifyitems(items):
 
 def require_lammps_wheel() -> None:
     """Skip the calling test module where the LAMMPS wheel cannot load, but never on CI (it
-    installs the pin) and never on an error of ours: importing chuteflow.dem_lammps fails."""
-    from chuteflow import dem_lammps
+    installs the pin) and never on an error of ours: importing chuteflow.engines.lammps fails."""
+    from chuteflow.engines import lammps as dem_lammps
 
     try:
         dem_lammps.load()

@@ -9,10 +9,10 @@ import math
 import sys
 
 import numpy as np
-from chuteflow import dem
-from chuteflow.dem_lammps import LammpsChute, LammpsNumerics
-from chuteflow.dem_lammps.mpirun import RankCheckpoint
-from chuteflow.io import open_dataset
+from chuteflow.core.io import open_dataset
+from chuteflow.engines import pymunk as dem
+from chuteflow.engines.lammps import LammpsChute, LammpsNumerics
+from chuteflow.simulate.mpirun import RankCheckpoint
 
 STEPS = 3000
 

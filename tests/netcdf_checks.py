@@ -8,7 +8,7 @@ from unittest import mock
 
 import numpy as np
 import xarray as xr
-from chuteflow import io
+from chuteflow.core import io
 
 
 def units_parse_and_name_their_scale(paths) -> int:

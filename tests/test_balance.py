@@ -1,10 +1,10 @@
-"""chuteflow.balance: the signed momentum balance is the (c^2 - y^2)-weighted along-flow
+"""chuteflow.profile.balance: the signed momentum balance is the (c^2 - y^2)-weighted along-flow
 gradient of sigma_x plus the density's excess (momentum along the flow, issue 22)."""
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import balance
-from chuteflow.io import open_dataset
+from chuteflow.core.io import open_dataset
+from chuteflow.profile import balance
 from conftest import ROOT
 
 

@@ -1,7 +1,7 @@
 """The claims table's width-trend verdict: a weighted slope with an honest error."""
 import numpy as np
 import pytest
-from chuteflow.verdicts import width_slope
+from chuteflow.claims.verdicts import width_slope
 
 
 def test_width_slope_recovers_a_line_and_its_error():
@@ -26,8 +26,9 @@ def test_width_slope_error_grows_with_scatter_beyond_the_errors():
 import math  # noqa: E402
 
 import xarray as xr  # noqa: E402
-from chuteflow import claims, verdicts  # noqa: E402
-from chuteflow.config import STAGE_MODULES, engine_modules  # noqa: E402
+from chuteflow.claims import stage as claims  # noqa: E402
+from chuteflow.claims import verdicts  # noqa: E402
+from chuteflow.core.config import STAGE_MODULES, engine_modules  # noqa: E402
 
 
 def beta_table(beta, se, d10=None, widths=(10, 16, 28, 44)):
@@ -188,32 +189,33 @@ def test_the_paper_values_live_in_one_table():
 
 def test_stage_code_versions_follow_the_imports():
     # figures imports fits and model (and the drawing modules): changing them reruns figures
-    assert {"figures.py", "figure_registry.py", "claims_paper.py", "verdicts.py",
-            "plots/common.py", "plots/kinematics.py", "plots/stresses.py", "plots/theory.py",
-            "plots/studies.py", "fits.py", "model.py"} <= set(STAGE_MODULES["figures"])
-    assert "io.py" not in STAGE_MODULES["figures"]
+    assert {"figures/stage.py", "figures/registry.py", "claims/paper.py", "claims/verdicts.py",
+            "figures/common.py", "figures/kinematics.py", "figures/stresses.py",
+            "figures/theory.py", "figures/studies.py", "fit/fits.py", "theory/model.py"} <= set(STAGE_MODULES["figures"])
+    assert "core/io.py" not in STAGE_MODULES["figures"]
     # a job's cluster resources (resources.py) and config checks rerun no stage
-    assert not any({"resources.py", "config.py"} & set(m) for m in STAGE_MODULES.values())
+    assert not any({"pipeline/resources.py", "core/config.py"} & set(m) for m in STAGE_MODULES.values())
     # the claims table is its own stage: a claim's code reruns no figure
-    assert {"claims.py", "claims_checks.py"} <= set(STAGE_MODULES["claims"])
-    assert not {"claims.py", "claims_checks.py"} & set(STAGE_MODULES["figures"])
+    assert {"claims/stage.py", "claims/checks.py"} <= set(STAGE_MODULES["claims"])
+    assert not {"claims/stage.py", "claims/checks.py"} & set(STAGE_MODULES["figures"])
     # simulate fits single windows for a precision target (shearzone, lsq), never the fit
     # stage's own module: editing fits.py reruns fits, not the DEM
     pymunk_run = {
-        "scene.py", "shearzone.py", "lsq.py", "column.py",
-        *(f"dem/{m}.py" for m in ("__init__", "chute", "export", "geometry", "guards", "params")),
-        *(f"simulate/{m}.py" for m in ("__init__", "checkpoint", "driver", "lid", "runfile",
-                                       "sampling", "steady"))}
+        "core/scene.py", "core/shearzone.py", "core/lsq.py",
+        "engines/__init__.py", "engines/contract.py", "engines/guards.py",
+        *(f"engines/pymunk/{m}.py" for m in ("__init__", "chute", "export", "geometry", "params")),
+        *(f"simulate/{m}.py" for m in ("__init__", "checkpoint", "column", "driver", "lid",
+                                       "runfile", "sampling", "steady"))}
     assert set(engine_modules("simulate", "pymunk")) == pymunk_run
     # a LAMMPS run executes its engine besides: editing it reruns LAMMPS runs only
     lammps_run = set(engine_modules("simulate", "lammps"))
-    assert pymunk_run < lammps_run and all(m.startswith("dem_lammps/")
+    assert pymunk_run < lammps_run and all(m.startswith("engines/lammps/") or m == "simulate/mpirun.py"
                                            for m in lammps_run - pymunk_run)
-    assert "fits.py" not in STAGE_MODULES["simulate"]
+    assert "fit/fits.py" not in STAGE_MODULES["simulate"]
 
 
 def test_theories_are_judged_on_the_asymmetry_itself():
-    from chuteflow.fits import plug_parabola
+    from chuteflow.fit.fits import plug_parabola
     b = 8.0
     y = np.arange(-7.5, 8.0, 1.0)
     dem = plug_parabola(y, b, 1.1, 0.02, 6.0, 0.05, 3.0)      # beta_lower - beta_upper = 3
@@ -235,7 +237,7 @@ def _walls(p, mu_lo, mu_up, se):
 
 
 def test_wall_friction_is_judged_per_width_with_its_standard_error():
-    from chuteflow.claims_paper import wall_friction
+    from chuteflow.claims.paper import wall_friction
     profs = [_walls(profile(10), 0.31, 0.31, 0.002), _walls(profile(44), 0.29, 0.29, 0.002)]
     rows = wall_friction(profs)
     assert [r.claim.split("2b = ")[1].split(",")[0] for r in rows] == ["10", "44"]
@@ -254,7 +256,7 @@ def test_an_undecided_verdict_also_says_how_far_from_the_paper_it_lies():
 
 
 def test_the_concentration_layer_has_an_error_and_is_compared_with_the_velocity_layer():
-    from chuteflow.claims_paper import concentration
+    from chuteflow.claims.paper import concentration
     y = np.linspace(-22, 22, 177)
     b = 22.0
     def c_of(layer):   # a dip next to each wall, `layer` d wide
@@ -273,7 +275,7 @@ def test_the_concentration_layer_has_an_error_and_is_compared_with_the_velocity_
 
 
 def test_a_fit_on_its_bound_says_so_in_the_claims():
-    from chuteflow.claims_paper import _ngf_parameters, model_parameter
+    from chuteflow.claims.paper import _ngf_parameters, model_parameter
     par = xr.Dataset({"alpha": ((), 0.5), "alpha_se": ((), 0.02), "at_bound": ((), 1)})
     assert model_parameter(par, "alpha", "alpha").verdict.startswith("the fit sits on a bound")
     par["at_bound"] = ((), 0)

@@ -4,8 +4,10 @@ import io
 
 import numpy as np
 import pytest
-from chuteflow import alongflow, column, pack, simulate
-from chuteflow.scene import Scene
+from chuteflow import simulate
+from chuteflow.core.scene import Scene
+from chuteflow.profile import alongflow
+from chuteflow.simulate import column, pack
 from chuteflow.stages import profile
 
 
@@ -60,7 +62,7 @@ def test_profile_carries_column_fields_and_budget(run, smoke_config, tmp_path):
     ds = run[0].copy()
     ds.attrs.update(wall_seconds=1.0)
     path = tmp_path / "w10_t0_lid_free_s1.nc"
-    from chuteflow.io import write_dataset
+    from chuteflow.core.io import write_dataset
     write_dataset(ds, path)
     prof, _ = profile.profile_of_runs([str(path)], smoke_config["profile"], log=io.StringIO(),
                                       stage=None)

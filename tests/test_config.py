@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from chuteflow import configdoc
-from chuteflow.config import ConfigError, check, results_root
+from chuteflow.core.config import ConfigError, check, results_root
+from chuteflow.pipeline import configdoc
 from conftest import ROOT, copy_workflow, dry_run_outputs, run_snakemake
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate

@@ -5,8 +5,10 @@ import math
 import numpy as np
 import pymunk
 import pytest
-from chuteflow import dem, pack, simulate
-from chuteflow.scene import Scene
+from chuteflow import simulate
+from chuteflow.core.scene import Scene
+from chuteflow.engines import pymunk as dem
+from chuteflow.simulate import pack
 
 MU = math.tan(math.radians(19.5))
 NUM = dem.Numerics(dt=0.01, iterations=20, collision_slop=0.005, collision_bias=0.001)
@@ -382,7 +384,7 @@ def test_overlap_guard_passes_one_spike_and_stops_a_sustained_overlap():
 
 
 def _physics(**wall):
-    from chuteflow.dem.params import Physics
+    from chuteflow.engines.pymunk.params import Physics
     return Physics.from_params({"friction_angle_deg": 19.5, "wall_friction_angle_deg": 19.5,
                                 "plate_friction_angle_deg": 19.5, "restitution": 0.0,
                                 "wall": wall})
@@ -394,7 +396,7 @@ def _physics(**wall):
                                          ({"kind": "flat"}, "segment")])
 def test_the_walls_follow_their_geometry_and_keep_the_inner_edge_at_b(wall, shapes):
     import pymunk
-    from chuteflow.dem import geometry
+    from chuteflow.engines.pymunk import geometry
     ph = _physics(**wall)
     space = pymunk.Space()
     geometry.add_walls(space, 5.0, (-10.0, 0.0), 0.3, 0.0, ph.wall_kind, ph.rod_diameter,
@@ -413,7 +415,7 @@ def test_the_walls_follow_their_geometry_and_keep_the_inner_edge_at_b(wall, shap
 
 
 def test_lammps_walls_follow_the_same_geometry():
-    from chuteflow.dem_lammps import script
+    from chuteflow.engines.lammps import script
     rx, ry, d = script.wall_rows(5.0, (-10.0, 0.0), "rods", 2.0, 2.5)
     assert d == 2.0 and np.allclose(np.diff(np.unique(rx)), 2.5)
     assert np.allclose(np.unique(np.abs(ry)) - 0.5 * d, 5.0)

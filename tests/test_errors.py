@@ -1,12 +1,13 @@
-"""The seed-level variance and the split-half check (chuteflow.errors), on synthetic
+"""The seed-level variance and the split-half check (chuteflow.fit.seed_variance), on synthetic
 profiles with a known seed-level scatter."""
 import math
 
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import errors, fits
 from chuteflow.__main__ import main
+from chuteflow.fit import fits
+from chuteflow.fit import seed_variance as errors
 
 FIT = {"n_boot": 30, "bootstrap_seed": 0, "weighting": "floored", "smooth_bins": 5}
 
@@ -72,7 +73,7 @@ def test_a_preset_nested_in_its_study_is_compared_with_the_nested_error():
     """The default preset's runs are the first windows of the campaign's seeds 1-2: preset
     and study share data, so their difference scatters less than two independent estimates
     would; errors.difference_se(nested=True) is that scatter (Monte Carlo of means)."""
-    from chuteflow.errors import difference_se
+    from chuteflow.fit.seed_variance import difference_se
 
     rng = np.random.default_rng(0)
     x = rng.normal(0.0, 1.0, (20000, 8))
@@ -88,8 +89,8 @@ def test_every_balanced_split_of_the_campaign_is_covered_by_the_variance_model()
     where the seed level is largest against the windows', a model without it (window scatter
     only) is too small (rms z 1.3)."""
     import yaml
-    from chuteflow import errors
-    from chuteflow.io import open_dataset
+    from chuteflow.core.io import open_dataset
+    from chuteflow.fit import seed_variance as errors
     from conftest import ROOT
 
     p_fit = yaml.safe_load((ROOT / "config/config.yaml").read_text())["fit"]

@@ -3,8 +3,9 @@ the Snakefile asks for, and the Snakefile can read it without the plotting stack
 import subprocess
 import sys
 
-from chuteflow import figure_registry, figures
-from chuteflow.scene import Scene
+from chuteflow.core.scene import Scene
+from chuteflow.figures import registry as figure_registry
+from chuteflow.figures import stage as figures
 
 
 def test_every_registered_figure_has_its_drawing_function():
@@ -27,7 +28,7 @@ def test_selections_become_one_path_per_group_or_one_path():
 
 
 def test_the_registry_imports_without_matplotlib_or_pymunk():
-    code = ("import sys; import chuteflow.figure_registry; "
+    code = ("import sys; import chuteflow.figures.registry; "
             "print('matplotlib' in sys.modules or 'pymunk' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

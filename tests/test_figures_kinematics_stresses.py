@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import figures
-from chuteflow.claims_paper import concentration_layer
-from chuteflow.plots import common, kinematics
+from chuteflow.claims.paper import concentration_layer
+from chuteflow.figures import common, kinematics
+from chuteflow.figures import stage as figures
 from conftest import ROOT
 
 W = ROOT / "studies" / "widths"

@@ -1,7 +1,7 @@
 """Shear-zone fits: recover known parameters, flag merged layers, never fail silently."""
 import numpy as np
 import pytest
-from chuteflow import fits
+from chuteflow.fit import fits, reported
 
 
 @pytest.mark.parametrize("beta", [2.0, 5.0, 7.0])
@@ -212,14 +212,14 @@ def test_equal_weight_fit_records_its_misfit_against_the_noise():
 def test_reported_values_are_what_the_fit_file_reports():
     """fits.reported_values (the studies' comparisons) on the widths campaign's committed
     profile gives the committed fit file's values and errors (seed_variance null there)."""
-    from chuteflow import reanalyse
-    from chuteflow.io import open_dataset
+    from chuteflow.core.io import open_dataset
+    from chuteflow.stages import reanalyse
     from conftest import ROOT
 
     cfg = reanalyse.merged_config([ROOT / "config/config.yaml", ROOT / "config/widths.yaml"])
     prof = open_dataset(ROOT / "studies/widths/profiles/w10_t0_lid_free.nc")
     f = open_dataset(ROOT / "studies/widths/fits/w10_t0_lid_free.nc")
-    got = fits.reported_values(prof, cfg["fit"], None)
+    got = reported.reported_values(prof, cfg["fit"], None)
     # to 1e-6: the committed file was fitted on another machine, whose optimiser and BLAS
     # round differently in the ninth digit (seen on 2026-12-21)
     for q in ("beta", "delta_10", "u_inf", "momentum_balance"):

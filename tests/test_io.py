@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import io
+from chuteflow.core import io
 
 
 def _ds(**over):
@@ -83,7 +83,7 @@ def test_every_scale_parses_to_a_dimensionless_unit_and_its_si_value_parses():
 def test_git_dirty_follows_code_configs_and_overlays_not_result_files(tmp_path):
     import subprocess
 
-    from chuteflow import io as cio
+    from chuteflow.core import io as cio
 
     def git(*a):
         subprocess.run(["git", *a], cwd=tmp_path, check=True, capture_output=True)

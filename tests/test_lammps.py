@@ -8,9 +8,12 @@ import pickle
 
 import numpy as np
 import pytest
-from chuteflow import dem, dem_lammps, pack, simulate
-from chuteflow.io import provenance, write_dataset
-from chuteflow.scene import Scene
+from chuteflow import simulate
+from chuteflow.core.io import provenance, write_dataset
+from chuteflow.core.scene import Scene
+from chuteflow.engines import lammps as dem_lammps
+from chuteflow.engines import pymunk as dem
+from chuteflow.simulate import pack
 from chuteflow.stages import profile as profile_stage
 from conftest import assert_same_run_contract, require_lammps_wheel
 

@@ -11,10 +11,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from chuteflow import pack, simulate
-from chuteflow.io import open_dataset, provenance, write_dataset
-from chuteflow.resources import mpi_launcher
-from chuteflow.scene import Scene
+from chuteflow import simulate
+from chuteflow.core.io import open_dataset, provenance, write_dataset
+from chuteflow.core.scene import Scene
+from chuteflow.pipeline.resources import mpi_launcher
+from chuteflow.simulate import pack
 from conftest import ROOT, assert_same_run_contract, copy_workflow, require_lammps_wheel, run_snakemake
 
 require_lammps_wheel()
@@ -136,7 +137,7 @@ LAMMPS_SMOKE = """simulate:
 @pytest.fixture(scope="module")
 def run_files(mpi, tmp_path_factory):
     """The smoke scene's run file on 2 ranks, end to end through Snakemake (pack, then the
-    simulate job, which starts `mpiexec -n 2 python -m chuteflow.dem_lammps run`), and on
+    simulate job, which starts `mpiexec -n 2 python -m chuteflow.simulate run`), and on
     one rank from the same packing and settings (the stage's own edge, driver.run)."""
     wd = copy_workflow(tmp_path_factory.mktemp("wf"))
     (wd / "lammps.yaml").write_text(LAMMPS_SMOKE)   # tests/test_lammps.py's tolerances

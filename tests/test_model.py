@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 import pytest
-from chuteflow import adapters, model
+from chuteflow.fit import adapters
+from chuteflow.theory import model
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
@@ -130,7 +131,7 @@ def test_paper_parameters_give_a_3d_layer_fitted_our_way():
     """The baseline every model verdict states: alpha = 0.43, dtau = 0.9, phi = 18 deg give
     beta ~ 3 d at 2b = 16 when fitted like our DEM profiles (not the experiment's 5 d),
     nearly independent of the width, and u < 0 at the lower wall from 55 deg at 2b = 16."""
-    from chuteflow import fits
+    from chuteflow.fit import fits
     p = model.PAPER_PARAMETERS
     betas = []
     for w in (10, 16, 28, 44):

@@ -1,8 +1,8 @@
 """The nonlocal granular fluidity model: flow rate, symmetry, convergence, extremes, fit."""
 import numpy as np
 import pytest
-from chuteflow import ngf
-from chuteflow.model import ModelError
+from chuteflow.theory import ngf
+from chuteflow.theory.model import ModelError
 from scipy import integrate
 
 PAR = dict(A=0.8, mu_s=0.40, c=1.5)

@@ -3,7 +3,7 @@ short real run holds its flux exactly, its servo acts, its file reads back."""
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow.dem_lammps.periodic_chute import PeriodicColumn
+from chuteflow.engines.lammps.periodic_chute import PeriodicColumn
 
 CONTACT = {"kn": 1.0e4, "kt_ratio": 0.2857, "restitution": 0.1, "dt": 5.0e-4, "skin": 0.2}
 
@@ -18,7 +18,7 @@ def test_a_period_too_short_or_a_bad_width_is_refused_by_name(kw, needle):
 
 def test_a_short_periodic_column_holds_its_flux_and_servos_its_walls(tmp_path):
     pytest.importorskip("lammps")
-    from chuteflow import periodic
+    from chuteflow.lab import periodic
     cell = {"width": 8, "length": 10, "plate_speed": 0.1, "settle_travel": 2.0,
             "servo_travel": 1.0, "window_travel": 2.0, "windows": 1, "seed": 1}
     path = tmp_path / "col.nc"
@@ -38,7 +38,7 @@ def test_a_short_periodic_column_holds_its_flux_and_servos_its_walls(tmp_path):
 
 
 def test_a_series_runs_only_the_cells_whose_files_are_missing(tmp_path):
-    from chuteflow import series
+    from chuteflow.lab import series
     spec = {"contact": {"kn": 1.0}, "cell": {"n": 5},
             "series": [{"cell": {"p": 20}, "seeds": [1, 2], "values": [0.1, 0.2]}]}
     cells = list(series.blocks(spec, "series", "cell", ("values", "i")))
@@ -60,7 +60,7 @@ def test_a_series_runs_only_the_cells_whose_files_are_missing(tmp_path):
 def test_a_cells_wall_friction_angle_names_its_file_and_sets_the_coefficient():
     import math
 
-    from chuteflow.periodic import column_args, column_name
+    from chuteflow.lab.periodic import column_args, column_name
 
     plain = {"width": 16, "length": 20, "seed": 2}
     assert column_name(plain) == "w16_L20_V0.05_s2"

@@ -4,9 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from chuteflow import pack, simulate
-from chuteflow.scene import Scene
-from chuteflow.shearzone import plug_parabola
+from chuteflow import simulate
+from chuteflow.core.scene import Scene
+from chuteflow.core.shearzone import plug_parabola
+from chuteflow.simulate import pack
 
 
 def profiles(n, noise, seed=0):
@@ -84,7 +85,7 @@ def test_a_loose_target_stops_at_measure_windows(loose_run):
 
 
 def test_the_profile_records_what_each_seed_reached(loose_run, smoke_config):
-    from chuteflow import profile
+    from chuteflow.profile import coarse as profile
     run, _ = loose_run
     pr = profile.coarse_grain_run(run, smoke_config["profile"])
     ds = profile.combine([pr], [1], [dict(run.attrs)], smoke_config["profile"])

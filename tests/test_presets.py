@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import presets
 from chuteflow.__main__ import main
+from chuteflow.pipeline import presets
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -87,7 +87,7 @@ def test_precision_reports_the_error_that_covers_another_realisation(tmp_path):
     """Where the fits carry a reported error (beta_err: bootstrap, between-seed, seed-level
     model) the table shows it, not the bootstrap's beta_se; a projection takes the
     seed-level variance model's error for its seeds and windows where it has the width."""
-    from chuteflow import errors
+    from chuteflow.fit import seed_variance as errors
 
     res = _results(tmp_path)
     bw = res / "fits" / "beta_vs_width.nc"

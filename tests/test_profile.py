@@ -4,8 +4,9 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import io, kernels, profile
-from chuteflow.io import var
+from chuteflow.core import io, kernels
+from chuteflow.core.io import var
+from chuteflow.profile import coarse as profile
 from scipy import integrate
 
 P = dict(kernel="gaussian", kernel_width=0.5, bin_width=1.0, grid_spacing=0.1, box_width=1.5,
@@ -140,9 +141,9 @@ def test_bad_result_files_name_the_file(tmp_path):
 
 def test_stress_profile_is_insensitive_to_kernel_width_on_a_plateau(tmp_path, smoke_config):
     """On a real (small) DEM run the core stresses change little between kernel widths."""
-    from chuteflow import pack as packmod
     from chuteflow import simulate
-    from chuteflow.scene import Scene
+    from chuteflow.core.scene import Scene
+    from chuteflow.simulate import pack as packmod
 
     cfg = smoke_config
     pk = packmod.make_packing(Scene(10, 0, 1), cfg["pack"], cfg["physics"])
@@ -161,8 +162,8 @@ def test_stress_profile_is_insensitive_to_kernel_width_on_a_plateau(tmp_path, sm
 
 
 def test_unsteady_profile_is_flagged_and_model_refuses_to_calibrate_on_it(tmp_path):
-    from chuteflow import model
     from chuteflow.stages import model as model_stage
+    from chuteflow.theory import model
 
     y = np.linspace(-4.4, 4.4, 45)
     d = profile.coarse_grain_run(synthetic_run(y, np.full(45, 0.25 * 0.8)), P)  # flux 0.8
@@ -181,8 +182,8 @@ def test_unsteady_profile_is_flagged_and_model_refuses_to_calibrate_on_it(tmp_pa
 def test_hydrostatic_column_across_the_channel():
     """Grains settled onto the lower wall by gravity along -y: sigma_y grows linearly with
     depth, d sigma_y/dy = -rho g (a real DEM state through the coarse-graining)."""
-    from chuteflow import dem as dm
-    from chuteflow import pack as pk
+    from chuteflow.engines import pymunk as dm
+    from chuteflow.simulate import pack as pk
 
     b, n = 8.0, 150
     r, x0, y0 = pk.random_deposition(2 * b, n, [0.8, 1.2], 0.5, 0.4,

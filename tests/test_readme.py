@@ -2,7 +2,7 @@
 import re
 from pathlib import Path
 
-from chuteflow.tables import readme_block, widths_table
+from chuteflow.core.tables import readme_block, widths_table
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()

@@ -2,7 +2,7 @@
 import shutil
 
 import pytest
-from chuteflow import reanalyse
+from chuteflow.stages import reanalyse
 from conftest import ROOT, copy_workflow, dry_run_jobs, run_snakemake
 
 
@@ -65,7 +65,7 @@ def test_refit_changes_only_the_fit_setting_asked_for(tmp_path):
     own profiles with one fit setting changed.  Refitting with the weighting a file already
     records beside its own (beta_<weighting>) gives that beta, and the file says so."""
     from chuteflow.__main__ import main
-    from chuteflow.io import open_dataset
+    from chuteflow.core.io import open_dataset
 
     study = tmp_path / "study"
     for sub in ("profiles", "fits"):

@@ -10,9 +10,10 @@ import time
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import pack, simulate
-from chuteflow.io import open_dataset, provenance, write_dataset
-from chuteflow.scene import Scene
+from chuteflow import simulate
+from chuteflow.core.io import open_dataset, provenance, write_dataset
+from chuteflow.core.scene import Scene
+from chuteflow.simulate import pack
 
 SCENE = "w8_t0_lid_free_s1"
 

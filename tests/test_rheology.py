@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
-from chuteflow import rheology
-from chuteflow.dem_lammps.shear_cell import KolmogorovCell, ShearCell
+from chuteflow.engines.lammps.shear_cell import KolmogorovCell, ShearCell
+from chuteflow.lab import rheology
 from netcdf_checks import units_parse_and_name_their_scale
 
 CONTACT = {"kn": 1.0e4, "kt_ratio": 0.2857, "restitution": 0.1, "dt": 5.0e-4, "skin": 0.2}

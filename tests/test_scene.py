@@ -1,8 +1,8 @@
 """Scene and packing ids: the one naming scheme, and the packings scenes share or own."""
 import pytest
-from chuteflow import pack
-from chuteflow.resources import simulate_runtime_minutes
-from chuteflow.scene import Scene, SceneError, own_margin_widths, packing_id, parse_packing_id
+from chuteflow.core.scene import Scene, SceneError, own_margin_widths, packing_id, parse_packing_id
+from chuteflow.pipeline.resources import simulate_runtime_minutes
+from chuteflow.simulate import pack
 from conftest import copy_workflow, dry_run_outputs, run_snakemake
 
 SCENES = {"blocked_margin_widths": 1.0}
@@ -87,7 +87,7 @@ def test_the_shared_margin_is_no_parameter_of_a_packing_with_its_own(tmp_path):
 
 def test_a_lammps_runs_cluster_runtime_follows_its_own_step_and_ranks(smoke_config):
     # LAMMPS steps 20-50x as often as pymunk: its runtime comes from its own dt, per rank
-    from chuteflow.scene import scene_params
+    from chuteflow.core.scene import scene_params
     sim = {**smoke_config["simulate"], "engine": "lammps", "lammps_wide": [],
            "lammps": {**smoke_config["simulate"]["lammps"], "dt": 5e-5}}
     sc = Scene(44, 0, 1, "free", "full")
@@ -103,8 +103,8 @@ def test_a_lammps_runs_cluster_runtime_follows_its_own_step_and_ranks(smoke_conf
 def test_a_packings_cluster_runtime_follows_its_grains(smoke_config):
     # a tall packing settles for minutes to an hour: its runtime grows with its grains and
     # settle limit (a fixed 15 min would have SLURM kill the 2b = 44 full column's, 44 min)
-    from chuteflow.resources import pack_runtime_minutes
-    from chuteflow.scene import SceneError
+    from chuteflow.core.scene import SceneError
+    from chuteflow.pipeline.resources import pack_runtime_minutes
     cfg = {**smoke_config, "pack": {**smoke_config["pack"], "margin_widths": 2.0,
                                     "full_janssen_lengths": 4}}
     small, lid, lid3, full = (pack_runtime_minutes(cfg, p) for p in (

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import slurm_cluster
 import yaml
-from chuteflow import io
+from chuteflow.core import io
 from conftest import ROOT, copy_workflow, dry_run_jobs, run_snakemake, snakemake_bin
 
 pytestmark = [pytest.mark.workflow, pytest.mark.slurm]

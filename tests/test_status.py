@@ -3,7 +3,7 @@ import os
 import time
 
 from chuteflow.__main__ import main
-from chuteflow.status import collect, table
+from chuteflow.pipeline.status import collect, table
 
 LINE = ("[simulate {s}] travel  33.75/60.0 d ( 56.2%), flux 1.030, steady yes @20.0 d, "
         "230 steps/s (310,500 grain-steps/s), ~228 s left\n")
@@ -22,7 +22,7 @@ def _results(tmp_path):
     old = time.time() - 3600
     os.utime(logs["w16_t0_lid_free_s3"], (old, old))                    # stopped
     with open(logs["w16_t0_lid_free_s4"], "a") as fh:                   # failed
-        fh.write("chuteflow.dem.params.DEMError: grain overlap 0.05 exceeds the guard\n")
+        fh.write("chuteflow.engines.pymunk.params.DEMError: grain overlap 0.05 exceeds the guard\n")
     return tmp_path / "results"
 
 

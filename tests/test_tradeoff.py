@@ -4,7 +4,9 @@ import math
 import numpy as np
 import pytest
 import yaml
-from chuteflow import fits, tradeoff, tradeoff_run
+from chuteflow.fit import fits
+from chuteflow.tradeoff import analysis as tradeoff
+from chuteflow.tradeoff import run as tradeoff_run
 from conftest import ROOT
 
 CFG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -95,7 +97,7 @@ def test_wide_bins_take_their_plate_speed_and_dt():
 
 
 def test_window_trend_finds_a_drift_and_not_a_seed_offset():
-    from chuteflow.tradeoff import window_trend
+    from chuteflow.tradeoff.analysis import window_trend
     rng = np.random.default_rng(1)
     order = np.tile(np.arange(6), 4)
     seeds = np.repeat([1, 2, 3, 4], 6)

@@ -6,7 +6,7 @@ import subprocess
 import netcdf_checks
 import pytest
 import xarray as xr
-from chuteflow import io
+from chuteflow.core import io
 from conftest import copy_workflow, dry_run_jobs, dry_run_outputs, run_snakemake
 
 pytestmark = pytest.mark.workflow
@@ -148,20 +148,20 @@ def _jobs_after_a_code_change(smoke_run, module: str, line: str) -> dict:
 
 
 def test_stage_code_change_reruns_that_stage_and_downstream(smoke_run):
-    jobs = _jobs_after_a_code_change(smoke_run, "fits.py", "_A_CHANGE_TO_THE_FIT_STAGE = 1")
+    jobs = _jobs_after_a_code_change(smoke_run, "fit/fits.py", "_A_CHANGE_TO_THE_FIT_STAGE = 1")
     assert "fit_scene" in jobs
     assert not UPSTREAM & set(jobs)
 
 
 def test_a_claims_code_change_reruns_the_claims_table_and_no_figure(smoke_run):
-    jobs = _jobs_after_a_code_change(smoke_run, "claims_checks.py", "_A_CHANGE_TO_A_CLAIM = 1")
+    jobs = _jobs_after_a_code_change(smoke_run, "claims/checks.py", "_A_CHANGE_TO_A_CLAIM = 1")
     assert set(jobs) == {"claims"}, jobs
 
 
 def test_prose_edits_in_the_dem_engine_rerun_nothing(smoke_run):
     """The code hash is taken over the syntax tree without docstrings: fixing a docstring
-    or a comment in the pymunk engine (dem/chute.py) must not rerun a single DEM run."""
-    src = smoke_run / "workflow" / "chuteflow" / "dem" / "chute.py"
+    or a comment in the pymunk engine (engines/pymunk/chute.py) must not rerun a single DEM run."""
+    src = smoke_run / "workflow" / "chuteflow" / "engines" / "pymunk" / "chute.py"
     original = src.read_text()
     edited = original.replace('"""The Chute: grains between', '"""The Chute (docstring edited): grains between',
                               1).replace("# --- checkpoints", "# --- checkpoints (edited)", 1)
@@ -175,7 +175,7 @@ def test_prose_edits_in_the_dem_engine_rerun_nothing(smoke_run):
 
 
 def test_beta_checks_table_and_tracked_copies(smoke_run, tmp_path):
-    from chuteflow import beta_checks
+    from chuteflow.fit import beta_checks
     out = tmp_path / "study"
     text = beta_checks.run(smoke_run / "results", str(out))
     rows = [line for line in text.splitlines() if line.startswith(("| 8 ", "| 10 "))]

@@ -4,7 +4,8 @@ beside test_workflow.py (one test file per pytest-xdist worker)."""
 import netcdf_checks
 import numpy as np
 import pytest
-from chuteflow import io, tradeoff
+from chuteflow.core import io
+from chuteflow.tradeoff import analysis as tradeoff
 from conftest import copy_workflow, dry_run_jobs, run_snakemake
 
 pytestmark = pytest.mark.workflow

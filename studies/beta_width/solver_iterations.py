@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import fits
-from chuteflow.profile import ProfileError
+from chuteflow.fit import fits
+from chuteflow.profile.coarse import ProfileError
 from chuteflow.stages import profile
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -18,8 +18,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from chuteflow import paper
-from chuteflow.io import open_dataset
+from chuteflow.core import paper
+from chuteflow.core.io import open_dataset
 
 HERE = Path(__file__).resolve().parent
 GROUP = "w16_t0_lid_blocked"

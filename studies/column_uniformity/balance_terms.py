@@ -1,4 +1,4 @@
-"""What the signed momentum balance measures (chuteflow.balance): for every committed study
+"""What the signed momentum balance measures (chuteflow.profile.balance): for every committed study
 profile with the along-flow fields, the balance window by window against the sum of its two
 terms, the (c^2 - y^2)-weighted along-flow gradient of sigma_x(h, y) inside the band and the
 density's excess; the band's budget (walls' share - 1); the gradient over the core |y| <= b/2
@@ -18,8 +18,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from chuteflow import balance
-from chuteflow.io import open_dataset
+from chuteflow.core.io import open_dataset
+from chuteflow.profile import balance
 
 HERE = Path(__file__).resolve().parent
 STUDIES = HERE.parent
@@ -46,7 +46,7 @@ def pm(m, se, scale=100.0):
 def main() -> str:
     lines = ["# What the signed momentum balance measures\n",
              ("Made by `PYTHONPATH=workflow python studies/column_uniformity/balance_terms.py` "
-             "from the committed group profiles (`chuteflow.balance`). All terms in % of the "
+             "from the committed group profiles (`chuteflow.profile.balance`). All terms in % of the "
              "band's weight per length, mean over seeds ± their standard error (with < 3 seeds: "
              "over windows, marked w, which misses the realisation's own variance). "
              "Balance: the profile stage's signed balance (least-squares slope of τ(y) over "

@@ -26,8 +26,8 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "widths"))
 import collect  # noqa: E402  (the campaign's collector, same per-window files)
-from chuteflow import figures  # noqa: E402
-from chuteflow.io import open_dataset  # noqa: E402
+from chuteflow.core.io import open_dataset  # noqa: E402
+from chuteflow.figures import stage as figures  # noqa: E402
 
 QUANTITIES = (("beta", "d"), ("delta_10", "d"), ("u_wall", ""), ("u_inf", ""),
               ("momentum_balance", ""))

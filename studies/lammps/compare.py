@@ -8,8 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import pack, simulate
-from chuteflow.scene import Scene
+from chuteflow import simulate
+from chuteflow.core.scene import Scene
+from chuteflow.simulate import pack
 
 cfg = yaml.safe_load(Path("config/smoke.yaml").read_text())
 sc = Scene.parse("w10_t0_lid_free_s1")

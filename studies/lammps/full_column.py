@@ -26,8 +26,8 @@ sys.path.insert(0, str(STUDIES / "widths"))
 sys.path.insert(0, str(STUDIES / "full_column"))
 import collect  # noqa: E402
 import compare as full_compare  # noqa: E402  (studies/full_column/compare.py)
-from chuteflow.io import keeping_unchanged_files, open_dataset  # noqa: E402
-from chuteflow.plots.studies import u_side_by_side  # noqa: E402
+from chuteflow.core.io import keeping_unchanged_files, open_dataset  # noqa: E402
+from chuteflow.figures.studies import u_side_by_side  # noqa: E402
 
 OUT = HERE / "full_column"
 

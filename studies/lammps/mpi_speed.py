@@ -29,8 +29,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _chute(packing_path: str, scene_id: str, cfg: dict, engine: str):
-    from chuteflow.io import open_dataset
-    from chuteflow.scene import Scene, scene_params
+    from chuteflow.core.io import open_dataset
+    from chuteflow.core.scene import Scene, scene_params
     from chuteflow.simulate.driver import make_chute
 
     scene = Scene.parse(scene_id)
@@ -70,7 +70,7 @@ def _worker(args) -> None:
 
 
 def _on_ranks(args, cfg_file: Path, ranks: int) -> dict:
-    from chuteflow.resources import mpi_launcher
+    from chuteflow.pipeline.resources import mpi_launcher
 
     cmd = [mpi_launcher(), "-n", str(ranks), sys.executable, __file__, args.packing,
            args.scene, "--steps", str(args.steps), "--worker", str(cfg_file)]
@@ -96,7 +96,7 @@ def main(argv=None) -> int:
         _worker(args)
         return 0
 
-    from chuteflow.reanalyse import merged_config
+    from chuteflow.stages.reanalyse import merged_config
 
     cfg = merged_config(args.configfile)
     cfg_file = Path(args.out or "mpi_speed").with_suffix(".config.json")
@@ -110,7 +110,7 @@ def main(argv=None) -> int:
             for label in ["pymunk", *(f"lammps, {r} rank{'s' * (r > 1)}" for r in args.ranks)]:
                 if label == "pymunk":
                     if chute_dt is None:
-                        from chuteflow.scene import Scene, scene_params
+                        from chuteflow.core.scene import Scene, scene_params
                         sc = Scene.parse(args.scene)
                         chute_dt = float(scene_params(cfg["simulate"], 2 * sc.half_width, 1,
                                                       sc.column)["numerics"]["dt"])

@@ -29,7 +29,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from chuteflow.io import open_dataset
+from chuteflow.core.io import open_dataset
 
 HERE = Path(__file__).resolve().parent
 OUT = Path("studies/lammps/preset")   # relative: the commands it records are a user's

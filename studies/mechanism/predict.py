@@ -1,7 +1,7 @@
 """NGF's prediction of the shear zones from the material alone (studies/mechanism/README.md).
 
 With mu_s and A measured in the periodic cells (data/rheology.nc, from studies/rheology/)
-and each width's measured stresses, NGF (chuteflow.ngf, quasi-static, xi on both sides of
+and each width's measured stresses, NGF (chuteflow.theory.ngf, quasi-static, xi on both sides of
 yield) predicts u(y) up to the wall fluidity, which each scene's own wall slip sets: no
 parameter is fitted to the chute.  beta and delta_10 of the prediction against the DEM's,
 on the committed profiles of a study (the widths campaign by default), then the same with
@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
-from chuteflow import ngf
+from chuteflow.theory import ngf
 
 HERE = Path(__file__).parent
 ROOT = HERE.parent.parent

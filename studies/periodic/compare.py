@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from chuteflow import periodic
+from chuteflow.lab import periodic
 from scipy import stats
 
 HERE = Path(__file__).parent

@@ -10,8 +10,8 @@ import sys
 from pathlib import Path
 
 import yaml
-from chuteflow import series
-from chuteflow.periodic import column_name, run_column
+from chuteflow.lab import series
+from chuteflow.lab.periodic import column_name, run_column
 
 HERE = Path(__file__).parent
 

@@ -21,8 +21,9 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "widths"))
 import collect  # noqa: E402
-from chuteflow import errors, fits  # noqa: E402
-from chuteflow.io import open_dataset  # noqa: E402
+from chuteflow.core.io import open_dataset  # noqa: E402
+from chuteflow.fit import fits  # noqa: E402
+from chuteflow.fit import seed_variance as errors  # noqa: E402
 
 
 def summary(prof, seeds, p_fit, var_ds) -> dict:

@@ -22,8 +22,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
-from chuteflow import rheology
-from chuteflow.io import keeping_unchanged_files, write_dataset
+from chuteflow.core.io import keeping_unchanged_files, write_dataset
+from chuteflow.lab import rheology
 
 HERE = Path(__file__).parent
 DATA = HERE.parent.parent / "data" / "rheology.nc"

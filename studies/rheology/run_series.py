@@ -11,8 +11,8 @@ import sys
 from pathlib import Path
 
 import yaml
-from chuteflow import series
-from chuteflow.rheology import cell_name, kolmogorov_name, run_cell, run_kolmogorov
+from chuteflow.lab import series
+from chuteflow.lab.rheology import cell_name, kolmogorov_name, run_cell, run_kolmogorov
 
 HERE = Path(__file__).parent
 

@@ -29,8 +29,10 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import dem, pack, simulate
-from chuteflow.scene import Scene
+from chuteflow import simulate
+from chuteflow.core.scene import Scene
+from chuteflow.engines import pymunk as dem
+from chuteflow.simulate import pack
 
 ROOT = Path(__file__).resolve().parents[2]
 

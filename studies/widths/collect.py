@@ -23,8 +23,11 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import errors, figures, fits, profile
-from chuteflow.io import keeping_unchanged_files, open_dataset, provenance, write_dataset
+from chuteflow.core.io import keeping_unchanged_files, open_dataset, provenance, write_dataset
+from chuteflow.figures import stage as figures
+from chuteflow.fit import fits
+from chuteflow.fit import seed_variance as errors
+from chuteflow.profile import coarse as profile
 from chuteflow.stages import fit as fit_stage
 
 HERE = Path(__file__).resolve().parent

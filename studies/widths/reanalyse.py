@@ -1,4 +1,4 @@
-"""Re-run the stages after `fit` on an existing results folder (chuteflow.reanalyse).
+"""Re-run the stages after `fit` on an existing results folder (chuteflow.stages.reanalyse).
 
     python studies/widths/reanalyse.py SRC_RESULTS OUT_RESULTS [--from-runs]
         [--configfile config/config.yaml [overlay.yaml ...]]
@@ -9,7 +9,7 @@ A committed study's post/ folder is a workflow target instead:
 import argparse
 import sys
 
-from chuteflow import reanalyse
+from chuteflow.stages import reanalyse
 
 
 def main(argv=None):

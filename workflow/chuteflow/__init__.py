@@ -1,6 +1,7 @@
 """chuteflow: DEM reproduction of Pouliquen & Gutfraind, Phys. Rev. E 53, 552 (1996).
 
-Modules mirror the pipeline stages: pack, simulate (with the pymunk engine in dem),
-profile, fits, model, figures; scene, io and config are shared.
+Subpackages follow the pipeline, each importing only those below it: core, engines,
+simulate, profile, fit, theory, claims, figures, and on top stages, pipeline, lab and
+tradeoff (README "Code map").
 """
 __version__ = "0.1.0"

@@ -10,7 +10,7 @@ import argparse
 import json
 import sys
 
-from .io import ResultFileError, open_dataset
+from .core.io import ResultFileError, open_dataset
 
 
 def provenance(paths):
@@ -37,7 +37,7 @@ def tradeoff_table(path):
     except ResultFileError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    from .tradeoff import markdown_table
+    from .tradeoff.analysis import markdown_table
 
     print(markdown_table(ds))
     return 0
@@ -46,7 +46,7 @@ def tradeoff_table(path):
 def presets_table(args):
     from pathlib import Path
 
-    from .presets import PresetError, overlay_size, table
+    from .pipeline.presets import PresetError, overlay_size, table
 
     try:
         real = [(n, Path(d)) for n, d in (_name_value(a) for a in args.runs)]
@@ -65,7 +65,7 @@ def presets_table(args):
 def realisation(args):
     import yaml
 
-    from . import errors
+    from .fit import seed_variance as errors
 
     try:
         with open(args.config) as fh:
@@ -91,7 +91,7 @@ def realisation(args):
 def refit(args):
     import yaml
 
-    from . import reanalyse
+    from .stages import reanalyse
 
     over = {}
     for a in args.set:
@@ -112,7 +112,7 @@ def refit(args):
 
 
 def _name_value(arg: str) -> tuple[str, str]:
-    from .presets import PresetError
+    from .pipeline.presets import PresetError
 
     name, sep, value = arg.partition("=")
     if not (sep and name and value):
@@ -178,7 +178,7 @@ def main(argv=None):
     if args.cmd == "status":
         from pathlib import Path
 
-        from .status import collect, table
+        from .pipeline.status import collect, table
 
         missing = [f for f in args.folders if not Path(f).is_dir()]
         if missing:
@@ -187,7 +187,7 @@ def main(argv=None):
         print(table(collect([Path(f) for f in args.folders], args.stale_seconds)), end="")
         return 0
     if args.cmd == "widths-table":
-        from .tables import widths_table
+        from .core.tables import widths_table
 
         try:
             print(widths_table(args.folder), end="")
@@ -202,14 +202,14 @@ def main(argv=None):
     if args.cmd == "presets-table":
         return presets_table(args)
     if args.cmd == "config-doc":
-        from .configdoc import markdown
+        from .pipeline.configdoc import markdown
 
         print(markdown(), end="")
         return 0
     if args.cmd == "tradeoff-table":
         return tradeoff_table(args.summary)
     if args.cmd == "beta-checks":
-        from .beta_checks import run
+        from .fit.beta_checks import run
 
         print(run(args.results, args.out), end="")
         return 0

@@ -2,9 +2,9 @@
 # every function the rules call (no function is defined between rule definitions).
 from pathlib import Path
 
-from chuteflow import figure_registry as _figure_registry
-from chuteflow import tradeoff_points as _tradeoff
-from chuteflow.config import (
+from chuteflow.figures import registry as _figure_registry
+from chuteflow.tradeoff import points as _tradeoff
+from chuteflow.core.config import (
     check,
     groups,
     calibration_group,
@@ -15,13 +15,13 @@ from chuteflow.config import (
     results_root,
     scene_group,
 )
-from chuteflow.resources import (
+from chuteflow.pipeline.resources import (
     mpi_launcher,
     pack_runtime_minutes,
     simulate_runtime_minutes,
 )
-from chuteflow.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
-from chuteflow.scene import packing_id, scene_params
+from chuteflow.core.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
+from chuteflow.core.scene import packing_id, scene_params
 
 check(config)
 RESULTS = results_root(config)  # results/ or results/<run_name>/
@@ -154,7 +154,7 @@ def simulate_runtime(wildcards, attempt):
 
 
 # --- figures --------------------------------------------------------------------------
-# The list of figures and their inputs: chuteflow.figure_registry.
+# The list of figures and their inputs: chuteflow.figures.registry.
 FIGURE_INPUTS = {
     f.name: _figure_registry.resolve(f.inputs, SCENE_SETS, RESULTS.rstrip("/"))
     for f in _figure_registry.FIGURES

@@ -1,7 +1,7 @@
 # Every figure is a job of one wildcard rule reading only netCDF results.  All figure jobs
-# share the figures stage's code hash (chuteflow/config.py STAGE_MODULES), so restyling one
+# share the figures stage's code hash (chuteflow/core/config.py STAGE_MODULES), so restyling one
 # figure's code reruns every figure, but nothing upstream of them.  The figures and their
-# inputs: chuteflow/figure_registry.py (made into paths in common.smk); captions for
+# inputs: chuteflow/figures/registry.py (made into paths in common.smk); captions for
 # `snakemake --report`: workflow/report/figures.rst.
 
 

@@ -1,5 +1,5 @@
 from _log import to_log
-from chuteflow import reanalyse
+from chuteflow.stages import reanalyse
 
 log = to_log(snakemake)  # noqa: F821
 m = snakemake.params.manifest  # noqa: F821

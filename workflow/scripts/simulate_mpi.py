@@ -1,5 +1,5 @@
 from _log import to_log
-from chuteflow.dem_lammps import mpirun
+from chuteflow.simulate import mpirun
 
 # a LAMMPS run on simulate.lammps.ranks MPI ranks (simulate.smk chooses this script then)
 log = to_log(snakemake)  # noqa: F821

@@ -1,5 +1,5 @@
 from _log import to_log
-from chuteflow import tradeoff
+from chuteflow.tradeoff import analysis as tradeoff
 
 log = to_log(snakemake)  # noqa: F821
 tradeoff.analyse_point_io(snakemake.wildcards.point, list(snakemake.input),  # noqa: F821

@@ -1,5 +1,5 @@
 from _log import to_log
-from chuteflow import tradeoff_run
+from chuteflow.tradeoff import run as tradeoff_run
 
 log = to_log(snakemake)  # noqa: F821
 tradeoff_run.run_dem_io(snakemake.wildcards.run, snakemake.params.cfg,  # noqa: F821

@@ -23,9 +23,9 @@ import matplotlib
 matplotlib.use("Agg")
 import numpy as np
 import yaml
-from chuteflow import fits
-from chuteflow.io import open_dataset
-from chuteflow.plots.studies import u_side_by_side
+from chuteflow.core.io import open_dataset
+from chuteflow.figures.studies import u_side_by_side
+from chuteflow.fit import reported
 
 HERE = Path(__file__).resolve().parent
 LAMMPS, WIDTHS = HERE.parent, HERE.parents[1] / "widths"
@@ -64,7 +64,7 @@ def collect(kn: str, root: Path) -> None:
 
 
 def _values(folder: Path, var_ds) -> dict:
-    return fits.reported_values(open_dataset(folder / "profiles" / f"{GROUP}.nc"), P_FIT, var_ds,
+    return reported.reported_values(open_dataset(folder / "profiles" / f"{GROUP}.nc"), P_FIT, var_ds,
                                 QUANTITIES)
 
 

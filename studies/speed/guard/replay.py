@@ -17,8 +17,10 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import dem, pack, simulate
-from chuteflow.scene import Scene, scene_params
+from chuteflow import simulate
+from chuteflow.core.scene import Scene, scene_params
+from chuteflow.engines import pymunk as dem
+from chuteflow.simulate import pack
 
 HERE = Path(__file__).resolve().parent
 CASES = {"production (dt 0.02, 20 iterations, V 0.05)": {},

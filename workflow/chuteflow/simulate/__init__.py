@@ -21,24 +21,24 @@ window ends so a killed run resumes; fingerprinted by settings and code), `runfi
 run-file contract: `RUN_VARIABLES`, `COLUMN_VARIABLES`, `build_dataset`, the run's attributes)
 and `driver` (`SceneRun`: prepare the chute from a packing or a checkpoint, sample, end a
 window, conclude into the run file; the stage's I/O edge `run`).  `scene_params` (the section one scene runs with) lives in
-chuteflow.scene, importable without pymunk.  Reads a packing, writes results/runs/{scene}.nc;
+chuteflow.core.scene, importable without pymunk.  Reads a packing, writes results/runs/{scene}.nc;
 config sections physics and simulate.
 """
 from __future__ import annotations
 
-from ..scene import WIDE_ONLY, scene_params
+from ..core.scene import WIDE_ONLY, scene_params
 from .checkpoint import Checkpoint, RunState, checkpoint_for
 from .driver import SceneRun, Setup, make_chute, run, run_scene
 from .lid import LidServo, lid_force
 from .runfile import (
-                      COLUMN_VARIABLES,
-                      DIAG_KEYS,
-                      GRAIN_DENSITY_G_CM3,
-                      GRAIN_DIAMETER_MM,
-                      RUN_VARIABLES,
-                      WINDOW_KEYS,
-                      add_column_variables,
-                      build_dataset,
+    COLUMN_VARIABLES,
+    DIAG_KEYS,
+    GRAIN_DENSITY_G_CM3,
+    GRAIN_DIAMETER_MM,
+    RUN_VARIABLES,
+    WINDOW_KEYS,
+    add_column_variables,
+    build_dataset,
 )
 from .sampling import Recorder, Schedule, WindowAccumulator, contact_geometry
 from .steady import PrecisionTarget, SteadyMonitor, Verdict, WindowStats, window_profile

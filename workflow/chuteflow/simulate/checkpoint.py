@@ -10,10 +10,11 @@ from pathlib import Path
 
 import xarray as xr
 
-from .. import column, dem
-from ..config import code_version
-from ..io import atomic_path
-from ..scene import Scene
+from ..core.config import code_version
+from ..core.io import atomic_path
+from ..core.scene import Scene
+from ..engines import pymunk as dem
+from . import column
 from .lid import LidServo
 from .sampling import Recorder, WindowAccumulator
 from .steady import PrecisionTarget, SteadyMonitor

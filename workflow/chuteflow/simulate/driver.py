@@ -13,9 +13,11 @@ import time
 import numpy as np
 import xarray as xr
 
-from .. import column, dem
-from ..io import open_dataset, provenance, write_dataset
-from ..scene import Scene
+from .. import engines
+from ..core.io import open_dataset, provenance, write_dataset
+from ..core.scene import Scene
+from ..engines import contract, guards
+from . import column
 from .checkpoint import Checkpoint, RunState, checkpoint_for
 from .lid import LidServo, lid_force
 from .runfile import DIAG_KEYS, WINDOW_KEYS, _run_attrs, add_column_variables, build_dataset
@@ -38,16 +40,16 @@ class Setup:
     area_fraction: float
     gx: float               # gravity along the flow
     radius: np.ndarray
-    grid: dict              # the column fields' cells (chuteflow.column)
+    grid: dict              # the column fields' cells (chuteflow.simulate.column)
     schedule: Schedule
 
 
 def make_chute(scene: Scene, packing: xr.Dataset, physics_p: dict,
-               p: dict) -> tuple[Setup, dem.Chute, LidServo | None]:
+               p: dict) -> tuple[Setup, contract.Chute, LidServo | None]:
     """The chute of a scene from its packing: band position, lid (and servo), schedule;
-    pymunk's `dem.Chute` or LAMMPS' `dem_lammps.LammpsChute` by `simulate.engine`."""
-    physics = dem.Physics.from_params(physics_p)
-    engine = p.get("engine", "pymunk")
+    the chute of the engine `simulate.engine` names (chuteflow.engines)."""
+    physics = contract.Physics.from_params(physics_p)
+    engine = engines.get(p.get("engine", "pymunk"))
     b = scene.half_width
     radius = packing["radius"].values
     x0, y0 = packing["x"].values, packing["y"].values
@@ -67,8 +69,8 @@ def make_chute(scene: Scene, packing: xr.Dataset, physics_p: dict,
     f_lid = (g_scale * lid_force(b, area_fraction, p["janssen_k_mu"], scene.tilt_deg)
              if scene.column == "lid" else 0.0)
     servo = LidServo.from_params(p.get("lid_servo"), f_lid) if scene.column == "lid" else None
-    chute = _engine_chute(engine, p)(
-        b, radius, x0, y0, gravity, physics, _engine_numerics(engine, p),
+    chute = engine.Chute(
+        b, radius, x0, y0, gravity, physics, engine.numerics(p),
         wall_x_range=(top - 5.0, float(p["max_travel"]) + 5.0), plate_x=0.0,
         rotation_blocked=(scene.variant == "blocked"),
         lid_x=(top if scene.column == "lid" else None), lid_force=f_lid)
@@ -83,26 +85,7 @@ def make_chute(scene: Scene, packing: xr.Dataset, physics_p: dict,
     return setup, chute, servo
 
 
-def _engine_chute(engine: str, p: dict):
-    """The chute class of `simulate.engine` (both offer the same interface)."""
-    if engine == "pymunk":
-        return dem.Chute
-    if engine == "lammps":
-        from .. import dem_lammps  # only a LAMMPS run needs the wheel (serial, one process)
-
-        return dem_lammps.LammpsChute
-    raise ValueError(f"simulate.engine must be pymunk or lammps, got {engine!r}")
-
-
-def _engine_numerics(engine: str, p: dict):
-    if engine == "lammps":
-        from .. import dem_lammps
-
-        return dem_lammps.LammpsNumerics.from_params(p["lammps"])
-    return dem.Numerics.from_params(p["numerics"])
-
-
-def new_state(setup: Setup, chute: dem.Chute, servo: LidServo | None, p: dict) -> RunState:
+def new_state(setup: Setup, chute: contract.Chute, servo: LidServo | None, p: dict) -> RunState:
     """A run's state before its first sample."""
     b = setup.half_width
     monitor = SteadyMonitor(p, closed=chute.lid is not None)
@@ -158,11 +141,11 @@ class SceneRun:
         travel = rs.k * sched.sample_travel
         st, ct = chute.state(), chute.contacts()
         tag = f"simulate {self.where} (t={chute.time:.1f}, plate travel {travel:.2f} d)"
-        d = dem.check_state(st, ct, chute, tag,
+        d = guards.check_state(st, ct, chute, tag,
                             overlap_max=p["overlap_spike_factor"] * p["overlap_max"],
                             ke_max=p["ke_max"], x_top=chute.lid_x,
                             overlap_name="overlap_spike_factor x overlap_max")
-        dem.check_sustained_overlap(rs.diag["overlap_max"], d["overlap_max"], p["overlap_max"], tag)
+        guards.check_sustained_overlap(rs.diag["overlap_max"], d["overlap_max"], p["overlap_max"], tag)
         if d["overlap_max"] > p["overlap_max"]:
             print(f"[{tag}] one sample's largest overlap {d['overlap_max']:.3g} > overlap_max "
                   f"{p['overlap_max']:g} (the guard stops at two in a row or more than 1% of "
@@ -185,8 +168,8 @@ class SceneRun:
         rs.acc.add(y_mid, dxs[idx], mass[idx],
                    float(np.sum((ct["fx"] * geo["lx"] + ct["fy"] * geo["ly"])
                                 [geo["both_in_band"]]) / (2 * band_area)),
-                   -float(np.sum(ct["fx"][ct["partner"] == dem.PLATE])))
-        # the column along x and the band's force budget (chuteflow.column)
+                   -float(np.sum(ct["fx"][ct["partner"] == contract.PLATE])))
+        # the column along x and the band's force budget (chuteflow.simulate.column)
         rs.column.add(column.sample_fields(st, dxs, ct, geo, chute.plate_x, mass, setup.radius,
                                            setup.grid),
                       column.band_budget(st, vx_before, ct, band, chute.plate_x, h_hi, mass,
@@ -341,7 +324,7 @@ def run_scene(scene: Scene, packing: xr.Dataset, physics_p: dict, p: dict,
 
 def _no_flow_guard(travel: float, flux: float, p: dict, scene: Scene, tag: str) -> None:
     if travel >= p["min_travel"] and flux < p["no_flow_flux"]:
-        raise dem.DEMError(
+        raise contract.DEMError(
             f"{tag}: no flow — the measured section moves at {flux:.2f} of the plate "
             f"speed (guard no_flow_flux = {p['no_flow_flux']}); the tilt "
             f"{scene.tilt_deg:g} deg may be beyond the flow limit 90 deg - wall "

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import xarray as xr
 
-from .. import column
-from ..io import var
+from ..core.io import var
+from . import column
 
 GRAIN_DENSITY_G_CM3 = 2.7   # aluminium rods (paper section II), for re-dimensionalising
 
@@ -202,7 +202,7 @@ COLUMN_VARIABLES = (
 
 def add_column_variables(ds: xr.Dataset, acc: "column.ColumnAccumulator",
                          g: dict) -> xr.Dataset:
-    """The column fields and the band budget (chuteflow.column) of every window."""
+    """The column fields and the band budget (chuteflow.simulate.column) of every window."""
     he, ye = g["h_edges"], g["y_edges"]
     for name, key, dims, units, long_name in COLUMN_VARIABLES:
         ds[name] = var(np.array(acc.windows[key], float).reshape(-1, *(

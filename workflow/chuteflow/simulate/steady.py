@@ -42,7 +42,7 @@ class PrecisionTarget:
         self.profiles: list[np.ndarray] = []
 
     def add(self, profile: np.ndarray) -> None:
-        from ..shearzone import FitError, fit_shear_zone
+        from ..core.shearzone import FitError, fit_shear_zone
 
         self.profiles.append(profile)
         if self.beta_target > 0:

@@ -7,7 +7,7 @@ import time
 
 import xarray as xr
 
-from ..io import open_dataset, provenance, write_dataset
+from ..core.io import open_dataset, provenance, write_dataset
 
 
 def clock() -> float:

@@ -1,10 +1,10 @@
 """Fit stage entries: a scene's shear-zone fit from its profile (results/fits/{group}.nc)
-and beta against the bin width from the scenes' fits (chuteflow.fits)."""
+and beta against the bin width from the scenes' fits (chuteflow.fit.fits)."""
 from __future__ import annotations
 
 import sys
 
-from .. import fits
+from ..fit import fits, reported
 from ._edge import clock, finish, read, say
 
 
@@ -21,7 +21,7 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
         f"{' (layers merged)' if res['merged'] else ''}")
     seed_variance = (read(p["seed_variance"], None, require=("width",))
                      if p.get("seed_variance") else None)
-    ds = fits.fit_dataset(prof, res, p, seed_variance, group=str(profile_path))
+    ds = reported.fit_dataset(prof, res, p, seed_variance, group=str(profile_path))
     if not int(ds["profile_steady"]):
         say(log, "fit", f"WARNING {profile_path} is flagged unsteady (flux "
             f"{float(prof['flux']):.3f}); the fit is recorded but flagged")

@@ -1,12 +1,12 @@
 """Model stage entries: calibrate eq. 4 (results/model/params.nc), predict every scene
-(predictions.nc) and test the dtau laws (dtau_laws.nc), from chuteflow.model."""
+(predictions.nc) and test the dtau laws (dtau_laws.nc), from chuteflow.theory.model."""
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from .. import model
-from ..adapters import usable
+from ..fit.adapters import usable
+from ..theory import model
 from ._edge import clock, finish, read, say
 
 PROFILE_FIELDS = ("u", "u_se")

@@ -1,11 +1,11 @@
 """NGF stage entries: fit the nonlocal granular fluidity at the calibration scene
 (results/model/ngf_params.nc) and predict every scene beside the Eyring model
-(ngf_predictions.nc), from chuteflow.ngf."""
+(ngf_predictions.nc), from chuteflow.theory.ngf."""
 from __future__ import annotations
 
 import sys
 
-from .. import ngf
+from ..theory import ngf
 from ._edge import clock, finish, read, say
 
 

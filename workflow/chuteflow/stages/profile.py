@@ -1,11 +1,11 @@
 """Profile stage entry: read every seed's DEM run of a scene, coarse-grain and combine
-them (chuteflow.profile), write results/profiles/{group}.nc."""
+them (chuteflow.profile.coarse), write results/profiles/{group}.nc."""
 from __future__ import annotations
 
 import sys
 import time
 
-from .. import profile
+from ..profile import coarse as profile
 from ._edge import clock, finish, read, say
 
 
