@@ -170,6 +170,11 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("folders", nargs="*", default=["results"])
     st.add_argument("--stale-seconds", type=float, default=120.0,
                     help="a log quiet this long is not running")
+    cp = sub.add_parser("compare", help="two results folders (or two fit files) side by "
+                        "side: beta, delta_10, u_wall, U_inf with z, u(y), a joint chi-square")
+    cp.add_argument("a", help="results folder (with fits/, profiles/) or fits/<scene>.nc")
+    cp.add_argument("b", help="the same for the other side")
+    cp.add_argument("--out", help="folder for compare.md and compare.png")
     return ap
 
 
@@ -185,6 +190,15 @@ def main(argv=None):
             print(f"error: no such results folder: {', '.join(missing)}", file=sys.stderr)
             return 2
         print(table(collect([Path(f) for f in args.folders], args.stale_seconds)), end="")
+        return 0
+    if args.cmd == "compare":
+        from .pipeline.compare import run
+
+        try:
+            print(run(args.a, args.b, args.out), end="")
+        except ResultFileError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
         return 0
     if args.cmd == "widths-table":
         from .core.tables import widths_table
