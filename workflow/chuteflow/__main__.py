@@ -175,6 +175,14 @@ def _parser() -> argparse.ArgumentParser:
     cp.add_argument("a", help="results folder (with fits/, profiles/) or fits/<scene>.nc")
     cp.add_argument("b", help="the same for the other side")
     cp.add_argument("--out", help="folder for compare.md and compare.png")
+    ex = sub.add_parser("export", help="a run's grains (the band's, at the last sample or "
+                        "every n-th) as extended XYZ for OVITO, ParaView or ASE")
+    ex.add_argument("run", help="a run file (results/runs/<scene>.nc) or a scene id")
+    ex.add_argument("--out", required=True, help="folder for <scene>.extxyz")
+    ex.add_argument("--every", type=int, default=None,
+                    help="every n-th sample (default: the last sample only)")
+    ex.add_argument("--results", default="results", help="where a scene id's runs/ is")
+    ex.add_argument("--picture", help="also draw the last frame, grains coloured by u, here")
     return ap
 
 
@@ -199,6 +207,16 @@ def main(argv=None):
         except ResultFileError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
+        return 0
+    if args.cmd == "export":
+        from .pipeline.export import export
+
+        try:
+            dest = export(args.run, args.out, args.every, args.results, args.picture)
+        except (ResultFileError, ValueError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        print(dest)
         return 0
     if args.cmd == "widths-table":
         from .core.tables import widths_table
