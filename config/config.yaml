@@ -109,7 +109,7 @@ fit:
   weighting: none                 # equal weights: the misfit dominates the noise, and weights from
                                   #   a run's own windows bias beta up with few windows (+0.22 d at 44)
   smooth_bins: 5
-  seed_variance: studies/margins/seed_variance.nc  # the widths campaign's at the default's 2 x 2b margins: few-seed runs report the error it implies
+  seed_variance: data/seed_variance.nc  # the widths campaign's at the default's 2 x 2b margins (data/README.md): few-seed runs report the error it implies
 
 model:
   calibration_width: 16

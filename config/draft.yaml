@@ -14,4 +14,4 @@ pack:
                                 #   ends' imprint moves beta at 2b = 44 (-0.7 d) and the balance at
                                 #   28 and 44: studies/margins/compare.md
 fit:
-  seed_variance: studies/widths/seed_variance.nc  # the campaign with the same 2b margins
+  seed_variance: data/seed_variance_1x2b.nc  # the campaign with the same 2b margins (data/README.md)

@@ -94,7 +94,7 @@ def test_every_balanced_split_of_the_campaign_is_covered_by_the_variance_model()
     from conftest import ROOT
 
     p_fit = yaml.safe_load((ROOT / "config/config.yaml").read_text())["fit"]
-    var = open_dataset(ROOT / "studies/margins/seed_variance.nc")
+    var = open_dataset(ROOT / "data/seed_variance.nc")
     for w in (16, 44):
         prof = open_dataset(ROOT / f"studies/margins/profiles/w{w}_t0_lid_free.nc")
         z = errors.all_splits(prof, p_fit, var)["beta"]

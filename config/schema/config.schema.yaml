@@ -303,7 +303,7 @@ properties:
       smooth_bins: {type: integer, minimum: 1, maximum: 21,
                     description: "bins the pooled noise variance is averaged over (the weighted fits, and the equal-weight fit's chi2 record)"}
       seed_variance: {type: [string, "null"],
-                      description: "a seed-level variance file (python -m chuteflow seed-variance; the widths campaign's is studies/widths/seed_variance.nc): runs of few seeds report the error it implies where it exceeds the bootstrap's; null: bootstrap (and, with >= 6 seeds, between-seed) errors only"}
+                      description: "a seed-level variance file (python -m chuteflow seed-variance; the widths campaign's is data/seed_variance.nc, data/README.md): runs of few seeds report the error it implies where it exceeds the bootstrap's; null: bootstrap (and, with >= 6 seeds, between-seed) errors only"}
   model:
     type: object
     additionalProperties: false

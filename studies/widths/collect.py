@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from chuteflow.core.config import merge
 from chuteflow.core.io import keeping_unchanged_files, open_dataset, provenance, write_dataset
 from chuteflow.figures import stage as figures
 from chuteflow.fit import fits
@@ -33,18 +34,10 @@ from chuteflow.stages import fit as fit_stage
 HERE = Path(__file__).resolve().parent
 
 
-def _merge(base: dict, over: dict) -> dict:
-    """Snakemake's --configfile merge: nested dictionaries update key by key."""
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
 def load_config(base: Path, *overlays: Path) -> dict:
     cfg = yaml.safe_load(base.read_text())
     for overlay in overlays:
-        cfg = _merge(cfg, yaml.safe_load(overlay.read_text()) or {})
+        cfg = merge(cfg, yaml.safe_load(overlay.read_text()) or {})
     return cfg
 
 

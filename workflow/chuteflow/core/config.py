@@ -15,6 +15,15 @@ class ConfigError(ValueError):
     pass
 
 
+def merge(base: dict, over: dict) -> dict:
+    """Snakemake's --configfile merge: nested dictionaries update key by key, anything else
+    in `over` replaces the base's value."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
 # The module each stage runs (its scripts call it); its results depend on that module and
 # every package module it imports, directly or not (STAGE_MODULES, derived from the
 # imports), so a change to one reruns that stage and everything downstream, nothing

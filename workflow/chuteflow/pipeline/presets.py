@@ -177,11 +177,7 @@ def overlay_size(overlay: Path, base: Path) -> tuple[int, int]:
     """Seeds and measured windows of a config overlay merged over the base config."""
     import yaml
 
-    def merge(a: dict, b: dict) -> dict:   # as snakemake merges a --configfile
-        out = dict(a)
-        for k, v in b.items():
-            out[k] = merge(a[k], v) if isinstance(v, dict) and isinstance(a.get(k), dict) else v
-        return out
+    from ..core.config import merge
 
     if not overlay.exists():
         raise PresetError(f"{overlay}: no such config overlay")

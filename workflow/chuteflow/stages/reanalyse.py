@@ -20,7 +20,7 @@ from pathlib import Path
 import yaml
 
 from ..claims import stage as claims
-from ..core.config import calibration_group, groups
+from ..core.config import calibration_group, groups, merge
 from ..figures import registry as figure_registry
 from ..figures import stage as figures
 from . import fit as fits
@@ -34,14 +34,6 @@ def _figure_inputs(fig, sets, src: Path, out: Path) -> dict:
     runs = {k: v for k, v in fig.inputs.items() if not isinstance(v, str) and v[0] == "runs"}
     return {**figure_registry.resolve(fig.inputs, sets, str(out)),
             **figure_registry.resolve(runs, sets, str(src))}
-
-
-def _merge(base: dict, over: dict) -> dict:
-    """Snakemake's --configfile merge: nested dictionaries update key by key."""
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
 
 
 def _paths(inp: dict) -> list[str]:
@@ -75,12 +67,12 @@ def merged_config(configfiles, commit: str | None = None) -> dict:
         raise ValueError("reanalysis needs at least one config file (config/config.yaml)")
     now = {}
     for f in configfiles:
-        now = _merge(now, yaml.safe_load(Path(f).read_text()) or {})
+        now = merge(now, yaml.safe_load(Path(f).read_text()) or {})
     if not commit:
         return now
     cfg = yaml.safe_load(Path(configfiles[0]).read_text())
     for f in configfiles:
-        cfg = _merge(cfg, yaml.safe_load(_config_text(f, commit)) or {})
+        cfg = merge(cfg, yaml.safe_load(_config_text(f, commit)) or {})
     return {**cfg, **{k: now[k] for k in POST_SECTIONS if k in now}}
 
 
