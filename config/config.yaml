@@ -10,7 +10,7 @@ scenes:
   column: lid                   # lid: short column under the saturated Janssen stress
   blocked_widths: []            # rotation-blocked variant (paper section IV)
   blocked_margin_widths: 1.0    # its band 2b from the ends, packings of its own: with the band
-                                #   2 x 2b from them [16] jammed in both seeds (2026-12-15)
+                                #   2 x 2b from them [16] jams (studies/blocked/)
 
 physics:
   grain_diameters: [0.8, 1.2]   # 2 mm and 3 mm rods over d = 2.5 mm

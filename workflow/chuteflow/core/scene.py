@@ -104,8 +104,8 @@ def own_margin_widths(scene: Scene, scenes_cfg: dict) -> float | None:
     """The band's distance from the ends (in 2b) of a scene that has its own, or None.
 
     Only rotation-blocked scenes have one (`scenes.blocked_margin_widths`): with rotation
-    blocked the 2b = 16 column arches and jams with the band 2 x 2b from the ends in both
-    seeds (2026-12-15), and runs with it 2b from them."""
+    blocked the 2b = 16 column arches and jams with the band 2 x 2b from the ends, and runs
+    with it 2b from them (studies/blocked/)."""
     m = scenes_cfg.get("blocked_margin_widths")
     return None if scene.variant != "blocked" or m is None else float(m)
 

@@ -47,9 +47,8 @@ def check_sustained_overlap(history, overlap_now: float, overlap_max: float, whe
     """The overlap guard over time: stop when the largest overlap exceeds `overlap_max` at two
     consecutive samples, or at more than max(1, 1%) of the samples so far (contacts too soft
     for the time step).  One sample above it is a single collision the solver resolves within
-    steps (2b = 28 at 2 x 2b margins: one contact at 4.2% of d, the next sample's largest
-    0.78%, 1 of 240 samples above 3%); dt 0.05 at 2b = 16 (whose u(y) is wrong) has 2% of its
-    samples above 3% and is stopped (studies/speed/guard/replay.md).  check_state's limit
+    steps, while a time step too long for its contacts keeps overlapping sample after sample
+    (the evidence for both: studies/speed/guard/replay.md).  check_state's limit
     (`overlap_spike_factor` x overlap_max) stops any single sample beyond it.  Returns the
     number of samples above `overlap_max`, this one included."""
     history = list(history)

@@ -10,10 +10,10 @@ MIN_WEIGHT_SAMPLES = 4  # fit weights from fewer independent samples scatter too
 
 def fit_weights_se(ds) -> np.ndarray:
     """Standard error of u(y) used to weight the model and NGF fits: from the windows
-    (10 d apart, uncorrelated: lag-1 0.02 in the trade study) when there are at least
-    MIN_WEIGHT_SAMPLES of them, never from the profile's seed-level error alone, which
-    with 2 seeds rests on 2 samples (it inflates the scatter of fitted values, about 2x for dtau
-    in tests/test_model.py)."""
+    (a window's travel apart, uncorrelated: the trade study's lag-1 correlation) when there
+    are at least MIN_WEIGHT_SAMPLES of them, never from the profile's seed-level error alone,
+    which with 2 seeds rests on 2 samples and inflates the scatter of fitted values
+    (tests/test_model.py)."""
     if "u_window" in ds and ds.sizes.get("window", 0) >= MIN_WEIGHT_SAMPLES:
         uw = ds["u_window"].values
         return np.nanstd(uw, axis=0, ddof=1) / math.sqrt(uw.shape[0])

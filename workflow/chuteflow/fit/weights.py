@@ -1,14 +1,12 @@
 """The shear-zone fit's weights: the per-bin errors each weighting (fit.weighting) gives the
 plug-parabola fit of a window-mean profile, and the noise record of the equal-weight fit.
 
-Why equal weights are the default: the plug-parabola's misfit dominates the noise (chi2/dof
-against the noise alone 4-9 in the widths campaign), so what a fit returns is a projection of a
-misspecified model, and which projection depends on the weights.  Weights from the noise of a
-run's own windows shrink as sigma/sqrt(n), so the floored fit's target moves with the number of
-windows n (even with the exact noise): runs of few windows estimate a larger beta than a
-campaign (+0.18 d at 2b = 44 for 2 seeds x 4 windows against 8 seeds; +0.4 d between 6 and 32
-windows on a synthetic profile).  The equal-weight fit targets one beta at every n (found within
-0.01 d by 2-seed subsets; tests/test_fits.py, studies/margins/weighting.md).
+Why equal weights are the default: the plug-parabola's misfit dominates the noise, so what a
+fit returns is a projection of a misspecified model, and which projection depends on the
+weights.  Weights from the noise of a run's own windows shrink as sigma/sqrt(n), so the
+floored fit's target moves with the number of windows n (even with the exact noise): runs of
+few windows estimate a larger beta than a campaign.  The equal-weight fit targets one beta at
+every n (the evidence: studies/margins/weighting.md; tests/test_fits.py).
 """
 from __future__ import annotations
 

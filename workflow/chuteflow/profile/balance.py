@@ -14,8 +14,8 @@ band's average along the flow, exactly (sigma_x at its upper cut - at its lower 
 that y, from the cuts' own contacts (cut_sigma_x_*_y; a line fitted to the slices inside the
 band weights the band's middle and differs where sigma_x(h) is curved).  The band's force
 budget sees only the mean of that gradient over the whole width (walls' share - 1 =
-(sigma_x upper - sigma_x lower)/(rho_b g cos theta L), to the <= 0.5% by which the band's
-own mass differs from rho_b 2b L), so the balance also carries the cross-section's
+(sigma_x upper - sigma_x lower)/(rho_b g cos theta L), up to the small difference between the
+band's own mass and rho_b 2b L), so the balance also carries the cross-section's
 redistribution: sigma_x falling along h over the core while it rises over the outer parts
 leaves the budget balanced and the balance negative.
 
