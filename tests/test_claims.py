@@ -201,7 +201,7 @@ def test_stage_code_versions_follow_the_imports():
     # simulate fits single windows for a precision target (shearzone, lsq), never the fit
     # stage's own module: editing fits.py reruns fits, not the DEM
     pymunk_run = {
-        "core/scene.py", "core/shearzone.py", "core/lsq.py",
+        "core/scene.py", "core/shearzone.py", "core/lsq.py", "core/stats.py",
         "engines/__init__.py", "engines/contract.py", "engines/guards.py",
         *(f"engines/pymunk/{m}.py" for m in ("__init__", "chute", "export", "geometry", "params")),
         *(f"simulate/{m}.py" for m in ("__init__", "checkpoint", "column", "driver", "lid",

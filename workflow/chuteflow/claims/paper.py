@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from ..core import paper as the_paper
+from ..core.stats import se_of_mean
 from .verdicts import (
     ASYMMETRY_SLACK,
     PAPER,
@@ -78,8 +79,7 @@ def _trend_halves(key: str, widths, fitsd: list):
             h = per[: n // 2] if half == 0 else per[n // 2:]
             err = float(vert[float(x)][f"{key}_err"])
             vals.append(float(np.mean(h)))
-            ses.append(float(np.std(h, ddof=1) / math.sqrt(len(h))) if len(h) >= 3
-                       else err * math.sqrt(n / len(h)))
+            ses.append(se_of_mean(h) if len(h) >= 3 else err * math.sqrt(n / len(h)))
         slope, slope_se = width_slope(widths, vals, ses)
         scale = max(widths) - min(widths)
         out.append((slope * scale, slope_se * scale))
@@ -303,7 +303,7 @@ def concentration_layer_se(d) -> float:
         return math.nan
     vals = np.array([concentration_layer(d, cw) for cw in d["C_window"].values])
     vals = vals[np.isfinite(vals)]
-    return float(np.std(vals, ddof=1) / math.sqrt(len(vals))) if len(vals) >= 3 else math.nan
+    return se_of_mean(vals) if len(vals) >= 3 else math.nan
 
 
 def concentration(by: dict, fby: dict | None = None) -> list[Claim]:

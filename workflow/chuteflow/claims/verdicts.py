@@ -10,6 +10,7 @@ import numpy as np
 
 from ..core import lsq
 from ..core import paper as the_paper
+from ..core.stats import se_of_mean
 
 # The paper's values (section / figure) and the tolerance within which we call ours
 # "agrees" (relative, unless noted); a verdict also agrees within 2 standard errors.
@@ -102,8 +103,7 @@ def split_verdict(f, q: str, key: str, transform=None) -> str:
     halves = [per[: n // 2], per[n // 2:]]
     word = []
     for h in halves:
-        se_h = (float(np.std(h, ddof=1) / math.sqrt(len(h))) if len(h) >= 3
-                else err * math.sqrt(n / len(h)))
+        se_h = se_of_mean(h) if len(h) >= 3 else err * math.sqrt(n / len(h))
         word.append(verdict(float(np.mean(h)), se_h, key, len(h)).split()[0])
     if len(set(word)) > 1 or word[0] != v.split()[0]:
         # the halves disagree although the whole may look decided: the margin is not yet

@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..core.io import atomic_path, open_dataset
+from ..core.stats import seed_se
 
 plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 7,
                      "figure.constrained_layout.use": True})
@@ -66,12 +67,7 @@ def seed_mean_se(per_window, seeds):
     the way the profile stage gives every field's (chuteflow.profile.coarse._mean_se): from the
     seed means when there are >= 2 seeds, else from the windows."""
     v = np.asarray(per_window, float)
-    seeds = np.asarray(seeds)
-    useeds = np.unique(seeds)
-    if len(useeds) >= 2:
-        per = np.stack([v[seeds == s].mean(axis=0) for s in useeds])
-        return v.mean(axis=0), per.std(axis=0, ddof=1) / math.sqrt(len(useeds))
-    return v.mean(axis=0), v.std(axis=0, ddof=1) / math.sqrt(max(len(v), 1))
+    return v.mean(axis=0), seed_se(v, seeds)[0]
 
 
 def window_seeds(d):

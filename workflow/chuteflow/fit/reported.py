@@ -9,6 +9,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from ..core.stats import seed_se
 from . import seed_variance as errors
 from .fits import ERROR_QUANTITIES, MIN_SEEDS_FOR_SEED_SE, fit_profile, fit_variables
 
@@ -91,10 +92,7 @@ def _band_variables(prof) -> dict:
         # its upper cut, minus 1 (0 in a uniform band), per window, errors from seeds
         lo, up = prof["cut_sigma_x_lower_window"].values, prof["cut_sigma_x_upper_window"].values
         change = lo / up - 1.0
-        seeds = prof["seed"].values
-        per = np.array([change[seeds == s].mean() for s in np.unique(seeds)])
-        se = (float(np.std(per, ddof=1) / math.sqrt(len(per))) if len(per) >= 2
-              else float(np.std(change, ddof=1) / math.sqrt(len(change))))
+        se = float(seed_se(change, prof["seed"].values)[0])
         out["band_sigma_x_change"] = ((), float(change.mean()), {"units": "1", "long_name":
                                       "sigma_x at the band's lower cut over its upper cut, - 1"})
         out["band_sigma_x_change_se"] = ((), se, {"units": "1", "long_name":

@@ -23,6 +23,7 @@ import numpy as np
 import xarray as xr
 
 from ..core.shearzone import FitError, fit_shear_zone
+from ..core.stats import seed_se
 from ..profile.balance import window_balance
 from . import fits
 
@@ -171,9 +172,7 @@ def half_summary(prof: xr.Dataset, seeds, p_fit: dict, wall_exclusion: float,
     m = sub.sizes["window"] / n
     b = float(prof.attrs["half_width"])
     mb = window_balance(sub, wall_exclusion)
-    seed_means = [np.mean(mb[sub["seed"].values == s]) for s in np.unique(sub["seed"].values)]
-    mb_se = (float(np.std(seed_means, ddof=1) / math.sqrt(n)) if n >= 2
-             else float(np.std(mb, ddof=1) / math.sqrt(len(mb))))
+    mb_se = float(seed_se(mb, sub["seed"].values)[0])
     out = {"n_seeds": n, "n_windows": int(sub.sizes["window"])}
     for q, val, se in (("beta", r["beta"], r["beta_se"]), ("delta_10", r["delta_10"],
                                                             r["delta_10_se"]),

@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 
 from ..core.io import provenance, scalar, var, write_dataset
+from ..core.stats import se_of_mean
 
 STRESS = "rho_s g d"
 
@@ -101,6 +102,6 @@ def summary(runs: list[xr.Dataset]) -> dict:
     for k, v in per.items():
         v = np.asarray(v, float)
         out[k] = float(v.mean()) if len(v) else math.nan
-        out[f"{k}_se"] = float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else math.nan
+        out[f"{k}_se"] = se_of_mean(v) if len(v) > 1 else math.nan
         out[f"{k}_per_seed"] = v.tolist()
     return out

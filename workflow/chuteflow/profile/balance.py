@@ -28,6 +28,8 @@ import math
 import numpy as np
 import xarray as xr
 
+from ..core.stats import seed_se
+
 
 def window_balance(prof: xr.Dataset, wall_exclusion: float) -> np.ndarray:
     """Signed momentum balance (d tau/dy)/cos(theta) - 1 of every window (as the profile
@@ -97,11 +99,10 @@ def _by_seed(values: np.ndarray, seeds: np.ndarray) -> list[np.ndarray]:
 def seed_mean_se(values: np.ndarray, seeds: np.ndarray) -> tuple[float, float, str]:
     """Mean over seeds of their window means and its error: between seeds with >= 3 seeds,
     else between windows (which misses the realisation's own variance: marked "windows")."""
-    per_seed = np.array([w.mean() for w in _by_seed(values, seeds)])
-    if len(per_seed) >= 3:
-        return (float(per_seed.mean()), float(per_seed.std(ddof=1) / math.sqrt(len(per_seed))),
-                "seeds")
-    return float(values.mean()), float(values.std(ddof=1) / math.sqrt(len(values))), "windows"
+    se, basis = seed_se(values, seeds, min_seeds=3)
+    if basis == "seeds":
+        return float(np.mean([w.mean() for w in _by_seed(values, seeds)])), float(se), basis
+    return float(values.mean()), float(se), basis
 
 
 def seed_scatter(values: np.ndarray, seeds: np.ndarray) -> float:

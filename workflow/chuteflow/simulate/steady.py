@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.stats import se_of_mean
+
 
 def window_profile(y, dx, travel, half_width, bin_width):
     """Binned relative displacement u(y) = <dx>/dX of grains (paper section II)."""
@@ -59,7 +61,7 @@ class PrecisionTarget:
             b = np.array(self.betas, float)
             b = b[np.isfinite(b)]
             if len(b) >= 2:
-                beta_se = float(np.std(b, ddof=1) / math.sqrt(len(b)))
+                beta_se = se_of_mean(b)
             with np.errstate(invalid="ignore"):
                 u_se = float(np.sqrt(np.nanmean(np.nanvar(np.array(self.profiles), axis=0,
                                                           ddof=1))) / math.sqrt(m))
