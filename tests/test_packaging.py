@@ -83,3 +83,23 @@ def test_every_imported_package_is_a_declared_dependency():
     undeclared = {m: dists.get(m) for m in _third_party_imports() - {"packaging"}
                   if not {canonicalize_name(d) for d in dists.get(m, [m])} & declared}
     assert undeclared == {}, f"imported but not declared in pyproject.toml: {undeclared}"
+
+
+def test_the_release_is_one_version_everywhere_and_cites_what_it_builds_on():
+    """pyproject, the package, CITATION.cff and the CHANGELOG's latest release agree; the
+    citation is the software's, with the paper and the engines and workflow under references."""
+    import chuteflow
+    import yaml
+
+    root = ROOT
+    version = re.search(r'^version = "([^"]+)"', (root / "pyproject.toml").read_text(), re.MULTILINE)[1]
+    assert chuteflow.__version__ == version
+    cff = yaml.safe_load((root / "CITATION.cff").read_text())
+    assert cff["type"] == "software" and cff["version"] == version
+    assert "preferred-citation" not in cff     # "cite this repository" gives the software
+    titles = " ".join(r["title"] for r in cff["references"])
+    for what in ("Stress fluctuations and shear zones", "Snakemake", "LAMMPS", "pymunk"):
+        assert what in titles, what
+    releases = re.findall(r"^## \[(\d+\.\d+\.\d+)\] - (\d{4}-\d\d-\d\d)$",
+                          (root / "CHANGELOG.md").read_text(), re.MULTILINE)
+    assert releases[0] == (version, str(cff["date-released"]))
