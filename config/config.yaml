@@ -44,7 +44,7 @@ pack:
 
 simulate:
   plate_speed: 0.05             # V in sqrt(g d)
-  engine: pymunk                # pymunk (rigid contacts) or lammps (soft, GRANULAR; README "Engines")
+  engine: pymunk                # pymunk (rigid contacts) or lammps (soft, GRANULAR; docs/engines.md)
   # the LAMMPS engine's contacts (gran/hooke/history); pymunk's `numerics` do not apply to it.
   # kn 1e4: mean overlap 0.1-0.2% of d at the lid load of 2b = 8-10 (max 1%); dt 5e-4 resolves
   # the lightest pair's contact (two 0.8 d grains) in ~35 steps
@@ -53,7 +53,7 @@ simulate:
   # the rigid limit at 2b = 28 (studies/lammps: lid and free column), 5e4 at 44 (its free
   # column); dt as kn^-1/2
   lammps_wide: [{min_width: 24, kn: 3.0e+4, dt: 2.9e-4}, {min_width: 40, kn: 5.0e+4, dt: 2.25e-4}]
-  # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (trade study, README)
+  # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (the trade study: studies/speed/)
   numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001,
              # memory order along the channel; spatial hash above 2,000 grains (studies/speed/)
              spatial_order: true, spatial_hash_above: 2000, threads: 1,

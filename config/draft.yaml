@@ -3,7 +3,7 @@
 # For trying a change end to end at a fraction of the default's DEM cost. Every figure is
 # made; β's standard error rests on the windows of one seed only (no seed-to-seed part), and
 # 4 windows are the fewest that weight the model fits (model.MIN_WEIGHT_SAMPLES). What it
-# costs and achieves, measured: README "Accuracy on demand" (python -m chuteflow presets-table).
+# costs and achieves, measured: README "Presets: what a run costs and gives" (python -m chuteflow presets-table).
 run_name: draft                # results/draft/: beside the default run's results/
 scenes:
   seeds: [1]

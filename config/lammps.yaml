@@ -1,5 +1,5 @@
-# The second engine on the paper's vertical bins: LAMMPS (GRANULAR, soft contacts; README
-# "Engines") at 2b = 10-44, 2 seeds x 4 windows, through every stage (an overlay on
+# The second engine on the paper's vertical bins: LAMMPS (GRANULAR, soft contacts;
+# docs/engines.md) at 2b = 10-44, 2 seeds x 4 windows, through every stage (an overlay on
 # config/config.yaml; the same pymunk packings; each width's contact stiffness from
 # simulate.lammps_wide):
 #   snakemake --cores 2 --configfile config/lammps.yaml

@@ -3,7 +3,7 @@
 #   snakemake --cores N --configfile config/widths.yaml
 # Its profiles give the seed-level variance (python -m chuteflow seed-variance) that the
 # few-seed presets' errors rest on, and its two seed halves the split-half check
-# (python -m chuteflow realisation-check).  Cost: README "Presets"; its small outputs are
+# (python -m chuteflow realisation-check).  Cost: README "Presets: what a run costs and gives"; its small outputs are
 # committed under studies/margins/ (the band 2 x 2b from the ends, the default since
 # 2026-12-15; studies/widths/ holds the same campaign with margins of 2b).
 run_name: widths                # results/widths/: beside the default run's results/

@@ -2,6 +2,6 @@
 
 Subpackages follow the pipeline, each importing only those below it: core, engines,
 simulate, profile, fit, theory, claims, figures, and on top stages, pipeline, lab and
-tradeoff (README "Code map").
+tradeoff (docs/reference.md "Code map").
 """
 __version__ = "0.4.0"

@@ -165,6 +165,13 @@ def _parser() -> argparse.ArgumentParser:
     rf.add_argument("studies", nargs="+", help="folders with profiles/ and fits/")
     rf.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a fit-section setting, e.g. weighting=none (repeatable)")
+    _tool_parsers(sub)
+    return ap
+
+
+
+def _tool_parsers(sub) -> None:
+    """The tools a DEM user reaches for: status, compare, export."""
     st = sub.add_parser("status", help="every DEM run below results folders: done, running "
                         "(progress, rate, time left), stopped or failed")
     st.add_argument("folders", nargs="*", default=["results"])
@@ -183,7 +190,6 @@ def _parser() -> argparse.ArgumentParser:
                     help="every n-th sample (default: the last sample only)")
     ex.add_argument("--results", default="results", help="where a scene id's runs/ is")
     ex.add_argument("--picture", help="also draw the last frame, grains coloured by u, here")
-    return ap
 
 
 def main(argv=None):

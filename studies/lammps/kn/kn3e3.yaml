@@ -1,4 +1,4 @@
-# The stiffness series (README "Engines"): LAMMPS at 2b = 10 (the target below), kn = 3.0e+3
+# The stiffness series (docs/reference.md "Physics and numerics", Engines): LAMMPS at 2b = 10 (the target below), kn = 3.0e+3
 # (dt 5.0e-4), 2 seeds x 4 windows, over config/lammps.yaml.  Softer than the rigid limit: at
 # the production guard (overlap_max 0.03) it stops at t = 10 (3.1% of d), so this point runs
 # with the guard at 8% to show which way softness moves the answer.

@@ -186,7 +186,7 @@ def _cell_bounds(centres: np.ndarray) -> np.ndarray:
 
 
 def to_cf(ds: xr.Dataset) -> xr.Dataset:
-    """A CF-1.11 copy of a dataset as the stages build it (README "Results map"): CF units
+    """A CF-1.11 copy of a dataset as the stages build it (docs/reference.md "Results map"): CF units
     with their scale, int8 flags, `ancillary_variables` from each x_se/x_lo/x_hi to x,
     cell bounds for coordinates that name a missing `bounds` variable, no _FillValue
     on coordinates."""

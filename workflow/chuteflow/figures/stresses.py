@@ -264,8 +264,8 @@ def fig_column(inp, outputs, cfg):
     saturated Janssen value, and the share of each slice's weight the walls carry."""
     profs = [d for d in sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
              if "col_sigma_x" in d]
-    # the walls' share with its reported error (it covers another realisation, README "How
-    # far to trust this"), where the fits are given; else the profile's standard error
+    # the walls' share with its reported error (it covers another realisation, docs/results.md
+    # "How far to trust this"), where the fits are given; else the profile's standard error
     def scene(ds):              # a lid scene and a free column of one width differ
         return (float(ds.attrs["width"]), ds.attrs.get("column"), round(float(ds.attrs["band_h_lo"])))
     fitd = {scene(f): f for f in (open_dataset(p, stage="fit") for p in inp.get("fits", []))}

@@ -148,6 +148,12 @@ def _scene_label(w, t):
     return f"2b = {w:g} d" + (f", θ = {t:g}°" if t else "")
 
 
+def _ngf_measured(ng) -> bool:
+    """NGF from the material's own measured mu_s and A (ngf.parameters: measured), not
+    calibrated on the chute."""
+    return str(ng.attrs.get("ngf_parameters", "fit")) == "measured"
+
+
 def _ngf_profiles(sub, pred, ng, order):
     """One panel per scene: DEM, eq. 4 and the NGF prediction."""
     rows, cols = (len(order) + 3) // 4, min(len(order), 4)
@@ -161,7 +167,9 @@ def _ngf_profiles(sub, pred, ng, order):
         ax.plot(y[ok], pred["u_model"].values[i][ok], "r-", lw=1.1,
                 label="stress-fluctuation model, eq. 4 (2 parameters: α, Δτ)")
         ax.plot(y[ok], ng["u_ngf"].values[j][ok], "C0--", lw=1.1,
-                label="nonlocal granular fluidity (3 parameters: A, μ_s, wall fluidity)")
+                label=("nonlocal granular fluidity (μ_s, A measured in the material; the wall "
+                       "fluidity from each scene's slip)" if _ngf_measured(ng) else
+                       "nonlocal granular fluidity (3 parameters: A, μ_s, wall fluidity)"))
         w, t = float(pred["width"][i]), float(pred["tilt_deg"][i])
         ax.set_title(_scene_label(w, t), fontsize=8)
         ax.set_xlabel("y/d")
@@ -186,7 +194,8 @@ def _ngf_errors(ax, pred, ng, order):
            == str(ng.attrs.get("calibration", ""))]
     for k in cal:
         ax.axvspan(k - 0.4, k + 0.4, color="0.9", lw=0,
-                   label="calibration scene (both fitted here)")
+                   label=("calibration scene of eq. 4" if _ngf_measured(ng)
+                          else "calibration scene (both fitted here)"))
     ax.set_yscale("log")
     vals = np.concatenate([pred["rms_error"].values[order], ng["rms_error_ngf"].values[j]])
     vals = vals[np.isfinite(vals) & (vals > 0)]
@@ -217,7 +226,9 @@ def fig_ngf_compare(inp, outputs, cfg):
     axes = _ngf_profiles(top, pred, ng, order)
     _legend(top, axes.flat[0], ncols=1)
     _ngf_errors(bottom.subplots(), pred, ng, order)
-    fig.suptitle("Two theories on the same DEM data, both calibrated at one scene and "
+    fig.suptitle("Two theories on the same DEM data:\neq. 4 calibrated at one scene, NGF "
+                 "from the material's own μ_s and A" if _ngf_measured(ng) else
+                 "Two theories on the same DEM data, both calibrated at one scene and "
                  "predicting the others")
     save(fig, outputs, cfg["dpi"])
 
