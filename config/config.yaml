@@ -107,7 +107,7 @@ fit:
   n_boot: 200
   bootstrap_seed: 0
   weighting: none                 # equal weights: the misfit dominates the noise, and weights from
-                                  #   a run's own windows bias beta up with few windows (+0.22 d at 44)
+                                  #   a run's own windows bias beta up with few windows (studies/margins/weighting.md)
   smooth_bins: 5
   seed_variance: data/seed_variance.nc  # the widths campaign's at the default's 2 x 2b margins (data/README.md): few-seed runs report the error it implies
 

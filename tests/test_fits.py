@@ -1,4 +1,6 @@
 """Shear-zone fits: recover known parameters, flag merged layers, never fail silently."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 from chuteflow.fit import fits, reported
@@ -225,3 +227,22 @@ def test_reported_values_are_what_the_fit_file_reports():
     for q in ("beta", "delta_10", "u_inf", "momentum_balance"):
         assert got[q] == pytest.approx((float(f[q]), float(f[q + "_err"])), rel=1e-6)
     assert got["u_wall"][1] == pytest.approx(float(f["u_wall_err"]), rel=1e-6)
+
+
+def test_the_fit_stage_reads_the_seed_variance_file_it_is_given(tmp_path):
+    """The rule's input reaches the stage as an argument (not a path read from params): with
+    the file, the few-seed error model is used; without it, it is absent."""
+    import yaml
+    from chuteflow.core.io import open_dataset
+    from chuteflow.stages import fit as fit_stage
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    prof = root / "studies" / "margins" / "profiles" / "w16_t0_lid_free.nc"
+    p = {**cfg["fit"], "n_boot": 20}
+    fit_stage.run_scene(str(prof), {"fit": p}, str(tmp_path / "with.nc"),
+                        seed_variance=str(root / "data" / "seed_variance.nc"))
+    fit_stage.run_scene(str(prof), {"fit": p}, str(tmp_path / "without.nc"))
+    with_, without = open_dataset(tmp_path / "with.nc"), open_dataset(tmp_path / "without.nc")
+    assert np.isfinite(float(with_["beta_se_model"]))
+    assert np.isnan(float(without["beta_se_model"]))

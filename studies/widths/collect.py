@@ -136,7 +136,8 @@ def assemble_group(cfg: dict, out: Path, g: str, files: list[Path], p_fit: dict)
     pp = out / "profiles" / f"{g}.nc"
     write_dataset(ds, pp)
     fp = out / "fits" / f"{g}.nc"
-    fit_stage.run_scene(str(pp), {"fit": p_fit}, str(fp), log=sys.stderr)
+    fit_stage.run_scene(str(pp), {"fit": p_fit}, str(fp), log=sys.stderr,
+                        seed_variance=p_fit.get("seed_variance"))
     return pp, fp, seeds
 
 
@@ -234,7 +235,8 @@ def default_preset(cfg: dict, out: Path, profile_paths: list[str]) -> str:
                                      note="seeds 1-2, first 3 windows of the campaign's runs"))
         write_dataset(comb, sub / name)
         fp = sub / f"fit_{name}"
-        fit_stage.run_scene(str(sub / name), {"fit": p_fit}, str(fp), log=sys.stderr)
+        fit_stage.run_scene(str(sub / name), {"fit": p_fit}, str(fp), log=sys.stderr,
+                            seed_variance=p_fit.get("seed_variance"))
         fit_paths.append(str(fp))
     bvw = sub / "beta_vs_width.nc"
     fit_stage.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(bvw))

@@ -8,8 +8,11 @@ from ..fit import fits, reported
 from ._edge import clock, finish, read, say
 
 
-def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
-    """The fit of one scene: plug-plus-parabola, bootstrap errors, the error model."""
+def run_scene(profile_path: str, cfg: dict, out_path: str, log=None,
+              seed_variance: str | None = None) -> None:
+    """The fit of one scene: plug-plus-parabola, bootstrap errors, the error model (with the
+    seed-level variance file `seed_variance`, the rule's input that fit.seed_variance names,
+    if any)."""
     log = log or sys.stderr
     t0 = clock()
     p = cfg["fit"]
@@ -19,9 +22,8 @@ def run_scene(profile_path: str, cfg: dict, out_path: str, log=None) -> None:
         f"[{res['beta_lo']:.2f}, {res['beta_hi']:.2f}], U_inf = {res['u_inf']:.3f}, "
         f"wall u = {res['u_wall_lower']:.3f}/{res['u_wall_upper']:.3f}"
         f"{' (layers merged)' if res['merged'] else ''}")
-    seed_variance = (read(p["seed_variance"], None, require=("width",))
-                     if p.get("seed_variance") else None)
-    ds = reported.fit_dataset(prof, res, p, seed_variance, group=str(profile_path))
+    var_ds = read(seed_variance, None, require=("width",)) if seed_variance else None
+    ds = reported.fit_dataset(prof, res, p, var_ds, group=str(profile_path))
     if not int(ds["profile_steady"]):
         say(log, "fit", f"WARNING {profile_path} is flagged unsteady (flux "
             f"{float(prof['flux']):.3f}); the fit is recorded but flagged")

@@ -91,7 +91,8 @@ def run(src, out, cfg: dict, from_runs: bool = False, log=sys.stderr) -> None:
             runs = [str(src / "runs" / f"{sc.id}.nc") for sc in scenes]
             profile.run(runs, {"profile": cfg["profile"]}, str(out / "profiles" / f"{g}.nc"))
             fits.run_scene(str(out / "profiles" / f"{g}.nc"), {"fit": cfg["fit"]},
-                           str(out / "fits" / f"{g}.nc"))
+                           str(out / "fits" / f"{g}.nc"),
+                           seed_variance=cfg["fit"].get("seed_variance"))
         fits.run_beta_vs_width([str(out / "fits" / f"{g}.nc") for g in sets["vertical_free"]],
                                {"fit": cfg["fit"]}, str(out / "fits" / "beta_vs_width.nc"))
     prof = [str(out / "profiles" / f"{g}.nc") for g in ids]
@@ -188,7 +189,8 @@ def refit(study_dir, overrides: dict, log=sys.stderr) -> list[str]:
         jobs.append((prof, p, fp))
     written = []
     for prof, p, fp in jobs:
-        fits.run_scene(str(prof), {"fit": p}, str(fp), log=log)
+        fits.run_scene(str(prof), {"fit": p}, str(fp), log=log,
+                       seed_variance=p.get("seed_variance"))
         written.append(str(fp))
     bvw = fit_dir / "beta_vs_width.nc"
     if bvw.exists():
