@@ -17,74 +17,15 @@ from the plate, as the full columns have it; studies/margins (the default) 2 x 2
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-import numpy as np
+from chuteflow.core.io import open_dataset
+from chuteflow.figures import stage as figures
+from chuteflow.lab import campaign
+from chuteflow.lab.scenes import QUANTITIES, compare  # noqa: F401 - this study's table
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "widths"))
-import collect  # noqa: E402  (the campaign's collector, same per-window files)
-from chuteflow.core.io import open_dataset  # noqa: E402
-from chuteflow.figures import stage as figures  # noqa: E402
-
-QUANTITIES = (("beta", "d"), ("delta_10", "d"), ("u_wall", ""), ("u_inf", ""),
-              ("momentum_balance", ""))
-
-
-def band_sigma_x_windows(prof) -> np.ndarray:
-    h = prof["h"].values
-    inband = (h >= prof.attrs["band_h_lo"]) & (h <= prof.attrs["band_h_hi"])
-    return prof["col_sigma_x_window"].values[:, inband].mean(axis=1)
-
-
-def seed_means(prof, per_window) -> np.ndarray:
-    seed = prof["seed"].values
-    return np.array([per_window[seed == s].mean() for s in np.unique(seed)])
-
-
-def seed_level(prof, per_window, ref_sd: float) -> tuple[float, float]:
-    """Mean over seeds and its error: the seeds' own scatter from 3 seeds on, else the
-    reference campaign's between-seed sd `ref_sd` over sqrt(n seeds)."""
-    m = seed_means(prof, per_window)
-    sd = float(np.std(m, ddof=1)) if len(m) >= 3 else ref_sd
-    return float(np.mean(m)), sd / math.sqrt(len(m))
-
-
-def compare(full_fit, lid_fit, full_prof, lid_prof, sd_prof=None) -> tuple[str, bool, bool]:
-    """The table, whether the kinematics and the balance agree within 2 sigma, and whether the
-    band's stresses (the walls' share of its weight, sigma_x in it) do.  Their between-seed
-    sd comes from `sd_prof` (a campaign's profile), else from lid_prof's seeds: a reference
-    of 2 seeds must name a campaign, since the sd of two means is no estimate."""
-    rows = ["| quantity | lid scene | free-surface column | z |", "|---|---|---|---|"]
-    equal = True
-    stresses_equal = True
-    def value(f, q):
-        if q == "u_wall":
-            return 0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"]))
-        return float(f[q])
-
-    for q, _ in QUANTITIES:
-        a, ea = value(lid_fit, q), float(lid_fit[q + "_err"])
-        b, eb = value(full_fit, q), float(full_fit[q + "_err"])
-        z = (b - a) / math.hypot(ea, eb)
-        equal &= abs(z) <= 2
-        rows.append(f"| {q} | {a:.3f} ± {ea:.3f} | {b:.3f} ± {eb:.3f} | {z:+.2f} |")
-    stresses = (("walls carry (of band weight)", lambda p: -p["budget_wall_window"].values,
-                 ".3f", ""),
-                ("σ_x in the band (ρgd)", band_sigma_x_windows, ".2f", " ({pct:+.1f}%)"))
-    for name, per_window, fmt, extra in stresses:
-        sd_of = lid_prof if sd_prof is None else sd_prof
-        ref_sd = float(np.std(seed_means(sd_of, per_window(sd_of)), ddof=1))
-        a, ea = seed_level(lid_prof, per_window(lid_prof), ref_sd)
-        b, eb = seed_level(full_prof, per_window(full_prof), ref_sd)
-        z = (b - a) / math.hypot(ea, eb)
-        stresses_equal &= abs(z) <= 2
-        rows.append(f"| {name} | {a:{fmt}} ± {ea:{fmt}} | {b:{fmt}} ± {eb:{fmt}} | {z:+.2f}"
-                    f"{extra.format(pct=100 * (b / a - 1))} |")
-    return "\n".join(rows) + "\n", equal, stresses_equal
-
 
 LID_SETS = {"widths": "the band 2b from the plate, as in the full columns",
             "margins": "the band 2 × 2b from plate and lid: the default"}
@@ -99,8 +40,8 @@ def main(argv=None):
                          "variance gives the full columns' fit errors")
     ap.add_argument("--config", type=Path, default=Path("config/config.yaml"))
     a = ap.parse_args(argv)
-    cfg = collect.load_config(a.config)
-    collect.collect_runs(a.results, cfg, HERE, pattern="w*_t0_full_free_s*.nc")
+    cfg = campaign.load_config(a.config)
+    campaign.collect_runs(a.results, cfg, HERE, pattern="w*_t0_full_free_s*.nc")
     cfg["fit"]["seed_variance"] = str(a.lid[0] / "seed_variance.nc")
     groups = {}
     for f in sorted((HERE / "windows").glob("*.nc")):
@@ -112,7 +53,7 @@ def main(argv=None):
              "band's stresses from seed means, as the module says); z = (full − lid) / "
              "combined error.\n")]
     for g, _files in sorted(groups.items()):
-        collect.assemble_group(cfg, HERE, g, groups[g], cfg["fit"])
+        campaign.assemble_group(cfg, HERE, g, groups[g], cfg["fit"])
         lid_group = g.replace("_full_", "_lid_")
         full_fit = open_dataset(HERE / "fits" / f"{g}.nc")
         full_prof = open_dataset(HERE / "profiles" / f"{g}.nc")

@@ -20,14 +20,13 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
+from chuteflow.core.io import keeping_unchanged_files, open_dataset
+from chuteflow.figures.studies import u_side_by_side
+from chuteflow.lab import campaign
+from chuteflow.lab import scenes as full_compare
+
 HERE = Path(__file__).resolve().parent
 STUDIES = HERE.parent
-sys.path.insert(0, str(STUDIES / "widths"))
-sys.path.insert(0, str(STUDIES / "full_column"))
-import collect  # noqa: E402
-import compare as full_compare  # noqa: E402  (studies/full_column/compare.py)
-from chuteflow.core.io import keeping_unchanged_files, open_dataset  # noqa: E402
-from chuteflow.figures.studies import u_side_by_side  # noqa: E402
 
 OUT = HERE / "full_column"
 
@@ -42,8 +41,8 @@ def _main(argv=None) -> int:
     ap.add_argument("results", type=Path)
     ap.add_argument("--config", type=Path, default=Path("config/config.yaml"))
     a = ap.parse_args(argv)
-    cfg = collect.load_config(a.config)
-    collect.collect_runs(a.results, cfg, OUT, pattern="w*_t0_full_free_s*.nc")
+    cfg = campaign.load_config(a.config)
+    campaign.collect_runs(a.results, cfg, OUT, pattern="w*_t0_full_free_s*.nc")
     cfg["fit"]["seed_variance"] = str(STUDIES / "widths" / "seed_variance.nc")
     groups: dict[str, list[Path]] = {}
     for f in sorted((OUT / "windows").glob("*.nc")):
@@ -55,7 +54,7 @@ def _main(argv=None) -> int:
              "√n below 3 seeds, as `studies/full_column/compare.py` gives them); "
              "z = (LAMMPS − pymunk) / combined error.\n")]
     for g, files in sorted(groups.items()):
-        collect.assemble_group(cfg, OUT, g, files, cfg["fit"])
+        campaign.assemble_group(cfg, OUT, g, files, cfg["fit"])
         lmp_fit = open_dataset(OUT / "fits" / f"{g}.nc")
         lmp_prof = open_dataset(OUT / "profiles" / f"{g}.nc")
         n = int(lmp_fit.attrs["n_seeds"])
@@ -68,10 +67,10 @@ def _main(argv=None) -> int:
             ref_prof = open_dataset(folder / "profiles" / f"{group}.nc")
             # the band's stresses' between-seed sd: the widths campaign's (8 seeds, the band
             # 2b from the plate as in the free column), not pymunk's 2-seed free column's
-            campaign = open_dataset(STUDIES / "widths" / "profiles"
-                                    / f"{g.replace('_full_', '_lid_')}.nc")
+            widths_prof = open_dataset(STUDIES / "widths" / "profiles"
+                                       / f"{g.replace('_full_', '_lid_')}.nc")
             table, equal, stresses_equal = full_compare.compare(lmp_fit, ref_fit, lmp_prof,
-                                                                ref_prof, sd_prof=campaign)
+                                                                ref_prof, sd_prof=widths_prof)
             table = table.replace("| quantity | lid scene | free-surface column | z |",
                                   "| quantity | pymunk | LAMMPS | z |", 1)
             verdict = ("agree within 2σ" if equal and stresses_equal

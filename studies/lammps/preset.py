@@ -25,19 +25,19 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 from chuteflow.core.io import open_dataset
+from chuteflow.lab import campaign
 
 HERE = Path(__file__).resolve().parent
 OUT = Path("studies/lammps/preset")   # relative: the commands it records are a user's
 STUDIES = HERE.parent
-sys.path.insert(0, str(STUDIES / "widths"))
 sys.path.insert(0, str(HERE))
 
-import collect  # noqa: E402  (studies/widths/collect.py)
 import equivalence  # noqa: E402  (studies/lammps/equivalence.py)
 
 FIELDS = ("scene", "n_grains", "kn", "dt", "steps", "stepping_s", "steps_per_s",
@@ -86,12 +86,12 @@ def write_runs(results: Path, out: Path) -> list[dict]:
 def stiffer(results: Path, group: str = "w16_t0_lid_free") -> str:
     """The preset's `group` at its stiffness against the same seeds at a stiffer one."""
     out = HERE / "kn" / "w16_kn2e4"
-    cfg = collect.load_config(Path("config/config.yaml"), Path("config/lammps.yaml"),
+    cfg = campaign.load_config(Path("config/config.yaml"), Path("config/lammps.yaml"),
                               HERE / "kn" / "w16_kn2e4.yaml")
-    collect.collect_runs(results, cfg, out, f"{group}_s*.nc")
+    campaign.collect_runs(results, cfg, out, f"{group}_s*.nc")
     files = sorted((out / "windows").glob(f"{group}_s*.nc"))
     p_fit = {**cfg["fit"], "seed_variance": None}
-    collect.assemble_group(cfg, out, group, files, p_fit)
+    campaign.assemble_group(cfg, out, group, files, p_fit)
     runs = write_runs(results, out)
     var_ds = open_dataset(STUDIES / "margins" / "seed_variance.nc")
     (soft, _), (hard, _) = (equivalence._lammps(OUT, group, var_ds, p_fit),
@@ -128,9 +128,10 @@ def main(argv=None) -> int:
     if a.results is None:
         ap.error("RESULTS (the preset's results folder) or --stiffer KN_RESULTS is needed")
     machine = ["--machine", a.machine] if a.machine else []
-    collect.main([str(a.results), "--config", "config/config.yaml", "--overlay",
-                  "config/lammps.yaml", "--out", str(OUT), "--seed-variance",
-                  "studies/margins/seed_variance.nc", *machine])
+    subprocess.run([sys.executable, str(STUDIES / "widths" / "collect.py"), str(a.results),
+                    "--config", "config/config.yaml", "--overlay", "config/lammps.yaml",
+                    "--out", str(OUT), "--seed-variance", "studies/margins/seed_variance.nc",
+                    *machine], check=True)   # the campaigns' collector, as a command
     rows = write_runs(a.results, OUT)
     print(f"runs.csv: {len(rows)} runs")
     resumed = [r["scene"] for r in rows if int(r["resumed"])]

@@ -17,13 +17,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from chuteflow.core.io import open_dataset
+from chuteflow.fit import fits
+from chuteflow.fit import seed_variance as errors
+from chuteflow.lab import campaign
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "widths"))
-import collect  # noqa: E402
-from chuteflow.core.io import open_dataset  # noqa: E402
-from chuteflow.fit import fits  # noqa: E402
-from chuteflow.fit import seed_variance as errors  # noqa: E402
 
 
 def summary(prof, seeds, p_fit, var_ds) -> dict:
@@ -43,9 +42,9 @@ def summary(prof, seeds, p_fit, var_ds) -> dict:
 def main(argv=None):
     results = Path(argv[0] if argv else sys.argv[1])
     root = HERE.parent.parent
-    cfg = collect.load_config(root / "config/config.yaml", root / "config/widths.yaml",
+    cfg = campaign.load_config(root / "config/config.yaml", root / "config/widths.yaml",
                               HERE / "overlay.yaml")
-    collect.collect_runs(results, cfg, HERE)
+    campaign.collect_runs(results, cfg, HERE)
     groups = {}
     for f in sorted((HERE / "windows").glob("*.nc")):
         groups.setdefault(f.stem.rsplit("_s", 1)[0], []).append(f)
@@ -56,7 +55,7 @@ def main(argv=None):
     for g, files in sorted(groups.items()):
         if len(files) < 2:
             continue
-        pp, _, seeds = collect.assemble_group(cfg, HERE, g, files, p_fit)
+        pp, _, seeds = campaign.assemble_group(cfg, HERE, g, files, p_fit)
         p3 = summary(open_dataset(pp), seeds, p_fit, var_ds)
         p1 = summary(open_dataset(HERE.parent / "widths" / "profiles" / f"{g}.nc"), seeds,
                      p_fit, var_ds)
