@@ -186,3 +186,22 @@ def test_a_run_name_that_is_not_a_folder_name_is_refused(name):
         results_root({"run_name": name})
     assert results_root({"run_name": ""}) == "results/"
     assert results_root({"run_name": "paper"}) == "results/paper/"
+
+
+def test_a_target_for_a_scene_the_config_does_not_hold_names_what_it_holds():
+    """`results/fits/w0_t0_lid_free.nc` (or tilt 95) is refused naming the config's widths,
+    tilts and groups, not with a KeyError inside an input function."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    snakemake = Path(sys.executable).parent / "snakemake"
+    for target in ("results/fits/w0_t0_lid_free.nc", "results/fits/w8_t95_lid_free.nc"):
+        res = subprocess.run([str(snakemake), target, "-n", "--nolock", "--cores", "1",
+                              "--configfile", "config/smoke.yaml"], cwd=root,
+                             capture_output=True, text=True)
+        out = res.stdout + res.stderr
+        assert res.returncode != 0
+        assert "no such scene group in this config" in out and "widths [8, 10]" in out, out
+        assert "KeyError" not in out

@@ -9,6 +9,7 @@ from chuteflow.core.config import (
     groups,
     calibration_group,
     code_version,
+    group_scenes,
     lammps_ranks,
     ngf_rheology_input,
     pack_params,

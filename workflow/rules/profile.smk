@@ -1,7 +1,9 @@
 rule profile:
     """Coarse-grained u, C, stresses and stress fluctuations, all seeds of a scene."""
     input:
-        runs=lambda wc: [f"{RESULTS}runs/{s.id}.nc" for s in GROUPS[wc.group]],
+        runs=lambda wc: [
+            f"{RESULTS}runs/{s.id}.nc" for s in group_scenes(GROUPS, wc.group, config)
+        ],
     output:
         f"{RESULTS}profiles/{{group}}.nc",
     log:

@@ -285,6 +285,19 @@ def groups(config: dict) -> dict[str, list[Scene]]:
     return out
 
 
+def group_scenes(groups_of: dict[str, list[Scene]], group: str, config: dict) -> list[Scene]:
+    """The scenes (one per seed) of a group the config holds; a target for any other is
+    refused naming what the config holds, instead of failing inside an input function."""
+    if group in groups_of:
+        return groups_of[group]
+    sc = config["scenes"]
+    raise ConfigError(
+        f"{group}: no such scene group in this config. It holds widths {sc['widths']} "
+        f"(tilts {sc['tilts']} at 2b = {fmt_num(sc['tilt_width'])}), seeds {sc['seeds']}, "
+        f"column {sc.get('column', 'lid')}: groups {', '.join(sorted(groups_of))}. Add the "
+        "width or tilt to scenes: in an overlay (--configfile ... my.yaml) to run it")
+
+
 def pack_params(packing_id: str, config: dict) -> dict:
     """The pack and physics sections one packing is made with: a packing of its own margin
     (w16_lid_m1_s1) has pack.margin_widths set to it, so that the shared margin is no
