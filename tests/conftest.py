@@ -13,7 +13,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="session")
 def smoke_config():
-    return yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    """The smoke preset as Snakemake sees it: its overlay merged over config/config.yaml."""
+    from chuteflow.core.config import merge
+
+    return merge(yaml.safe_load((ROOT / "config" / "config.yaml").read_text()),
+                 yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text()))
 
 
 @pytest.fixture

@@ -88,8 +88,11 @@ def test_bad_config_is_refused_naming_the_key(cfg, key, value, needle):
 
 
 def test_good_configs_pass(cfg):
-    for path in ("config.yaml", "smoke.yaml"):
-        c = yaml.safe_load((ROOT / "config" / path).read_text())
+    from chuteflow.core.config import merge
+
+    base = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    for path in sorted((ROOT / "config").glob("*.yaml")):   # every preset, over the default
+        c = merge(base, yaml.safe_load(path.read_text()) or {})
         validate(c, SCHEMA)
         check(c)
 

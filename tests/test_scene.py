@@ -73,7 +73,9 @@ def test_the_shared_margin_is_no_parameter_of_a_packing_with_its_own(tmp_path):
     # pack.margin_widths re-packs the packings that use it, not the blocked scene's own
     wd = copy_workflow(tmp_path)
     smoke = (wd / "config" / "smoke.yaml").read_text()
-    smoke = smoke.replace("  blocked_widths: []", "  blocked_widths: [8]\n  blocked_margin_widths: 1.0")
+    smoke = smoke.replace("  seeds: [1]\n", "  seeds: [1]\n  blocked_widths: [8]\n"
+                          "  blocked_margin_widths: 1.0\n")
+    assert "blocked_widths: [8]" in smoke
     (wd / "config" / "smoke.yaml").write_text(smoke)
     packs = ["results/packings/w8_lid_s1.nc", "results/packings/w8_lid_m1_s1.nc"]
     run_snakemake(wd, *packs, "--configfile", "config/smoke.yaml")   # (targets first)

@@ -53,10 +53,14 @@ def test_nothing_changed_lists_nothing(smoke_run):
     assert dry_run_jobs(smoke_run, *SMOKE) == {}
 
 
-def _variant(wd, text_from, text_to):
-    cfg = (wd / "config" / "smoke.yaml").read_text()
-    assert text_from in cfg
-    (wd / "config" / "smoke_variant.yaml").write_text(cfg.replace(text_from, text_to))
+def _variant(wd, key: str, value):
+    """The smoke overlay with one key (section.name) set to `value`, as a config file."""
+    import yaml
+
+    cfg = yaml.safe_load((wd / "config" / "smoke.yaml").read_text())
+    section, name = key.split(".")
+    cfg.setdefault(section, {})[name] = value
+    (wd / "config" / "smoke_variant.yaml").write_text(yaml.safe_dump(cfg))
     return ("--configfile", "config/smoke_variant.yaml")
 
 
@@ -64,7 +68,7 @@ UPSTREAM = {"pack", "simulate", "profile"}
 
 
 def test_fit_setting_reruns_fits_and_figures_only(smoke_run):
-    variant = _variant(smoke_run, "n_boot: 50", "n_boot: 60")
+    variant = _variant(smoke_run, "fit.n_boot", 60)
     jobs = dry_run_jobs(smoke_run, *variant)
     assert {"fit_scene", "beta_vs_width", "claims", "figure"} <= set(jobs)
     assert not UPSTREAM & set(jobs)
@@ -74,18 +78,18 @@ def test_fit_setting_reruns_fits_and_figures_only(smoke_run):
 
 
 def test_dem_numeric_reruns_simulate_and_downstream_not_pack(smoke_run):
-    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "plate_speed: 0.1", "plate_speed: 0.12"))
+    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "simulate.plate_speed", 0.12))
     assert {"simulate", "profile", "fit_scene", "model_fit", "model_predict", "claims"} <= set(jobs)
     assert "pack" not in jobs
 
 
 def test_figure_setting_reruns_only_figures(smoke_run):
-    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "dpi: 80", "dpi: 90"))
+    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "figures.dpi", 90))
     assert jobs and all(j.startswith("fig") or j == "claims" for j in jobs)
 
 
 def test_ngf_setting_never_reruns_the_eyring_model(smoke_run):
-    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "grid_points: 801", "grid_points: 1001"))
+    jobs = dry_run_jobs(smoke_run, *_variant(smoke_run, "ngf.grid_points", 1001))
     assert {"ngf_fit", "ngf_predict"} <= set(jobs)
     assert not {"model_fit", "model_predict"} & set(jobs)
     assert not UPSTREAM & set(jobs)

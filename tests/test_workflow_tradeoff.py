@@ -19,10 +19,14 @@ def tradeoff_wd(tmp_path_factory):
     return copy_workflow(tmp_path_factory.mktemp("tradeoff"))
 
 
-def _variant(wd, text_from, text_to):
-    cfg = (wd / "config" / "smoke.yaml").read_text()
-    assert text_from in cfg
-    (wd / "config" / "smoke_variant.yaml").write_text(cfg.replace(text_from, text_to))
+def _variant(wd, key: str, value):
+    """The smoke overlay with one key (section.name) set to `value`, as a config file."""
+    import yaml
+
+    cfg = yaml.safe_load((wd / "config" / "smoke.yaml").read_text())
+    section, name = key.split(".")
+    cfg.setdefault(section, {})[name] = value
+    (wd / "config" / "smoke_variant.yaml").write_text(yaml.safe_dump(cfg))
     return ("--configfile", "config/smoke_variant.yaml")
 
 
@@ -64,11 +68,11 @@ def test_tradeoff_study_records_errors_costs_and_failures(tradeoff_wd):
 
 
 def test_tradeoff_profile_setting_never_reruns_a_dem_run(tradeoff_wd):
-    variant = _variant(tradeoff_wd, "kernel_width: 0.5", "kernel_width: 0.6")
+    variant = _variant(tradeoff_wd, "profile.kernel_width", 0.6)
     jobs = dry_run_jobs(tradeoff_wd, TARGET, *variant)
     assert jobs.get("tradeoff_point") == 5 and "tradeoff_run" not in jobs
     jobs = dry_run_jobs(tradeoff_wd, TARGET,
-                        *_variant(tradeoff_wd, "plate_speed: 0.1", "plate_speed: 0.12"))
+                        *_variant(tradeoff_wd, "simulate.plate_speed", 0.12))
     assert jobs.get("tradeoff_run") == 3
 
 

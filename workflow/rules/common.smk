@@ -10,6 +10,7 @@ from chuteflow.core.config import (
     calibration_group,
     code_version,
     group_scenes,
+    key_sorted,
     lammps_ranks,
     ngf_rheology_input,
     pack_params,
@@ -24,6 +25,10 @@ from chuteflow.pipeline.resources import (
 from chuteflow.core.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
 from chuteflow.core.scene import packing_id, scene_params
 
+# one key order whatever order the config files list them in (key_sorted)
+_canonical = key_sorted(config)
+config.clear()
+config.update(_canonical)
 check(config)
 RESULTS = results_root(config)  # results/ or results/<run_name>/
 

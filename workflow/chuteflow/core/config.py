@@ -15,6 +15,17 @@ class ConfigError(ValueError):
     pass
 
 
+def key_sorted(value):
+    """A config with every mapping's keys in sorted order (lists keep theirs): Snakemake
+    compares a rule's params as written, so two overlays that set the same values in another
+    order must rerun nothing."""
+    if isinstance(value, dict):
+        return {k: key_sorted(value[k]) for k in sorted(value)}
+    if isinstance(value, list):
+        return [key_sorted(v) for v in value]
+    return value
+
+
 def merge(base: dict, over: dict) -> dict:
     """Snakemake's --configfile merge: nested dictionaries update key by key, anything else
     in `over` replaces the base's value."""
