@@ -41,6 +41,7 @@ model:                          # the calibration scene is a smoke scene; phi as
 ngf:
   stresses: closed_form         # (eq. 3/8): tiny bins' measured stresses are too noisy
 tradeoff:                       # a few points of the trade study, at 2b = 8
+  reference: reference
   points:
     - {name: reference, width: 8, overrides: {simulate.numerics.dt: 0.005}}
     - {name: default, width: 8}

@@ -339,7 +339,7 @@ properties:
   tradeoff:
     type: object
     additionalProperties: false
-    description: "speed-accuracy study points (not part of `rule all`; target results/figures/fig_tradeoff.png)"
+    description: "speed-accuracy study points (not part of `rule all`; the study's own are studies/speed/tradeoff.yaml, an overlay; target results/figures/fig_tradeoff.png)"
     required: [reference, points]
     properties:
       reference: {type: string,

@@ -1,5 +1,5 @@
 # Speed against accuracy. Not part of `rule all`:
-#   snakemake --cores 2 results/figures/fig_tradeoff.png
+#   snakemake results/figures/fig_tradeoff.png --cores 2 --configfile studies/speed/tradeoff.yaml
 # Helpers (point lookup, run sharing): common.smk.
 
 
