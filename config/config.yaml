@@ -53,6 +53,12 @@ simulate:
   # the rigid limit at 2b = 28 (studies/lammps: lid and free column), 5e4 at 44 (its free
   # column); dt as kn^-1/2
   lammps_wide: [{min_width: 24, kn: 3.0e+4, dt: 2.9e-4}, {min_width: 40, kn: 5.0e+4, dt: 2.25e-4}]
+  # scenes.column: periodic (the fully developed column; LAMMPS): the period L = max(2b, 20)
+  # by default; the walls' load servo settles over 20 d and must bring the drag to the
+  # weight within 15% (the studies' cells: studies/periodic/README.md)
+  periodic: {length: null, min_length: 20, settle_travel: 20.0, servo_travel: 5.0,
+             servo_gain: 0.5, servo_max_change: 0.3, k_mu_start: 0.3, drag_tolerance: 0.15,
+             fill_fraction: 0.815, rod_density: 5.0}
   # dt 0.02: same u(y) error as 0.01 at 0.36x the cost (the trade study: studies/speed/)
   numerics: {dt: 0.02, iterations: 20, collision_slop: 0.005, collision_bias: 0.001,
              # memory order along the channel; spatial hash above 2,000 grains (studies/speed/)

@@ -208,3 +208,37 @@ def test_a_target_for_a_scene_the_config_does_not_hold_names_what_it_holds():
         assert res.returncode != 0
         assert "no such scene group in this config" in out and "widths [8, 10]" in out, out
         assert "KeyError" not in out
+
+
+@pytest.mark.parametrize("change,needle", [
+    ({"simulate.engine": "pymunk"}, "simulate.engine: lammps"),
+    ({"scenes.tilts": [0, 45]}, "vertical bins only"),
+    ({"scenes.blocked_widths": [16]}, "blocked_widths"),
+    ({"simulate.periodic.length": 12}, "simulate.periodic.length"),
+    ({"simulate.periodic.length": 20.5}, "whole number of rods"),
+])
+def test_a_periodic_column_it_cannot_run_is_refused_naming_the_key(cfg, change, needle):
+    c = _set(copy.deepcopy(cfg), "scenes.column", "periodic")
+    c = _set(_set(_set(c, "scenes.tilts", []), "simulate.engine", "lammps"), "scenes.widths",
+             [8, 16])
+    c["scenes"]["tilt_width"] = 16
+    c["model"]["calibration_width"] = 16
+    validate(c, SCHEMA)
+    check(c)                                                 # the good one passes
+    for key, value in change.items():
+        c = _set(c, key, value)
+    with pytest.raises((WorkflowError, ConfigError)) as exc:
+        validate(c, SCHEMA)
+        check(c)
+    assert needle in str(exc.value)
+
+
+@pytest.mark.workflow
+def test_a_periodic_config_runs_no_packing_and_its_own_simulate_rule(tmp_path):
+    from conftest import dry_run_jobs
+    wd = copy_workflow(tmp_path)
+    jobs = dry_run_jobs(wd, "--configfile", "config/periodic.yaml")
+    assert "pack" not in jobs and "simulate" not in jobs
+    assert jobs["simulate_periodic"] == 4 * 4 and jobs["profile"] == 4 and jobs["fit_scene"] == 4
+    lid = dry_run_jobs(wd, "--configfile", "config/lammps.yaml")
+    assert "simulate_periodic" not in lid and lid["simulate"] == 8 and lid["pack"] == 8

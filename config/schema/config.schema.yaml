@@ -65,8 +65,8 @@ properties:
         uniqueItems: true
         items: {type: integer, minimum: 0}
         description: "random seeds of the packings; every scene runs once per seed (more seeds: smaller seed part of the beta error, linear cost)"
-      column: {type: string, enum: [lid, full],
-               description: "lid: a short column under the saturated Janssen stress (cheap); full: the experiment's pack.full_height with a free surface (7.5x the cost at 2b = 44)"}
+      column: {type: string, enum: [lid, full, periodic],
+               description: "lid: a short column under the saturated Janssen stress (cheap); full: the experiment's pack.full_height with a free surface (7.5x the cost at 2b = 44); periodic: the fully developed column, periodic along the flow, no plate, lid or ends (simulate.periodic; LAMMPS engine, vertical free bins only, no packing)"}
       blocked_widths:
         type: array
         uniqueItems: true
@@ -178,6 +178,32 @@ properties:
                  description: "neighbour-list skin (d)"}
           ranks: {type: integer, minimum: 1,
                   description: "MPI ranks of one run (default 1: one serial process). Above 1 the Snakemake rule starts every run as an MPI job of that many ranks (that many threads; on SLURM --ntasks; started by resources.mpi, the mpich wheel's mpiexec) and LAMMPS cuts the box across the channel into that many slabs side by side, each spanning the whole column; needs mpi4py. The run file has the same variables and attributes as one rank's; its numbers are another realisation (forces summed in another order)"}
+      periodic:
+        type: object
+        additionalProperties: false
+        description: "the fully developed column (scenes.column: periodic; chuteflow.simulate.periodic): the flux is held by a constraint (the grains' mean velocity relative to the walls is V), the walls' normal load by a slow servo that makes their drag carry the column's weight; used only by periodic scenes"
+        required: [length, min_length, settle_travel, servo_travel, servo_gain, servo_max_change, k_mu_start, drag_tolerance, fill_fraction, rod_density]
+        properties:
+          length: {type: [number, "null"], exclusiveMinimum: 0,
+                   description: "the period L (d) along the flow, a whole number of rods; null: max(2b, min_length). Refused below 2b (the period would cut the arches spanning the channel)"}
+          min_length: {type: number, minimum: 10,
+                       description: "the shortest default period (d): the lid scene's band length, which gave its answers at 2b = 10 and 16 (studies/periodic/)"}
+          settle_travel: {type: number, exclusiveMinimum: 0,
+                          description: "wall travel (d) with the servo on before the measured windows (simulate.measure_windows of simulate.window_travel, the servo fixed)"}
+          servo_travel: {type: number, exclusiveMinimum: 0,
+                         description: "the servo's time scale: wall travel (d) between its updates, over which the drag is averaged"}
+          servo_gain: {type: number, exclusiveMinimum: 0, maximum: 2,
+                       description: "relative change of the walls' normal stress per unit of (1 - drag / weight) at an update"}
+          servo_max_change: {type: number, exclusiveMinimum: 0, maximum: 1,
+                             description: "largest relative change of the walls' normal stress at one update"}
+          k_mu_start: {type: number, exclusiveMinimum: 0, maximum: 2,
+                       description: "the walls' first normal stress is the column's weight / (2 L k_mu_start)"}
+          drag_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1,
+                           description: "the controls' stated tolerance: a run is steady when the drag over the weight, averaged over the measured windows, is within this of 1 (the walls carry the weight); otherwise it is flagged unsteady"}
+          fill_fraction: {type: number, exclusiveMinimum: 0.5, maximum: 0.9,
+                          description: "solid fraction the cell's grain count is sized for (2b x L at this fraction)"}
+          rod_density: {type: number, exclusiveMinimum: 0,
+                        description: "the rods' mass per area (the rod rows are free across the channel and pushed by the servo)"}
       lammps_wide:
         type: array
         description: "the LAMMPS engine's stiffer contacts in wider bins: each bin takes the tier of the largest min_width <= 2b over simulate.lammps (the overlaps are the stress over kn, and the band's stress grows with b; dt shrinks as kn^-1/2); used only with engine: lammps"

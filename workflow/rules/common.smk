@@ -22,7 +22,14 @@ from chuteflow.pipeline.resources import (
     pack_runtime_minutes,
     simulate_runtime_minutes,
 )
-from chuteflow.core.scene import GROUP_PATTERN, PACKING_PATTERN, SCENE_PATTERN, Scene
+from chuteflow.core.scene import (
+    ENDED_SCENE_PATTERN,
+    GROUP_PATTERN,
+    PACKING_PATTERN,
+    PERIODIC_SCENE_PATTERN,
+    SCENE_PATTERN,
+    Scene,
+)
 from chuteflow.core.scene import packing_id, scene_params
 
 # one key order whatever order the config files list them in (key_sorted)
@@ -87,9 +94,15 @@ def pack_rule_params(wildcards):
 
 # --- simulate -------------------------------------------------------------------------
 def simulate_code(wildcards):
-    """The simulate stage's code version for this scene's engine."""
+    """The simulate stage's code version for this scene's engine (a periodic scene's: the
+    periodic column's modules)."""
+    stage = (
+        "simulate_periodic"
+        if Scene.parse(wildcards.scene).column == "periodic"
+        else "simulate"
+    )
     return code_version(
-        "simulate", simulate_params(wildcards)["simulate"].get("engine", "pymunk")
+        stage, simulate_params(wildcards)["simulate"].get("engine", "pymunk")
     )
 
 

@@ -8,6 +8,8 @@ rule simulate:
         f"{RESULTS}logs/simulate/{{scene}}.log",
     benchmark:
         f"{RESULTS}benchmarks/simulate/{{scene}}.tsv"
+    wildcard_constraints:
+        scene=ENDED_SCENE_PATTERN,
     # Chipmunk's threaded solver (simulate.numerics.threads: 2) uses a second core; a LAMMPS
     # run on simulate.lammps.ranks MPI ranks one core a rank (simulate_threads)
     threads: simulate_threads
@@ -27,3 +29,25 @@ rule simulate:
         code=simulate_code,
     script:
         SIMULATE_SCRIPT
+
+
+rule simulate_periodic:
+    """The fully developed column of one periodic scene (LAMMPS; no packing): the walls'
+    servo settles, then the measured windows (chuteflow.simulate.periodic)."""
+    output:
+        f"{RESULTS}runs/{{scene}}.nc",
+    log:
+        f"{RESULTS}logs/simulate/{{scene}}.log",
+    benchmark:
+        f"{RESULTS}benchmarks/simulate/{{scene}}.tsv"
+    wildcard_constraints:
+        scene=PERIODIC_SCENE_PATTERN,
+    threads: 1
+    resources:
+        runtime=simulate_runtime,
+        mem_mb=simulate_mem_mb,
+    params:
+        cfg=simulate_params,
+        code=simulate_code,
+    script:
+        "../scripts/simulate_periodic.py"

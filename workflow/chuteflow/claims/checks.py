@@ -78,6 +78,11 @@ def band_budget(profs, fby: dict | None = None) -> Claim | None:
     fby = fby or {}
     vert = sorted((p for p in profs if float(p.attrs["tilt_deg"]) == 0 and "budget_wall" in p),
                   key=lambda q: (q.attrs["width"], q.attrs["variant"]))
+    what = "band force budget, vertical bins: share of the band's weight the walls carry"
+    if not vert and any(p.attrs.get("column") == "periodic" for p in profs):
+        return Claim(what, "1 (saturated column, eq. 2)", math.nan, math.nan,
+                     "not measured: a periodic column has no ends, so no cuts along x (its "
+                     "walls' load servo sets their share: the run files' control_*)")
     if not vert:
         return None
     parts, worst, worst_se = [], 0.0, math.nan
@@ -88,8 +93,7 @@ def band_budget(profs, fby: dict | None = None) -> Claim | None:
         cut = float(p["cut_sigma_x_lower"]) - float(p["cut_sigma_x_upper"])
         parts.append(f"{label(p)}: {f:.3f} ± {se:.3f} (lower − upper cut σ_x {cut:+.2f} ρgd)")
     closure = max(abs(float(p["budget_closure"])) for p in vert)
-    return Claim("band force budget, vertical bins: share of the band's weight the walls carry",
-                 "1 (saturated column, eq. 2)", worst, worst_se,
+    return Claim(what, "1 (saturated column, eq. 2)", worst, worst_se,
                  "; ".join(parts) + f"; budget closes to {closure:.1e} of the weight")
 
 

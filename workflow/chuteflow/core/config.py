@@ -43,6 +43,7 @@ def merge(base: dict, over: dict) -> dict:
 # writing, checks) and never rerun anything.
 STAGE_ENTRY = {
     "pack": "simulate/pack.py", "simulate": "simulate/__init__.py",
+    "simulate_periodic": "simulate/periodic.py",
     "profile": "stages/profile.py", "fit": "stages/fit.py", "model": "stages/model.py",
     "ngf": "stages/ngf.py", "figures": "figures/stage.py", "claims": "claims/stage.py",
     "tradeoff_run": "tradeoff/run.py", "tradeoff": "tradeoff/analysis.py",
@@ -219,6 +220,43 @@ def _check_wide(sim: dict) -> None:
             "simulate.plate_speed; 1 for one speed at every width)")
 
 
+def _check_periodic(config: dict) -> None:
+    """What the periodic column (scenes.column: periodic) cannot run, refused by key."""
+    sc, sim = config["scenes"], config["simulate"]
+    if sc.get("column") != "periodic":
+        return
+    if sim.get("engine", "pymunk") != "lammps":
+        raise ConfigError(
+            "scenes.column: periodic runs on simulate.engine: lammps only (LAMMPS' periodic "
+            f"boundaries; pymunk's Chipmunk has none), got simulate.engine: "
+            f"{sim.get('engine', 'pymunk')}")
+    if any(float(t) != 0.0 for t in sc.get("tilts", [])):
+        raise ConfigError(
+            f"scenes.tilts = {sc['tilts']}: the periodic column runs vertical bins only "
+            "(across a tilted bin gravity loads one wall more than the other, which the walls' "
+            "one load servo cannot hold); set scenes.tilts: [] or run tilts with column: lid")
+    if sc.get("blocked_widths"):
+        raise ConfigError("scenes.blocked_widths: the periodic column runs free rotation only; "
+                          "set scenes.blocked_widths: []")
+    if (config["physics"].get("wall") or {}).get("kind", "rods") != "rods":
+        raise ConfigError("physics.wall.kind: the periodic column's walls are rows of rods")
+    q = sim.get("periodic")
+    if not q:
+        raise ConfigError("scenes.column: periodic needs the simulate.periodic section")
+    wall = config["physics"].get("wall") or {}
+    spacing = float(wall.get("rod_spacing") or wall.get("rod_diameter", 1.0))
+    length = q.get("length")
+    if length is not None:
+        if length < max(sc["widths"]):
+            raise ConfigError(
+                f"simulate.periodic.length = {length:g} is below the widest bin 2b = "
+                f"{max(sc['widths']):g} of scenes.widths: a period shorter than the channel "
+                "cuts the arches that span it (null: max(2b, min_length) for each width)")
+        if abs(length / spacing - round(length / spacing)) > 1e-9:
+            raise ConfigError(f"simulate.periodic.length = {length:g} must be a whole number of "
+                              f"rods (physics.wall.rod_spacing = {spacing:g})")
+
+
 def check(config: dict) -> None:
     """Cross-key checks the schema cannot express; messages name the keys."""
     sc, ph, mo = config["scenes"], config["physics"], config["model"]
@@ -246,6 +284,7 @@ def check(config: dict) -> None:
                 f"scenes.tilts: tilt {t:g} deg is at or beyond the flow limit 90 - "
                 f"physics.wall_friction_angle_deg = {limit:g} deg (no flow possible)")
     _check_wall(ph)
+    _check_periodic(config)
     _check_ngf(config["ngf"])
     sim = config["simulate"]
     _check_wide(sim)

@@ -32,3 +32,17 @@ def measurement_margin(width: float, p: dict) -> float:
     margin_widths x 2b, at least margin_min and at most margin_max (the trade study)."""
     m = max(p["margin_min"], p["margin_widths"] * width)
     return float(min(m, p.get("margin_max", math.inf)))
+
+
+def periodic_length(width: float, q: dict, rod_spacing: float = 1.0) -> float:
+    """The period L of a periodic bin 2b = width (scenes.column: periodic):
+    `simulate.periodic.length` (`q`), or by default max(2b, min_length) rounded up to whole
+    rods.  The along-flow correlations of the velocity and stress fields decay within the
+    zones' few d, and a period of 2b keeps the arches that span the channel uncut
+    (studies/periodic/README.md: L = 20 at 2b = 10 and 16, L = 2b at 28 and 44 give the lid
+    scene's answers)."""
+    L = q.get("length")
+    if L is None:
+        L = max(float(width), float(q.get("min_length", 20.0)))
+        L = math.ceil(L / rod_spacing - 1e-9) * rod_spacing
+    return float(L)

@@ -11,7 +11,10 @@ import re
 from dataclasses import dataclass, asdict
 
 VARIANTS = ("free", "blocked")  # "blocked": grain rotation blocked (paper section IV)
-COLUMNS = ("lid", "full")       # short column under a lid, or the experiment's 480 d
+# a short column under a lid, the experiment's free-surface column, or the fully developed
+# column periodic along the flow (no ends: chuteflow.simulate.periodic)
+COLUMNS = ("lid", "full", "periodic")
+ENDED_COLUMNS = ("lid", "full")   # the columns with a plate, run from a packing
 
 # The one definition of scene, group and packing ids: w{2b}_t{tilt}_{column}_{variant}_s{seed},
 # a group without its seed, a packing w{2b}_{column}_s{seed} (w{2b}_{column}_m{margin}_s{seed}
@@ -31,6 +34,9 @@ def _unnamed(pattern: str) -> str:
 
 GROUP_PATTERN = _unnamed(_GROUP_FIELDS)
 SCENE_PATTERN = _unnamed(_GROUP_FIELDS + _SEED)
+# the scenes of each simulate rule: from a packing (plate, lid or free surface), or periodic
+ENDED_SCENE_PATTERN = SCENE_PATTERN.replace("|".join(COLUMNS), "|".join(ENDED_COLUMNS))
+PERIODIC_SCENE_PATTERN = SCENE_PATTERN.replace("|".join(COLUMNS), "periodic")
 _PACKING_FIELDS = rf"w(?P<width>{_NUM})_{_COLUMN}(?:_m(?P<margin>{_NUM}))?{_SEED}"
 _PACKING_RE = re.compile(rf"^{_PACKING_FIELDS}$")
 PACKING_PATTERN = _unnamed(_PACKING_FIELDS)
@@ -89,7 +95,8 @@ class Scene:
         if not m:
             raise SceneError(
                 f"scene name {scene_id!r} does not match "
-                "w<2b>_t<tilt>_<lid|full>_<free|blocked>_s<seed>, e.g. w16_t0_lid_free_s1")
+                f"w<2b>_t<tilt>_<{'|'.join(COLUMNS)}>_<free|blocked>_s<seed>, e.g. "
+                "w16_t0_lid_free_s1")
         return cls(width=float(m["width"]), tilt_deg=float(m["tilt"]), seed=int(m["seed"]),
                    variant=m["variant"], column=m["column"])
 
@@ -217,6 +224,8 @@ def scene_params(sim: dict, width: float, n_seeds: int = 1, column: str = "lid")
     and, as kn^-1/2, a shorter step)."""
     out = {k: v for k, v in sim.items()
            if k not in ("wide_numerics", "full_numerics", "lammps_wide")}
+    if column != "periodic":
+        out.pop("periodic", None)  # its settings rerun only periodic scenes
     if sim.get("engine", "pymunk") != "lammps":
         out.pop("lammps", None)  # a change to the LAMMPS settings reruns only LAMMPS scenes
     else:

@@ -264,13 +264,14 @@ def fig_column(inp, outputs, cfg):
     saturated Janssen value, and the share of each slice's weight the walls carry."""
     profs = [d for d in sorted(open_profiles(inp["profiles"]), key=lambda d: d.attrs["width"])
              if "col_sigma_x" in d]
-    # the walls' share with its reported error (it covers another realisation, docs/results.md
-    # "How far to trust this"), where the fits are given; else the profile's standard error
+    # the walls' share with its reported error (docs/results.md), else the profile's se
     def scene(ds):              # a lid scene and a free column of one width differ
         return (float(ds.attrs["width"]), ds.attrs.get("column"), round(float(ds.attrs["band_h_lo"])))
     fitd = {scene(f): f for f in (open_dataset(p, stage="fit") for p in inp.get("fits", []))}
-    n = max(len(profs), 1)
-    fig, axes = plt.subplots(2, n, figsize=(2.9 * n, 5.0), squeeze=False, sharex="col")
+    if not profs:
+        return _no_column(inp, outputs, cfg)
+    fig, axes = plt.subplots(2, len(profs), figsize=(2.9 * len(profs), 5.0), squeeze=False,
+                             sharex="col")
     for j, d in enumerate(profs):
         h = d["h"].values
         top, low = axes[0, j], axes[1, j]
@@ -317,4 +318,17 @@ def fig_column(inp, outputs, cfg):
     fig.suptitle("The column from plate (h = 0) to lid or free surface (blue: the measured band; "
                  "grey: ±2 se)",
                  fontsize=8)
+    save(fig, outputs, cfg["dpi"])
+
+
+def _no_column(inp, outputs, cfg):
+    """fig_column where no profile has the column along x: the reason, not empty axes."""
+    cols = sorted({str(d.attrs.get("column")) for d in open_profiles(inp["profiles"])})
+    why = ("a periodic column has no plate, lid or ends: nothing varies along x, so there is "
+           "no column profile to draw (scenes.column: periodic)" if "periodic" in cols else
+           "these runs did not record the column fields along x")
+    fig, ax = plt.subplots(figsize=(5.0, 1.6))
+    ax.axis("off")
+    ax.text(0.5, 0.5, "The column along its length: not drawn.\n" + why, ha="center",
+            va="center", wrap=True, fontsize=8)
     save(fig, outputs, cfg["dpi"])

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from ..core.config import lammps_ranks, pack_params
-from ..core.geometry import column_height, grain_count
+from ..core.geometry import column_height, grain_count, periodic_length
 from ..core.scene import Scene, packing_id, parse_packing_id
 
 # grain-steps per second of one core, a conservative floor of the measured 0.26-0.9 M
@@ -35,8 +35,17 @@ def simulate_runtime_minutes(config: dict, scene: Scene, sim: dict) -> int:
     measure_windows + 4 windows), at RUNTIME_GRAIN_STEPS_PER_S (LAMMPS: its own step and
     RUNTIME_LAMMPS_GRAIN_STEPS_PER_S a rank), twice over; at least 30.  `sim` is the scene's
     own section (scene.scene_params: its width's numerics or LAMMPS tier)."""
-    n = _grains(config, scene, packing_id(scene, config["scenes"]))
-    travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
+    if scene.column == "periodic":   # no packing: 2b x L at the cell's fill fraction
+        q, ph = sim["periodic"], config["physics"]
+        wall = ph.get("wall") or {}
+        L = periodic_length(scene.width, q, float(wall.get("rod_spacing")
+                                                  or wall.get("rod_diameter", 1.0)))
+        n = grain_count(scene.width, L, q["fill_fraction"], ph["grain_diameters"],
+                        ph["fraction_small"])
+        travel = q["settle_travel"] + sim["measure_windows"] * sim["window_travel"]
+    else:
+        n = _grains(config, scene, packing_id(scene, config["scenes"]))
+        travel = sim["min_travel"] + (sim["measure_windows"] + 4) * sim["window_travel"]
     if sim.get("engine", "pymunk") == "lammps":
         dt, rate = sim["lammps"]["dt"], RUNTIME_LAMMPS_GRAIN_STEPS_PER_S * lammps_ranks(sim)
     else:

@@ -90,7 +90,10 @@ def box_concentration(g: dict, band: dict, ns: int) -> np.ndarray:
 
 
 def contact_weights(c: dict, band: dict) -> np.ndarray:
-    """Fraction of a contact's two ends inside the band (a top-hat average along x)."""
+    """Fraction of a contact's two ends inside the band (a top-hat average along x); in a
+    periodic cell (the band is the whole period) every contact counts once, whole."""
+    if band.get("period"):
+        return np.ones(len(c["ax"]))
     xa, xb = c["ax"], c["ax"] - c["lx"]
     in_a = ((c["px"] - xa) >= band["h_lo"]) & ((c["px"] - xa) <= band["h_hi"])
     in_b = ((c["px"] - xb) >= band["h_lo"]) & ((c["px"] - xb) <= band["h_hi"])
@@ -141,6 +144,8 @@ def stress_fluctuations(c: dict, band: dict, s_in: np.ndarray, scales: list[floa
         ncy = max(1, int(math.floor(2 * b / ell)))
         ncx = max(1, int(math.floor(L / ell)))
         hh = c["px"] - mx - band["h_lo"]
+        if band.get("period"):   # a contact's midpoint may lie across the period's edge
+            hh = np.mod(hh, band["period"])
         iy = np.floor((my + b) / ell).astype(int)
         ix = np.floor(hh / ell).astype(int)
         ok = (iy >= 0) & (iy < ncy) & (ix >= 0) & (ix < ncx)
@@ -181,7 +186,8 @@ def _band_geometry(run: xr.Dataset, p: dict) -> dict:
             "edges": edges, "yc": 0.5 * (edges[1:] + edges[:-1]),
             "yg": np.linspace(-b, b, int(round(2 * b / p["grid_spacing"])) + 1),
             "kind": p["kernel"], "kw": float(p["kernel_width"]),
-            "box_half": 0.5 * p["box_width"]}
+            "box_half": 0.5 * p["box_width"],
+            "period": float(run.attrs.get("periodic_length", 0.0))}
 
 
 def _run_records(run: xr.Dataset) -> tuple[dict, dict]:

@@ -29,14 +29,15 @@ def by_id(ids: np.ndarray, values: np.ndarray, n_ids: int) -> np.ndarray:
 
 
 def contacts(pair_vals, pair_ids, pos_by_id: np.ndarray, radius_by_id: np.ndarray,
-             codes: np.ndarray) -> dict:
+             codes: np.ndarray, period_x: float | None = None) -> dict:
     """Contacts from `compute pair/local dist fx fy p1 p2` and `compute property/local
     patom1 patom2` (both `cutoff radius`: touching pairs only, in the same order).
 
     (fx, fy) is the normal force on patom1 (including damping), (p1, p2) the tangential
     force on patom1.  Returned: grain a, partner, the force on a, the contact point (the
     midpoint of the two surface points on the line of centres, as pymunk's) and the overlap;
-    sorted canonically."""
+    sorted canonically.  With `period_x` (a box periodic along x) the partner is its image
+    nearest to a, and the contact point lies between a and that image."""
     if pair_vals is None or pair_ids is None or len(pair_vals) == 0:
         return _empty()
     vals = np.asarray(pair_vals, float).reshape(-1, 5)
@@ -56,6 +57,9 @@ def contacts(pair_vals, pair_ids, pos_by_id: np.ndarray, radius_by_id: np.ndarra
     a_id, b_id, sign, dist = a_id[keep], b_id[keep], sign[keep], dist[keep]
     fx, fy = sign * fx[keep], sign * fy[keep]
     pa, pb = pos_by_id[a_id], pos_by_id[b_id]
+    if period_x is not None:
+        pb = pb.copy()
+        pb[:, 0] += period_x * np.round((pa[:, 0] - pb[:, 0]) / period_x)
     ra, rb = radius_by_id[a_id], radius_by_id[b_id]
     n = (pa - pb) / dist[:, None]             # unit normal from partner to grain
     c = 0.5 * ((pa - ra[:, None] * n) + (pb + rb[:, None] * n))

@@ -21,12 +21,15 @@ quasi-static limit).  The run reports the servo's history so a reader can check 
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..contract import WALL
+from . import export
 from .library import commands, instance, load
 from .params import LammpsNumerics
 
@@ -54,15 +57,23 @@ class PeriodicColumn:
     wall_friction: float = math.tan(math.radians(19.5))
     fill_fraction: float = 0.815     # solid fraction the grain count is sized for
     rod_density: float = 5.0         # rods' mass per area (a row weighs ~4 grain layers)
+    rod_diameter: float = 1.0        # the walls: rows of rods this wide, this far apart
+    rod_spacing: float = 1.0
 
     def __post_init__(self):
         if self.width < 3 * max(self.diameters):
             raise ValueError(f"periodic column: width 2b = {self.width:g} is below 3 large "
                              "grains")
-        if self.length < max(self.width, 10.0) or abs(self.length - round(self.length)) > 1e-9:
+        rods = self.length / self.rod_spacing
+        if self.length < max(self.width, 10.0) or abs(rods - round(rods)) > 1e-9:
             raise ValueError(f"periodic column: length = {self.length:g} must be a whole "
-                             f"number of rods (d) and at least max(2b, 10) = "
-                             f"{max(self.width, 10.0):g}, so the period does not cut the arches")
+                             f"number of rods ({self.rod_spacing:g} d apart) and at least "
+                             f"max(2b, 10) = {max(self.width, 10.0):g}, so the period does not "
+                             "cut the arches")
+
+    @property
+    def n_rods(self) -> int:
+        return int(round(self.length / self.rod_spacing))
 
     @property
     def half_width(self) -> float:
@@ -100,15 +111,17 @@ class PeriodicColumnRun:
         self.n = len(self.radius)
         self.m = math.pi * self.radius ** 2
         self.weight = float(self.m.sum())            # g = 1
-        xs = np.arange(int(round(c.length))) + 0.5
-        span = y_wall0 + 0.5 + 2.0
+        r_rod = 0.5 * c.rod_diameter
+        xs = (np.arange(c.n_rods) + 0.5) * c.rod_spacing
+        span = y_wall0 + r_rod + 2.0
         self._cmds(["units lj", "dimension 2", "atom_style sphere",
                     "atom_modify map array sort 0 0.0", "boundary p f p",
                     "comm_modify vel yes",
                     f"region box block 0 {c.length:.10g} {-span:.10g} {span:.10g} -0.5 0.5",
                     "create_box 3 box"])
         ax = np.concatenate([x, xs, xs])
-        ay = np.concatenate([y, np.full(len(xs), -y_wall0 - 0.5), np.full(len(xs), y_wall0 + 0.5)])
+        ay = np.concatenate([y, np.full(len(xs), -y_wall0 - r_rod),
+                             np.full(len(xs), y_wall0 + r_rod)])
         types = [GRAIN] * self.n + [ROD_LO] * len(xs) + [ROD_HI] * len(xs)
         pos = np.column_stack([ax, ay, np.zeros(len(ax))]).ravel()
         self.lmp.create_atoms(len(ax), list(range(1, len(ax) + 1)), types, pos.tolist())
@@ -124,7 +137,7 @@ class PeriodicColumnRun:
                  (f"pair_coeff {GRAIN} {ROD_LO}*{ROD_HI} gran/hooke/history "
                  f"{mus.index(c.wall_friction) + 1}"),
                  f"pair_coeff {ROD_LO}*{ROD_HI} {ROD_LO}*{ROD_HI} none"])
-        self._cmds([f"set type {ROD_LO}*{ROD_HI} diameter 1.0",
+        self._cmds([f"set type {ROD_LO}*{ROD_HI} diameter {c.rod_diameter:.10g}",
                     "group grains type 1", f"group lo type {ROD_LO}", f"group hi type {ROD_HI}",
                     "group walls union lo hi",
                     "set group grains density/disc 1.0",
@@ -139,8 +152,11 @@ class PeriodicColumnRun:
                     "fix push_hi hi aveforce NULL v_push_hi NULL",
                     "fix hold_lo lo setforce 0.0 NULL 0.0", "fix hold_hi hi setforce 0.0 NULL 0.0",
                     "fix enforce2d all enforce2d", f"timestep {numerics.dt:.10g}", "thermo 0",
-                    "compute sa grains stress/atom NULL pair"])
+                    "compute sa grains stress/atom NULL pair",
+                    "compute pairs all pair/local dist fx fy p1 p2 cutoff radius",
+                    "compute pair_ids all property/local patom1 patom2 cutoff radius"])
         self.n_rods = len(xs)
+        self.radius_by_id = np.concatenate([[0.0], self.radius, np.full(2 * len(xs), r_rod)])
         self.sigma_w = self.weight / (2 * c.length * c.k_mu_start)
 
     def _cmds(self, cmds):
@@ -179,13 +195,18 @@ class PeriodicColumnRun:
         self._cmds(["unfix damp"])
         return t
 
-    def run(self) -> dict:
+    def run(self, on_sample=None, on_start=None) -> dict:
+        """Settle with the servo on, then measure `windows` windows with it fixed; the hooks
+        `on_start()` (the flow set up) and `on_sample(i, window)` (window None while settling,
+        before the servo moves) may read the state: `grains`, `contacts`."""
         c = self.c
         t_compress = self.compress()
         V = c.plate_speed
         self._cmds(["velocity walls set -%.12g NULL NULL" % V,
                     "fix flux grains momentum 1 linear 1 0 0",
                     "fix gravity grains gravity 1.0 vector 1 0 0", "run 0"])
+        if on_start is not None:
+            on_start()
         steps = max(1, int(round(c.sample_travel / (V * self.num.dt))))
         per_window = int(round(c.window_travel / c.sample_travel))
         n_settle = int(round(c.settle_travel / c.sample_travel))
@@ -202,11 +223,14 @@ class PeriodicColumnRun:
             self._cmds([f"run {steps} pre no post no"])
             x, v = self._state()
             drag.append(self._wall_drag() / self.weight)
-            gap = float(x[self.n + self.n_rods:, 1].mean() - x[self.n:self.n + self.n_rods, 1].mean()) - 1.0
+            gap = float(x[self.n + self.n_rods:, 1].mean()
+                        - x[self.n:self.n + self.n_rods, 1].mean()) - c.rod_diameter
             hist["travel"].append((i + 1) * c.sample_travel)
             hist["sigma_w"].append(self.sigma_w)
             hist["drag_over_weight"].append(drag[-1])
             hist["gap"].append(gap)
+            if on_sample is not None:
+                on_sample(i, (i - n_settle) // per_window if i >= n_settle else None)
             if i < n_settle and (i + 1) % per_servo == 0:
                 ratio = float(np.mean(drag[-per_servo:]))
                 change = float(np.clip(c.servo_gain * (1 - ratio), -c.servo_max_change,
@@ -248,6 +272,71 @@ class PeriodicColumnRun:
                           ("sxx", -s[:, 0] / cell), ("syy", -s[:, 1] / cell),
                           ("sxy", -s[:, 3] / cell), ("area", self.m / cell)):
             acc[name][window] += np.bincount(k, weights=wgt, minlength=n_bins)
+
+    # --- the state in the run-file contract (chuteflow.simulate.periodic) -------------
+    def _by_id(self, name: str) -> np.ndarray:
+        """A per-atom array in atom-id order (row 0 unused: grains are ids 1..n)."""
+        n_all = self.n + 2 * self.n_rods
+        ids = np.asarray(self.lmp.numpy.extract_atom("id")[:n_all], np.int64)
+        return export.by_id(ids, np.array(self.lmp.numpy.extract_atom(name)[:n_all]), n_all)
+
+    def grains(self) -> dict:
+        """Positions (x wrapped into the period), velocities and spins of the grains, in
+        grain order, in the box frame (the rods slide at -V along x in it)."""
+        n = self.n
+        x, v = self._by_id("x")[1:n + 1], self._by_id("v")[1:n + 1]
+        return {"x": x[:, 0] % self.c.length, "y": x[:, 1].copy(), "vx": v[:, 0].copy(),
+                "vy": v[:, 1].copy(), "omega": self._by_id("omega")[1:n + 1, 2].copy()}
+
+    def rod_rows_y(self) -> tuple[float, float]:
+        """Mean y of the lower and upper rod rows' centres."""
+        y = self._by_id("x")[self.n + 1:, 1]
+        return float(y[:self.n_rods].mean()), float(y[self.n_rods:].mean())
+
+    def contacts(self) -> dict:
+        """Every touching pair as chuteflow.engines.lammps.export.contacts gives it
+        (grain a, partner index or WALL for a rod, force on a, contact point, overlap),
+        the partner taken at its image nearest to a (periodic along x), the forces at the
+        velocities of the last force evaluation."""
+        L = load()
+        with self._half_step_velocities():
+            if not self.lmp.extract_compute("pairs", L.LMP_STYLE_LOCAL, L.LMP_SIZE_ROWS):
+                return export.contacts(None, None, None, None, self.codes)
+            vals = np.array(self.lmp.numpy.extract_compute("pairs", L.LMP_STYLE_LOCAL,
+                                                           L.LMP_TYPE_ARRAY))
+            ids = np.array(self.lmp.numpy.extract_compute("pair_ids", L.LMP_STYLE_LOCAL,
+                                                          L.LMP_TYPE_ARRAY))
+        return export.contacts(vals, ids, self._by_id("x")[:, :2], self.radius_by_id,
+                               self.codes, period_x=self.c.length)
+
+    @property
+    def codes(self) -> np.ndarray:
+        """Partner code of every atom id (entry 0 unused): grain index, or WALL for a rod."""
+        return np.concatenate([[WALL], np.arange(self.n),
+                               np.full(2 * self.n_rods, WALL)]).astype(np.int32)
+
+    @contextlib.contextmanager
+    def _half_step_velocities(self):
+        """The velocities (and the grains' spins) half a kick back, those of the last force
+        evaluation, while pair/local reads the contacts (as the lid engine's
+        LammpsChute._half_step_velocities, which says why); restored afterwards."""
+        n_all = self.n + 2 * self.n_rods
+        v = self.lmp.numpy.extract_atom("v")[:n_all]
+        f = self.lmp.numpy.extract_atom("f")[:n_all]
+        m = self.lmp.numpy.extract_atom("rmass")[:n_all]
+        w = self.lmp.numpy.extract_atom("omega")[:n_all]
+        tq = self.lmp.numpy.extract_atom("torque")[:n_all]
+        rad = self.lmp.numpy.extract_atom("radius")[:n_all]
+        grain = np.asarray(self.lmp.numpy.extract_atom("type")[:n_all]) == GRAIN
+        v0, w0 = v.copy(), w.copy()
+        half = 0.5 * self.num.dt
+        v[:] -= half * f / m[:, None]
+        w[grain, 2] -= half * tq[grain, 2] / (0.5 * m[grain] * rad[grain] ** 2)
+        try:
+            yield
+        finally:
+            v[:] = v0
+            w[:] = w0
 
     def close(self):
         self.lmp.close()
