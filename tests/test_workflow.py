@@ -205,3 +205,22 @@ def test_every_unit_parses_and_names_its_scale(smoke_run):
 @pytest.mark.parametrize("rel", CF_FILES)
 def test_cf_checker_passes_one_file_of_every_stage(smoke_run, rel, tmp_path):
     netcdf_checks.assert_cf_clean(smoke_run / "results" / rel, tmp_path)
+
+
+def test_the_periodic_smoke_run_goes_through_every_stage(tmp_path):
+    """scenes.column: periodic end to end: no packing, its own simulate rule, the profile and
+    fit stages unchanged on its run files, and what needs ends skipped with its reason."""
+    pytest.importorskip("lammps")
+    wd = copy_workflow(tmp_path)
+    run_snakemake(wd, "--configfile", "config/smoke.yaml", "config/smoke_periodic.yaml")
+    res = wd / "results" / "smoke_periodic"
+    assert not (res / "packings").exists()
+    for w in (8, 10):
+        run = xr.open_dataset(res / f"runs/w{w}_t0_periodic_free_s1.nc", engine=io.ENGINE)
+        assert run.attrs["column"] == "periodic" and run.attrs["periodic_length"] == 10
+        assert "control_drag_over_weight" in run.attrs
+        fit = io.open_dataset(res / f"fits/w{w}_t0_periodic_free.nc", stage="fit")
+        assert 0 < float(fit["beta"]) < w / 2
+    summary = (res / "summary.csv").read_text()
+    assert "not measured: a periodic column has no ends" in summary
+    assert (res / "figures" / "fig_column.png").stat().st_size > 1000
