@@ -19,9 +19,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow.fit import fits
-from chuteflow.profile.coarse import ProfileError
-from chuteflow.stages import profile
+from chuteflow import lab
+from chuteflow.lab.campaign import ProfileError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -29,14 +28,14 @@ ROOT = Path(__file__).resolve().parents[2]
 def analyse(paths: list[str], cfg: dict) -> dict:
     try:
         with open(os.devnull, "w") as quiet:
-            ds, attrs = profile.profile_of_runs(paths, cfg["profile"], log=quiet, stage=None)
+            ds, attrs = lab.profile_of_runs(paths, cfg["profile"], log=quiet, stage=None)
     except ProfileError:
         return {"seeds": 0, "unsteady": len(paths)}
     b = float(ds.attrs["half_width"])
     core = np.abs(ds["y"].values) <= b - 1.0   # one diameter off the wall rods
     col = ds["tau_fluct_column_std"].values
     loc = ds["tau_fluct_local_std"].values
-    r = fits.fit_profile(ds, cfg["fit"])
+    r = lab.fit_profile(ds, cfg["fit"])
     return {"seeds": len(attrs), "unsteady": len(paths) - len(attrs),
             "windows": int(ds.sizes.get("window", 0)),
             "balance": float(ds["momentum_balance"]), "balance_se": float(ds["momentum_balance_se"]),

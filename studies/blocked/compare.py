@@ -18,8 +18,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from chuteflow.core import paper
-from chuteflow.core.io import open_dataset
+from chuteflow.lab import open_dataset, paper
 
 HERE = Path(__file__).resolve().parent
 GROUP = "w16_t0_lid_blocked"

@@ -18,8 +18,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from chuteflow.core.io import open_dataset
-from chuteflow.profile import balance
+from chuteflow.lab import campaign as balance
+from chuteflow.lab import open_dataset
 
 HERE = Path(__file__).resolve().parent
 STUDIES = HERE.parent

@@ -14,7 +14,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from chuteflow.core.io import open_dataset
+from chuteflow.lab import open_dataset
 
 HERE = Path(__file__).resolve().parent
 STUDIES = HERE.parent

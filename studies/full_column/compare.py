@@ -20,9 +20,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from chuteflow.core.io import open_dataset
-from chuteflow.figures import stage as figures
-from chuteflow.lab import campaign
+from chuteflow import lab
+from chuteflow.lab import campaign, open_dataset
 from chuteflow.lab.scenes import QUANTITIES, compare  # noqa: F401 - this study's table
 
 HERE = Path(__file__).resolve().parent
@@ -71,7 +70,7 @@ def main(argv=None):
                         f"{lid_fit.attrs['n_seeds']} seeds)\n\n{table}\nVerdict: {kin}; {st}"
                         f"{' — one seed only: not a verdict yet' if n < 2 else ''}.\n")
         (HERE / "figures").mkdir(exist_ok=True)
-        figures.make("fig_column", {"profiles": [str(HERE / "profiles" / f"{g}.nc")] +
+        lab.make_figure("fig_column", {"profiles": [str(HERE / "profiles" / f"{g}.nc")] +
                                     [str(lid / "profiles" / f"{lid_group}.nc") for lid in a.lid],
                                     "fits": [str(HERE / "fits" / f"{g}.nc")] +
                                     [str(lid / "fits" / f"{lid_group}.nc") for lid in a.lid]},

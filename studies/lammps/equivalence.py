@@ -32,10 +32,9 @@ import matplotlib
 matplotlib.use("Agg")
 import numpy as np
 import yaml
-from chuteflow.core.io import open_dataset
-from chuteflow.figures.studies import u_side_by_side
-from chuteflow.fit import reported
-from chuteflow.fit import seed_variance as errors
+from chuteflow import lab
+from chuteflow.lab import campaign as errors
+from chuteflow.lab import open_dataset, u_side_by_side
 
 HERE = Path(__file__).resolve().parent
 WIDTHS = HERE.parent / "widths"
@@ -48,7 +47,7 @@ LABELS = {"beta": "β (d)", "delta_10": "δ₁₀ (d)", "u_wall": "wall slip (V)
 def _lammps(folder: Path, group: str, var_ds, p_fit: dict) -> tuple[dict, int]:
     """A LAMMPS group's reported values and its number of seeds."""
     prof = open_dataset(folder / "profiles" / f"{group}.nc")
-    return (reported.reported_values(prof, p_fit, var_ds, QUANTITIES),
+    return (lab.reported_values(prof, p_fit, var_ds, QUANTITIES),
             len(np.unique(prof["seed"].values)))
 
 
@@ -71,7 +70,7 @@ def _pymunk(folder: Path, group: str, seeds, var_ds, p_fit: dict) -> tuple[dict,
     """The reference's reported values (of `seeds`, or all) and its number of seeds."""
     full = open_dataset(folder / "profiles" / f"{group}.nc")
     prof = errors.select_seeds(full, seeds) if seeds is not None else full
-    out = reported.reported_values(prof, p_fit, var_ds if seeds else None, QUANTITIES)
+    out = lab.reported_values(prof, p_fit, var_ds if seeds else None, QUANTITIES)
     if seeds is not None:
         # the profile's momentum balance is of all its seeds: recompute it for these
         half = errors.half_summary(full, seeds, p_fit,

@@ -20,9 +20,7 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-from chuteflow.core.io import keeping_unchanged_files, open_dataset
-from chuteflow.figures.studies import u_side_by_side
-from chuteflow.lab import campaign
+from chuteflow.lab import campaign, keeping_unchanged_files, open_dataset, u_side_by_side
 from chuteflow.lab import scenes as full_compare
 
 HERE = Path(__file__).resolve().parent

@@ -29,9 +29,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _chute(packing_path: str, scene_id: str, cfg: dict, engine: str):
-    from chuteflow.core.io import open_dataset
-    from chuteflow.core.scene import Scene, scene_params
-    from chuteflow.simulate.driver import make_chute
+    from chuteflow.lab import Scene, open_dataset, scene_params
+    from chuteflow.lab.benchmarks import make_chute
 
     scene = Scene.parse(scene_id)
     sim = scene_params({**cfg["simulate"], "engine": engine}, 2 * scene.half_width,
@@ -70,7 +69,7 @@ def _worker(args) -> None:
 
 
 def _on_ranks(args, cfg_file: Path, ranks: int) -> dict:
-    from chuteflow.pipeline.resources import mpi_launcher
+    from chuteflow.lab.benchmarks import mpi_launcher
 
     cmd = [mpi_launcher(), "-n", str(ranks), sys.executable, __file__, args.packing,
            args.scene, "--steps", str(args.steps), "--worker", str(cfg_file)]
@@ -96,7 +95,7 @@ def main(argv=None) -> int:
         _worker(args)
         return 0
 
-    from chuteflow.stages.reanalyse import merged_config
+    from chuteflow.lab.campaign import merged_config
 
     cfg = merged_config(args.configfile)
     cfg_file = Path(args.out or "mpi_speed").with_suffix(".config.json")
@@ -110,7 +109,7 @@ def main(argv=None) -> int:
             for label in ["pymunk", *(f"lammps, {r} rank{'s' * (r > 1)}" for r in args.ranks)]:
                 if label == "pymunk":
                     if chute_dt is None:
-                        from chuteflow.core.scene import Scene, scene_params
+                        from chuteflow.lab import Scene, scene_params
                         sc = Scene.parse(args.scene)
                         chute_dt = float(scene_params(cfg["simulate"], 2 * sc.half_width, 1,
                                                       sc.column)["numerics"]["dt"])

@@ -30,8 +30,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from chuteflow.core.io import open_dataset
-from chuteflow.lab import campaign
+from chuteflow.lab import campaign, open_dataset
 
 HERE = Path(__file__).resolve().parent
 OUT = Path("studies/lammps/preset")   # relative: the commands it records are a user's

@@ -13,8 +13,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from chuteflow.core.io import open_dataset
-from chuteflow.fit import seed_variance as errors
+from chuteflow.lab import campaign as errors
+from chuteflow.lab import open_dataset
 
 HERE = Path(__file__).resolve().parent
 EXCLUSIONS = (1, 2, 4, 6, 8)

@@ -20,8 +20,7 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-from chuteflow.core.io import open_dataset
-from chuteflow.figures.studies import u_side_by_side
+from chuteflow.lab import open_dataset, u_side_by_side
 
 HERE = Path(__file__).resolve().parent
 BEFORE = HERE.parent / "widths"

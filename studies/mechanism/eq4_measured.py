@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from chuteflow.core.shearzone import fit_shear_zone
-from chuteflow.theory import model
+from chuteflow import lab
+from chuteflow.lab import fit_shear_zone
 
 HERE = Path(__file__).parent
 ROOT = HERE.parent.parent
@@ -28,7 +28,7 @@ ALPHAS = (0.5, 0.2, 1.0)     # the first is reported; the others check beta igno
 
 def eq4_beta(y, bin_width, b, dtau, phi_deg, alpha) -> float:
     """beta of the plug-parabola fit of eq. 4's u(y), binned like the DEM's."""
-    u = model.binned_profile(y, bin_width, b, 0.0, alpha, dtau, phi_deg)
+    u = lab.binned_profile(y, bin_width, b, 0.0, alpha, dtau, phi_deg)
     return float(fit_shear_zone(y, u, b)["beta"])
 
 

@@ -24,7 +24,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
-from chuteflow.theory import ngf
+from chuteflow.lab import predict_ngf
 
 HERE = Path(__file__).parent
 ROOT = HERE.parent.parent
@@ -70,7 +70,7 @@ def yield_depth(ds, mu_s: float) -> float:
 def predictions(profs: dict, A: float, mu_s: float, stresses: str = "measured") -> list[dict]:
     rows = []
     for w, ds in sorted(profs.items()):
-        r = ngf.predict_scene(ds, A, mu_s, {**P, "stresses": stresses})
+        r = predict_ngf(ds, A, mu_s, {**P, "stresses": stresses})
         rows.append({"width": w, **{k: r[k] for k in ("beta", "delta_10", "beta_dem",
                                                       "delta_10_dem", "rms", "c")},
                      "mu_wall": mu_wall(ds), "yield_depth": yield_depth(ds, mu_s)})

@@ -22,16 +22,18 @@ from scipy import stats
 HERE = Path(__file__).parent
 ROOT = HERE.parent.parent
 CAMPAIGN = ROOT / "studies" / "margins"
+FULL = ROOT / "studies" / "full_column"      # the free-surface column (2b = 28, 44)
 LAMMPS_LID = ROOT / "studies" / "lammps" / "preset" / "runs.csv"
 P_CHANCE = 0.01     # a width whose joint chi2 is this improbable by chance differs
 
 
-def lid_values(width: float) -> dict:
-    """The campaign's reported values (fits) and the core's stresses (profile), the
-    stresses converted to rho_s g d (the profile's unit is rho g d, rho its bulk density)."""
-    name = f"w{width:g}_t0_lid_free.nc"
-    f = xr.open_dataset(CAMPAIGN / "fits" / name, engine="netcdf4")
-    p = xr.open_dataset(CAMPAIGN / "profiles" / name, engine="netcdf4")
+def lid_values(width: float, folder: Path = CAMPAIGN, column: str = "lid") -> dict:
+    """A study's reported values (fits) and the core's stresses (profile) at one width (the
+    widths campaign's lid scene by default), the stresses converted to rho_s g d (the
+    profile's unit is rho g d, rho its bulk density)."""
+    name = f"w{width:g}_t0_{column}_free.nc"
+    f = xr.open_dataset(folder / "fits" / name, engine="netcdf4")
+    p = xr.open_dataset(folder / "profiles" / name, engine="netcdf4")
     rho = float(p.attrs["rho_bulk_sim"])
     b = float(p.attrs["half_width"])
     core = np.abs(p["y"].values) < 0.5 * b
@@ -75,10 +77,8 @@ def lid_cost(width: float) -> dict:
     return out
 
 
-def compare_width(runs: list[xr.Dataset]) -> dict:
-    s = periodic.summary(runs)
-    width = float(runs[0].attrs["width"])
-    lid = lid_values(width)
+def z_rows(s: dict, lid: dict) -> tuple[list, float, int, float]:
+    """Each quantity's periodic and reference values with z; the joint chi2, k and p."""
     rows, chi2 = [], 0.0
     for key in ("beta", "delta_10", "u_wall", "u_inf", "sigma_x", "sigma_y"):
         a, ae = s[key], s[f"{key}_se"]
@@ -89,14 +89,25 @@ def compare_width(runs: list[xr.Dataset]) -> dict:
         rows.append((key, a, ae, b, be, z))
         chi2 += z * z if np.isfinite(z) else 0.0
     k = sum(np.isfinite(r[5]) for r in rows)
-    p = float(stats.chi2.sf(chi2, k)) if k else math.nan
+    return rows, chi2, k, float(stats.chi2.sf(chi2, k)) if k else math.nan
+
+
+def compare_width(runs: list[xr.Dataset]) -> dict:
+    s = periodic.summary(runs)
+    width = float(runs[0].attrs["width"])
+    lid = lid_values(width)
+    rows, chi2, k, p = z_rows(s, lid)
+    full = None
+    if (FULL / "fits" / f"w{width:g}_t0_full_free.nc").exists():
+        f_rows, f_chi2, f_k, f_p = z_rows(s, lid_values(width, FULL, "full"))
+        full = {"rows": f_rows, "chi2": f_chi2, "k": f_k, "p": f_p}
     travel = [float(r["travel"].values[-1]) for r in runs]
     cost = float(np.mean([float(r.attrs["stepping_seconds"]) / t for r, t in zip(runs, travel)]))
     return {"width": width, "seeds": s["seeds"], "lid_seeds": lid["seeds"], "rows": rows,
             "chi2": chi2, "k": k, "p": p, "mu_wall": (s["mu_wall"], s["mu_wall_se"]),
             "drag": (s["drag_over_weight"], s["drag_over_weight_se"]),
             "length": float(runs[0].attrs["length"]), "grains": int(runs[0]["n_grains"]),
-            "cost": cost, **lid_cost(width)}
+            "cost": cost, "full": full, **lid_cost(width)}
 
 
 def markdown(results: list[dict]) -> str:
@@ -124,6 +135,15 @@ def markdown(results: list[dict]) -> str:
                   f"{r['pymunk_lid']:.1f} (the campaign's runs, on the Xeon VM of its "
                   f"cost.md); lid scene, LAMMPS {r.get('lammps_lid', math.nan):.1f} "
                   "(`studies/lammps/preset/runs.csv`)."), ""]
+        if r["full"]:
+            f = r["full"]
+            lines += ["Against the free-surface column (`studies/full_column/`, 2 seeds):", "",
+                      "| quantity | periodic | free-surface column | z |", "|---|---|---|---|"]
+            for key, a, ae, b, be, z in f["rows"]:
+                lines.append(f"| {key} | {a:.3f} ± {ae:.3f} | {b:.3f} ± {be:.3f} | {z:+.2f} |")
+            lines += ["", f"Joint χ² = {f['chi2']:.2f} over {f['k']} quantities, p = "
+                      f"{f['p']:.3f}: " + ("differs" if f["p"] < P_CHANCE
+                                           else "consistent with chance") + ".", ""]
     return "\n".join(lines)
 
 

@@ -20,17 +20,15 @@ import sys
 import time
 from pathlib import Path
 
-import yaml
-from chuteflow.core.config import merge
-from chuteflow.core.scene import Scene, scene_params
-from chuteflow.simulate import pack
-from chuteflow.simulate.driver import SceneRun
+from chuteflow import lab
+from chuteflow.lab import Scene, scene_params
+from chuteflow.lab.benchmarks import SceneRun
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def default_config() -> dict:
-    return merge(yaml.safe_load((ROOT / "config/config.yaml").read_text()), {})
+    return lab.load_config(ROOT / "config/config.yaml")
 
 
 def lid_cost(cfg: dict, width: float, engine: str, packing, travel: float) -> dict:
@@ -56,9 +54,12 @@ def lid_cost(cfg: dict, width: float, engine: str, packing, travel: float) -> di
 def periodic_cost(cfg: dict, width: float, travel: float) -> dict:
     """CPU seconds per d of wall travel of the periodic column at `width` (its recorder
     included), and of its compression before the flow."""
-    from chuteflow.engines.lammps.params import LammpsNumerics
-    from chuteflow.engines.lammps.periodic_chute import PeriodicColumnRun
-    from chuteflow.simulate.periodic import PeriodicRecorder, column_spec
+    from chuteflow.lab.benchmarks import (
+        LammpsNumerics,
+        PeriodicRecorder,
+        column_spec,
+        periodic_column_run,
+    )
 
     sim = scene_params({**cfg["simulate"], "engine": "lammps"}, width, column="periodic")
     sim = {**sim, "measure_windows": 1, "window_travel": travel,
@@ -66,7 +67,7 @@ def periodic_cost(cfg: dict, width: float, travel: float) -> dict:
                         "servo_travel": sim["sample_travel"]}}
     c = column_spec(Scene(width, 0.0, 1, "free", "periodic"), cfg["physics"], sim)
     num = LammpsNumerics.from_params(sim["lammps"])
-    run = PeriodicColumnRun(c, num)
+    run = periodic_column_run(c, num)
     steps = max(1, int(round(c.sample_travel / (c.plate_speed * num.dt))))
     rec = PeriodicRecorder(run, steps * c.plate_speed * num.dt, steps * num.dt)
     marks = {}
@@ -102,7 +103,7 @@ def main(argv=None) -> int:
     rows = []
     for w in a.widths:
         t0 = time.process_time()
-        packing = pack.make_packing(Scene(w, 0.0, 1), cfg["pack"], cfg["physics"],
+        packing = lab.make_packing(Scene(w, 0.0, 1), cfg["pack"], cfg["physics"],
                                     log=io.StringIO())
         pack_cpu = time.process_time() - t0
         py = lid_cost(cfg, w, "pymunk", packing, a.travel)
@@ -119,18 +120,18 @@ def write(rows, a) -> None:
     lines = [
         "# The cost of a d of travel, side by side",
         "",
-        f"`python studies/periodic/cost.py --travel {a.travel:g}` on {a.machine}: CPU seconds "
-        "per d of plate (or wall) travel, each scene stepping "
+        (f"`python studies/periodic/cost.py --travel {a.travel:g}` on {a.machine}: CPU seconds "
+         "per d of plate (or wall) travel, each scene stepping "
         f"{a.travel:g} d after one warm-up sample, sampling and recording as a run does, with "
         "the default config's numerics for its width (pymunk dt 0.02, 0.01 from 2b = 40; LAMMPS "
         "kn and dt by simulate.lammps_wide; V = 0.05, 0.1 from 2b = 40). Grains: the lid "
         "column's (band + 2 x 2 x 2b margins) or the period's (L = max(2b, 20)). What a run "
         "needs besides stepping is apart: the lid scenes' packing (pymunk, shared by both "
-        "engines) and the periodic cell's compression.",
+         "engines) and the periodic cell's compression."),
         "",
-        "| 2b | grains lid / periodic | pymunk lid | LAMMPS lid | LAMMPS periodic | "
-        "periodic / LAMMPS lid (the geometry) | periodic / pymunk lid | packing CPU-s | "
-        "compression CPU-s |",
+        ("| 2b | grains lid / periodic | pymunk lid | LAMMPS lid | LAMMPS periodic | "
+         "periodic / LAMMPS lid (the geometry) | periodic / pymunk lid | packing CPU-s | "
+         "compression CPU-s |"),
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for w, py, lm, pe, pack_cpu in rows:
@@ -139,9 +140,9 @@ def write(rows, a) -> None:
             f"{lm['cpu_per_d']:.2f} | {pe['cpu_per_d']:.2f} | "
             f"{pe['cpu_per_d'] / lm['cpu_per_d']:.2f} | {pe['cpu_per_d'] / py['cpu_per_d']:.2f} | "
             f"{pack_cpu:.0f} | {pe['compress_cpu']:.0f} |")
-    lines += ["", "A run's DEM cost is about this times its travel (60 d in the periodic "
-              "column: 20 d of settling and 4 windows of 10 d; 50-70 d in the lid scene from "
-              "its steady onset), plus the packing or the compression.", ""]
+    lines += ["", ("A run's DEM cost is about this times its travel (60 d in the periodic "
+                   "column: 20 d of settling and 4 windows of 10 d; 50-70 d in the lid scene from "
+                   "its steady onset), plus the packing or the compression."), ""]
     a.out.write_text("\n".join(lines))
     print(f"wrote {a.out}")
 

@@ -17,10 +17,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from chuteflow.core.io import open_dataset
-from chuteflow.fit import fits
-from chuteflow.fit import seed_variance as errors
-from chuteflow.lab import campaign
+from chuteflow import lab
+from chuteflow.lab import campaign, open_dataset
+from chuteflow.lab import campaign as errors
 
 HERE = Path(__file__).resolve().parent
 
@@ -29,7 +28,7 @@ def summary(prof, seeds, p_fit, var_ds) -> dict:
     sub = errors.select_seeds(prof, seeds)
     res = errors.half_summary(prof, seeds, p_fit, float(prof.attrs.get("wall_exclusion", 2.0)),
                               var_ds)
-    r = fits.fit_profile(sub, p_fit)
+    r = lab.fit_profile(sub, p_fit)
     res["u_wall"] = 0.5 * (r["u_wall_lower"] + r["u_wall_upper"])
     res["u_wall_se"] = 0.5 * math.hypot(r["u_wall_lower_se"], r["u_wall_upper_se"])
     bw = -sub["budget_wall_window"].values

@@ -22,8 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
-from chuteflow.core.io import keeping_unchanged_files, write_dataset
-from chuteflow.lab import rheology
+from chuteflow.lab import keeping_unchanged_files, rheology, write_dataset
 
 HERE = Path(__file__).parent
 DATA = HERE.parent.parent / "data" / "rheology.nc"

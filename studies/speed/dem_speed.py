@@ -29,10 +29,11 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import simulate
-from chuteflow.core.scene import Scene
-from chuteflow.engines import pymunk as dem
-from chuteflow.simulate import pack
+from chuteflow import lab
+from chuteflow.lab import Scene
+from chuteflow.lab.benchmarks import lid_force, measurement_margin
+
+dem = lab.engine("pymunk")
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -41,8 +42,8 @@ def packing_with(n_grains, width, cfg):
     """A lid packing of `width` holding about n_grains grains."""
     p = copy.deepcopy(cfg["pack"])
     height = n_grains * (math.pi / 4 * 1.04) / (p["packed_fraction"] * width)
-    p["measure_height"] = max(2.0, height - 2 * pack.measurement_margin(width, p))
-    return pack.make_packing(Scene(width, 0, 1), p, cfg["physics"], log=open("/dev/null", "w"))
+    p["measure_height"] = max(2.0, height - 2 * measurement_margin(width, p))
+    return lab.make_packing(Scene(width, 0, 1), p, cfg["physics"], log=open("/dev/null", "w"))
 
 
 def lid_chute(pk, cfg, **numerics_over):
@@ -52,7 +53,7 @@ def lid_chute(pk, cfg, **numerics_over):
     top = float((pk["x"] - pk["radius"]).min())
     c = dem.Chute(b, pk["radius"].values, pk["x"].values, pk["y"].values, (1.0, 0.0),
                   dem.Physics.from_params(cfg["physics"]), num, wall_x_range=(top - 5, 200),
-                  plate_x=0.0, lid_x=top, lid_force=simulate.lid_force(b, 0.8, 0.35))
+                  plate_x=0.0, lid_x=top, lid_force=lid_force(b, 0.8, 0.35))
     c.set_plate_velocity(cfg["simulate"]["plate_speed"])
     c.step(50)
     return c
@@ -297,12 +298,12 @@ def main():
     # 1. Stage overhead on the reference scene, same steps both ways.
     sc = Scene(16, 0, 1)
     quiet = open(os.devnull, "w")  # noqa: SIM115 - a sink for the stage logs, closed at exit
-    pk = pack.make_packing(sc, cfg["pack"], cfg["physics"], log=quiet)
+    pk = lab.make_packing(sc, cfg["pack"], cfg["physics"], log=quiet)
     p = copy.deepcopy(cfg["simulate"])
     p.update(min_travel=2.0, window_travel=1.0, measure_windows=2, max_travel=4.0,
              steady_flux_tol=1.0, steady_profile_tol=1e9, progress_seconds=1e9)
     t0 = time.perf_counter()
-    ds = simulate.run_scene(sc, pk, cfg["physics"], p, log=quiet)
+    ds = lab.run_scene(sc, pk, cfg["physics"], p, log=quiet)
     stage = time.perf_counter() - t0
     per_step, n = bare_rate(pk, cfg, int(ds.attrs["steps"]))
     bare = per_step * ds.attrs["steps"]

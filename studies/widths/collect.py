@@ -21,13 +21,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from chuteflow.core.io import keeping_unchanged_files, open_dataset, provenance, write_dataset
-from chuteflow.figures import stage as figures
-from chuteflow.fit import fits
-from chuteflow.fit import seed_variance as errors
+from chuteflow import lab
+from chuteflow.lab import campaign, keeping_unchanged_files, open_dataset, provenance, write_dataset
+from chuteflow.lab import campaign as errors
 from chuteflow.lab.campaign import assemble_group, collect_runs, load_config
-from chuteflow.profile import coarse as profile
-from chuteflow.stages import fit as fit_stage
 
 HERE = Path(__file__).resolve().parent
 
@@ -51,12 +48,12 @@ def assemble(cfg: dict, out: Path, series: dict | None = None, seed_variance=Non
         fit_paths.append(str(fp))
         seeds_of[g] = seeds
     if fit_paths:
-        fit_stage.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
+        lab.beta_vs_width(fit_paths, {"fit": p_fit}, str(out / "fits" / "beta_vs_width.nc"))
         (out / "figures").mkdir(exist_ok=True)
-        figures.make("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc"),
+        lab.make_figure("fig06_beta", {"beta": str(out / "fits" / "beta_vs_width.nc"),
                                     **(series or {})},
                      [str(out / "figures" / "fig06_beta.png")], {"dpi": 130})
-        figures.make("fig_column", {"profiles": prof_paths, "fits": fit_paths},
+        lab.make_figure("fig_column", {"profiles": prof_paths, "fits": fit_paths},
                      [str(out / "figures" / "fig_column.png")], {"dpi": 110})
     many = [p for p, g in zip(prof_paths, sorted(groups)) if len(seeds_of[g]) >= 3]
     if many:
@@ -80,8 +77,8 @@ def subset_bias(y, U, b, seeds, sym: bool, weighting: str, k: int = 2) -> float:
     import itertools
 
     def one(rows):
-        se = fits.fit_errors(y, U[rows], b, sym, weighting)[0]
-        return fits.fit_shear_zone(y, np.nanmean(U[rows], axis=0), b, se, sym)["beta"]
+        se = campaign.fit_errors(y, U[rows], b, sym, weighting)[0]
+        return lab.fit_shear_zone(y, np.nanmean(U[rows], axis=0), b, se, sym)["beta"]
 
     full = one(np.ones(len(seeds), bool))
     subs = [one(np.isin(seeds, c)) for c in itertools.combinations(sorted(set(seeds)), k)]
@@ -91,7 +88,7 @@ def subset_bias(y, U, b, seeds, sym: bool, weighting: str, k: int = 2) -> float:
 def weighting_table(prof_paths, fit_paths, p_fit: dict) -> str:
     """beta of every production profile under each weighting against the reported error,
     and each estimator's bias at 2 seeds (the default preset's): weights estimated from a
-    run's own few windows bias beta upward (fits.WEIGHTINGS says why the default is equal
+    run's own few windows bias beta upward (campaign.WEIGHTINGS says why the default is equal
     weights)."""
     rows = [("| 2b | β reported (d) | ± err | weighting | χ²/dof vs noise | equal | floored "
              "| pooled | window | max change / err (equal, floored) | bias at 2 seeds: equal "
@@ -104,16 +101,16 @@ def weighting_table(prof_paths, fit_paths, p_fit: dict) -> str:
         sym = float(prof.attrs["tilt_deg"]) == 0
         seeds = prof["seed"].values
         beta, err = float(f["beta"]), float(f["beta_err"])
-        other = {w: float(f[f"beta_{w}"]) for w in fits.WEIGHTINGS}
+        other = {w: float(f[f"beta_{w}"]) for w in campaign.WEIGHTINGS}
         worst = max(abs(other[w] - beta) for w in ("none", "floored")) / err
         bias = ([subset_bias(y, U, b, seeds, sym, w) for w in ("none", "floored")]
                 if len(set(seeds)) >= 3 else [np.nan, np.nan])
         rows.append(f"| {2 * b:g} | {beta:.2f} | {err:.2f} | {f.attrs.get('weighting', '?')} | "
                     f"{float(f['chi2_per_dof_noise']):.1f} | "
-                    + " | ".join(f"{other[w]:.2f}" for w in fits.WEIGHTINGS)
+                    + " | ".join(f"{other[w]:.2f}" for w in campaign.WEIGHTINGS)
                     + f" | {worst:.2f} | {bias[0]:+.2f} | {bias[1]:+.2f} |")
     return ("β of the campaign's profiles under each weighting of the plug-parabola fit "
-            "(`fits.WEIGHTINGS`; equal = ordinary least squares, the default), the largest "
+            "(`campaign.WEIGHTINGS`; equal = ordinary least squares, the default), the largest "
             "change between the equal-weight and floored fits in units of the reported error, "
             "and each estimator's bias at 2 seeds: the mean β over every 2-seed subset (each "
             "fitted with its own windows' weights, as the default preset's 2 seeds are) minus "
@@ -150,7 +147,7 @@ def default_preset(cfg: dict, out: Path, profile_paths: list[str]) -> str:
     for pp in profile_paths:
         prof = open_dataset(pp)
         w = prof["window"].values
-        keep = np.isin(prof["seed"].values, [1, 2]) & (w % profile.WINDOW_STRIDE < 3)
+        keep = np.isin(prof["seed"].values, [1, 2]) & (w % campaign.WINDOW_STRIDE < 3)
         d = prof.isel(window=np.nonzero(keep)[0])
         d = d.drop_vars([v for v in d.variables if str(v).endswith("_bounds")])
         name = Path(pp).name
@@ -160,18 +157,18 @@ def default_preset(cfg: dict, out: Path, profile_paths: list[str]) -> str:
                             and v != "seed"]) for x in per]
         attrs = [json.loads(open_dataset(out / "windows" / f"{Path(pp).stem}_s{s}.nc")
                             .attrs["run_attrs_json"]) for s in (1, 2)]
-        comb = profile.combine([x.drop_vars("seed") for x in per], [1, 2], attrs,
+        comb = lab.combine_profiles([x.drop_vars("seed") for x in per], [1, 2], attrs,
                                cfg["profile"])
         comb.attrs["seeds_excluded"] = "none"
         comb.attrs.update(provenance("profile", {"profile": cfg["profile"]}, 0.0,
                                      note="seeds 1-2, first 3 windows of the campaign's runs"))
         write_dataset(comb, sub / name)
         fp = sub / f"fit_{name}"
-        fit_stage.run_scene(str(sub / name), {"fit": p_fit}, str(fp), log=sys.stderr,
+        campaign.fit_scene(str(sub / name), {"fit": p_fit}, str(fp), log=sys.stderr,
                             seed_variance=p_fit.get("seed_variance"))
         fit_paths.append(str(fp))
     bvw = sub / "beta_vs_width.nc"
-    fit_stage.run_beta_vs_width(fit_paths, {"fit": p_fit}, str(bvw))
+    lab.beta_vs_width(fit_paths, {"fit": p_fit}, str(bvw))
     return str(bvw)
 
 

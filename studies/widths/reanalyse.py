@@ -9,7 +9,7 @@ A committed study's post/ folder is a workflow target instead:
 import argparse
 import sys
 
-from chuteflow.stages import reanalyse
+from chuteflow.lab import campaign as reanalyse
 
 
 def main(argv=None):
@@ -21,7 +21,7 @@ def main(argv=None):
     ap.add_argument("--from-runs", action="store_true",
                     help="coarse-grain and fit the DEM runs of SRC_RESULTS/runs again")
     a = ap.parse_args(argv)
-    reanalyse.run(a.src, a.out, reanalyse.merged_config(a.configfile), from_runs=a.from_runs)
+    reanalyse.reanalyse(a.src, a.out, reanalyse.merged_config(a.configfile), from_runs=a.from_runs)
     return 0
 
 

@@ -23,9 +23,8 @@ import matplotlib
 matplotlib.use("Agg")
 import numpy as np
 import yaml
-from chuteflow.core.io import open_dataset
-from chuteflow.figures.studies import u_side_by_side
-from chuteflow.fit import reported
+from chuteflow import lab
+from chuteflow.lab import open_dataset, u_side_by_side
 
 HERE = Path(__file__).resolve().parent
 LAMMPS, WIDTHS = HERE.parent, HERE.parents[1] / "widths"
@@ -64,7 +63,7 @@ def collect(kn: str, root: Path) -> None:
 
 
 def _values(folder: Path, var_ds) -> dict:
-    return reported.reported_values(open_dataset(folder / "profiles" / f"{GROUP}.nc"), P_FIT, var_ds,
+    return lab.reported_values(open_dataset(folder / "profiles" / f"{GROUP}.nc"), P_FIT, var_ds,
                                 QUANTITIES)
 
 

@@ -17,10 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from chuteflow import simulate
-from chuteflow.core.scene import Scene, scene_params
-from chuteflow.engines import pymunk as dem
-from chuteflow.simulate import pack
+from chuteflow import lab
+from chuteflow.lab import Scene, scene_params
+from chuteflow.lab.benchmarks import DEMError, check_sustained_overlap
 
 HERE = Path(__file__).resolve().parent
 CASES = {"production (dt 0.02, 20 iterations, V 0.05)": {},
@@ -31,7 +30,7 @@ CASES = {"production (dt 0.02, 20 iterations, V 0.05)": {},
 
 def first_stop(om: np.ndarray, tol: float, factor: float, rule: str) -> int | None:
     """The first sample index at which `rule` stops the run (None: it never does); "new" is
-    the simulate stage's own guard (dem.check_sustained_overlap and the one-sample limit)."""
+    the simulate stage's own guard (check_sustained_overlap and the one-sample limit)."""
     for i, v in enumerate(om):
         if rule == "old" and v > tol:
             return i
@@ -39,8 +38,8 @@ def first_stop(om: np.ndarray, tol: float, factor: float, rule: str) -> int | No
             if v > factor * tol:
                 return i
             try:
-                dem.check_sustained_overlap(om[:i], float(v), tol, "replay")
-            except dem.DEMError:
+                check_sustained_overlap(om[:i], float(v), tol, "replay")
+            except DEMError:
                 return i
     return None
 
@@ -51,7 +50,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     cfg = yaml.safe_load(Path("config/config.yaml").read_text())
     sc = Scene(16, 0, 1)
-    packing = pack.make_packing(sc, cfg["pack"], cfg["physics"])
+    packing = lab.make_packing(sc, cfg["pack"], cfg["physics"])
     tol, factor = cfg["simulate"]["overlap_max"], cfg["simulate"]["overlap_spike_factor"]
     rows = [("| setting | samples | largest overlap: median / max (% of d) | samples above 3% | "
              "old guard stops at sample | today's guard stops at sample |"), "|---|---|---|---|---|---|"]
@@ -62,9 +61,9 @@ def main(argv=None) -> int:
         p.update(overlap_max=1.0, overlap_spike_factor=1.0, max_travel=a.travel,
                  min_travel=min(p["min_travel"], a.travel), measure_windows=1)
         try:
-            ds = simulate.run_scene(sc, packing, cfg["physics"], p, log=sys.stderr)
+            ds = lab.run_scene(sc, packing, cfg["physics"], p, log=sys.stderr)
             om = ds["overlap_max"].values
-        except dem.DEMError as exc:   # a blow-up even without the overlap guard
+        except DEMError as exc:   # a blow-up even without the overlap guard
             rows.append(f"| {name} | — | — | — | — | stopped by another guard: {exc} |")
             continue
         above = int((om > tol).sum())

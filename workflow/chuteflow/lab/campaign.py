@@ -15,8 +15,61 @@ import yaml
 
 from ..core.config import merge
 from ..core.io import open_dataset, provenance, write_dataset
+from ..core.scene import WINDOW_STRIDE
+from ..fit.fits import WEIGHTINGS, fit_errors
+from ..fit.seed_variance import (
+    half_summary,
+    realisation_check,
+    select_seeds,
+    window_balance,
+    write_seed_variance,
+)
 from ..profile import coarse as profile
+from ..profile.balance import seed_mean_se, seed_persistence, seed_scatter, window_terms
+from ..profile.coarse import ProfileError
 from ..stages import fit as fit_stage
+from ..stages.fit import run_scene as fit_scene
+
+# a campaign's tools beside its own functions: the fit stage's weightings and errors, the
+# seed-level variance and the split-half check, the balance's per-seed statistics, a
+# committed study's reanalysis by today's code
+__all__ = [
+    "WEIGHTINGS",
+    "WINDOW_STRIDE",
+    "ProfileError",
+    "assemble_group",
+    "collect_runs",
+    "fit_errors",
+    "fit_scene",
+    "half_summary",
+    "load_config",
+    "merged_config",
+    "realisation_check",
+    "reanalyse",
+    "seed_mean_se",
+    "seed_persistence",
+    "seed_scatter",
+    "select_seeds",
+    "window_balance",
+    "window_terms",
+    "write_seed_variance",
+]
+
+
+# the reanalysis draws figures, whose modules set matplotlib's style when imported: a study
+# that draws its own must not get it by importing the lab, so these import it when called
+def merged_config(configfiles, commit: str | None = None) -> dict:
+    """The config a committed study's runs used (chuteflow.stages.reanalyse.merged_config)."""
+    from ..stages.reanalyse import merged_config as merged
+
+    return merged(configfiles, commit)
+
+
+def reanalyse(src, out, cfg: dict, from_runs: bool = False, log=sys.stderr) -> None:
+    """A committed study's stages after `fit` by today's code (chuteflow.stages.reanalyse)."""
+    from ..stages.reanalyse import run
+
+    run(src, out, cfg, from_runs=from_runs, log=log)
 
 
 def load_config(base: Path, *overlays: Path) -> dict:
