@@ -130,8 +130,10 @@ def markdown(results: list[dict]) -> str:
                   f"{verdict}. The walls' stress ratio |τ|/P next to them "
                   f"{r['mu_wall'][0]:.3f} ± {r['mu_wall'][1]:.3f}; during the measurement (servo "
                   f"fixed) the rods carry {r['drag'][0]:.3f} ± {r['drag'][1]:.3f} of the weight."),
-                  "", (f"Cost, CPU seconds per d of travel (this 2-core AMD EPYC VM, beside other "
-                  f"runs): periodic (LAMMPS) {r['cost']:.1f}; lid scene, pymunk "
+                  "", (f"Cost per d of travel as the runs recorded it, on different machines and "
+                  "loads (the side-by-side CPU timing is `cost.md`): periodic (LAMMPS, wall seconds "
+                  f"of stepping on this 2-core AMD EPYC VM beside other runs) {r['cost']:.1f}; "
+                  "lid scene, pymunk CPU-s "
                   f"{r['pymunk_lid']:.1f} (the campaign's runs, on the Xeon VM of its "
                   f"cost.md); lid scene, LAMMPS {r.get('lammps_lid', math.nan):.1f} "
                   "(`studies/lammps/preset/runs.csv`)."), ""]
