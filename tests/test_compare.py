@@ -63,3 +63,10 @@ def test_the_command_writes_its_table_and_figure(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "chuteflow", "compare", str(MARGINS),
                           str(tmp_path / "nope")], capture_output=True, text=True)
     assert bad.returncode == 2 and "error:" in bad.stderr
+
+
+def test_two_columns_of_the_same_scenes_pair_by_width():
+    # a lid campaign against the free-surface column: no scene name in common, the same bins
+    res = compare.compare(MARGINS, ROOT / "studies" / "full_column")
+    assert [r["scene"] for r in res["rows"]] == ["w28_t0_lid_free vs w28_t0_full_free",
+                                                  "w44_t0_lid_free vs w44_t0_full_free"]

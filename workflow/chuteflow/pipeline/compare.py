@@ -2,22 +2,25 @@
 
 A and B are results folders (results/, results/<run_name>/ or a committed study folder:
 anything with fits/ and profiles/) or single fit files (…/fits/<scene>.nc, whose profile is
-…/profiles/<scene>.nc).  For every scene both hold: β, δ₁₀, u_wall and U∞ with their
-reported errors (the `_err` of the fit files, which cover another realisation), the
-difference in combined errors z, and the rms difference of u(y) against the rms of the
-combined standard errors; then the joint χ² of the z over the two widths β and δ₁₀, so a
-reader can tell chance from a change (a scene's β and δ₁₀ are correlated, so its p is a
-guide, not a test at a stated level).  With --out, compare.md and compare.png (u(y) of A
-and B per scene, with their standard-error bands).
+…/profiles/<scene>.nc).  For every scene both hold (between two columns of the same scenes,
+a lid campaign and a periodic one, every width, tilt and variant both hold): β, δ₁₀, u_wall
+and U∞ with their reported errors (the `_err` of the fit files, which cover another
+realisation), the difference in combined errors z, and the rms difference of u(y) against
+the rms of the combined standard errors; then the joint χ² of the z over the two widths β
+and δ₁₀, so a reader can tell chance from a change (a scene's β and δ₁₀ are correlated, so
+its p is a guide, not a test at a stated level).  With --out, compare.md and compare.png
+(u(y) of A and B per scene, with their standard-error bands).
 """
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
 
 from ..core.io import ResultFileError, open_dataset
+from ..core.scene import COLUMNS
 
 QUANTITIES = (("beta", "β (d)"), ("delta_10", "δ₁₀ (d)"), ("u_wall", "u_wall"),
               ("u_inf", "U∞"))
@@ -46,10 +49,21 @@ def pairs(a: Path, b: Path) -> list[tuple[str, tuple[Path, Path], tuple[Path, Pa
         (na, fa), (nb, fb) = next(iter(sa.items())), next(iter(sb.items()))
         return [(na if na == nb else f"{na} vs {nb}", fa, fb)]
     shared = sorted(set(sa) & set(sb))
-    if not shared:
+    if shared:
+        return [(s, sa[s], sb[s]) for s in shared]
+    # two columns of the same scenes (a lid campaign against a periodic one): pair by width,
+    # tilt and variant
+    ka, kb = ({_without_column(n): n for n in side} for side in (sa, sb))
+    across = sorted(set(ka) & set(kb))
+    if not across:
         raise ResultFileError(f"compare: {a}/fits and {b}/fits share no scene (A has "
                               f"{', '.join(sa) or 'none'}; B has {', '.join(sb) or 'none'})")
-    return [(s, sa[s], sb[s]) for s in shared]
+    return [(f"{ka[k]} vs {kb[k]}", sa[ka[k]], sb[kb[k]]) for k in across]
+
+
+def _without_column(group: str) -> str:
+    """A group's name without its column (w16_t0_lid_free -> w16_t0_free)."""
+    return re.sub(rf"_(?:{'|'.join(COLUMNS)})_", "_", group)
 
 
 def fit_values(fit_path: Path) -> dict[str, tuple[float, float]]:
