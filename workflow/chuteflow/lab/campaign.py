@@ -19,6 +19,7 @@ from ..core.scene import WINDOW_STRIDE
 from ..fit.fits import WEIGHTINGS, fit_errors
 from ..fit.seed_variance import (
     half_summary,
+    model_se_for,
     realisation_check,
     select_seeds,
     window_balance,
@@ -44,6 +45,7 @@ __all__ = [
     "half_summary",
     "load_config",
     "merged_config",
+    "model_se_for",
     "realisation_check",
     "reanalyse",
     "seed_mean_se",
