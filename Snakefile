@@ -32,3 +32,5 @@ rule all:
         f"{RESULTS}summary.csv",
         f"{RESULTS}model/predictions.nc",
         f"{RESULTS}fits/beta_vs_width.nc",
+        f"{RESULTS}tables/widths.csv",
+        f"{RESULTS}tables/runs.csv",

@@ -41,6 +41,18 @@ def test_every_output_exists_and_is_self_describing(smoke_run):
     assert not list(res.rglob(".*tmp*")), "temporary files left behind"
 
 
+def test_the_reports_tables_have_a_row_per_scene_and_per_run(smoke_run):
+    import csv
+
+    res = smoke_run / "results"
+    widths = list(csv.DictReader((res / "tables" / "widths.csv").open()))
+    runs = list(csv.DictReader((res / "tables" / "runs.csv").open()))
+    assert sorted(r["scene"] for r in widths) == sorted(p.stem for p in (res / "fits").glob("w*.nc"))
+    assert sorted(r["run"] for r in runs) == sorted(p.stem for p in (res / "runs").glob("*.nc"))
+    assert all(r["state"] == "steady" and float(r["largest overlap (% d)"]) > 0 for r in runs)
+    assert all(" ± " in r["β (d)"] for r in widths)
+
+
 def test_profiles_carry_their_checks(smoke_run):
     ds = io.open_dataset(smoke_run / "results/profiles/w10_t0_lid_free.nc", stage="profile")
     assert int(ds["flux_check"]) == 1

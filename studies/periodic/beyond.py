@@ -75,7 +75,7 @@ LAWS = {
     "linear a + c b": (lambda b, a, c: a + c * b, (1.0, 0.2)),
     "power c b^p": (lambda b, c, p: c * b ** p, (1.0, 0.7)),
     "a + c b^(1/3)": (lambda b, a, c: a + c * np.cbrt(b), (0.0, 2.0)),
-    "saturating w (1 - exp(-b/l))": (lambda b, w, l: w * (1 - np.exp(-b / l)), (10.0, 20.0)),
+    "saturating w (1 - exp(-b/l))": (lambda b, w, ell: w * (1 - np.exp(-b / ell)), (10.0, 20.0)),
 }
 
 

@@ -61,6 +61,7 @@ localrules:
     ngf_predict,
     figure,
     claims,
+    tables,
     tradeoff_summary,
     reanalyse_study,
 

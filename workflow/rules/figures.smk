@@ -48,3 +48,28 @@ rule claims:
         code=code_version("claims"),
     script:
         "../scripts/claims.py"
+
+
+rule tables:
+    """The report's tables: every scene's widths with their errors, every DEM run's
+    steady-state and overlap diagnostics."""
+    input:
+        fits=[f"{RESULTS}fits/{g}.nc" for g in GROUP_IDS],
+        runs=[f"{RESULTS}runs/{s.id}.nc" for g in GROUP_IDS for s in GROUPS[g]],
+    output:
+        widths=report(
+            f"{RESULTS}tables/widths.csv",
+            caption="../report/widths.rst",
+            category="Tables",
+        ),
+        runs=report(
+            f"{RESULTS}tables/runs.csv",
+            caption="../report/runs.rst",
+            category="Tables",
+        ),
+    log:
+        f"{RESULTS}logs/figures/tables.log",
+    params:
+        code=code_version("tables"),
+    script:
+        "../scripts/tables.py"

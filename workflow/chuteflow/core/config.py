@@ -46,6 +46,7 @@ STAGE_ENTRY = {
     "simulate_periodic": "simulate/periodic.py",
     "profile": "stages/profile.py", "fit": "stages/fit.py", "model": "stages/model.py",
     "ngf": "stages/ngf.py", "figures": "figures/stage.py", "claims": "claims/stage.py",
+    "tables": "stages/tables.py",
     "tradeoff_run": "tradeoff/run.py", "tradeoff": "tradeoff/analysis.py",
     "reanalyse": "stages/reanalyse.py",
 }
