@@ -75,3 +75,39 @@ def test_the_overlay_recipe_runs_as_written(tmp_path):
         assert f"\n{job} " in res.stdout, job
     assert "results/walls10/figures/fig05_velocity.png" in res.stdout
     assert "claims" not in res.stdout.split("Job stats", 1)[1].split("Reasons", 1)[0]
+
+
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
+        *sorted((ROOT / "config").glob("*.yaml")), ROOT / "config" / "schema" / "config.schema.yaml"]
+# a repository path as docs and config comments name it: studies/..., docs/..., data/..., config/...
+PATH = re.compile(r"(?<![\w/.-])((?:studies|docs|data|config)/[\w./-]*[\w])")
+
+
+def _anchors(md: Path) -> set[str]:
+    """GitHub's anchors of a markdown file's headings."""
+    out = set()
+    for line in md.read_text().splitlines():
+        if line.startswith("#"):
+            text = line.lstrip("#").strip().lower()
+            out.add(re.sub(r"[^\w\- ]", "", text).replace(" ", "-"))
+    return out
+
+
+def test_every_path_and_anchor_a_doc_or_config_names_exists():
+    missing = []
+    for doc in DOCS:
+        text = doc.read_text()
+        base = doc.parent
+        for link in re.findall(r"\]\(((?!http)[^)\s]+)\)", text):
+            path, _, anchor = link.partition("#")
+            target = (base / path).resolve() if path else doc
+            if not target.exists():
+                missing.append(f"{doc.relative_to(ROOT)}: link {link}")
+            elif anchor and target.suffix == ".md" and anchor not in _anchors(target):
+                missing.append(f"{doc.relative_to(ROOT)}: anchor {link}")
+        for path in PATH.findall(text):
+            if "<" in path or "*" in path or path.endswith((".", "/")):
+                continue
+            if not ((ROOT / path).exists() or (ROOT / path).with_suffix("").exists()):
+                missing.append(f"{doc.relative_to(ROOT)}: path {path}")
+    assert not missing, "dead references:\n" + "\n".join(missing)
