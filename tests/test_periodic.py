@@ -133,6 +133,15 @@ def test_a_periodic_run_file_has_the_lid_scenes_contract_without_the_ends(period
         assert np.all(ds["plate_x"].values == L)
         # branch vectors to the nearest image: never longer than two grains
         assert np.abs(ds["lx"].values).max() < 1.3
+        # a rod contact's branch vector runs from the grain's centre to its contact point,
+        # in one frame: a radius long, pointing away from its wall
+        rod = ds["contact_b"].values == -1
+        r = ds["radius"].values[ds["contact_a"].values[rod]]
+        lx, ly, ay = ds["lx"].values[rod], ds["ly"].values[rod], ds["ay"].values[rod]
+        length = np.hypot(lx, ly)
+        assert rod.sum() > 100
+        assert np.all(length < r + 0.05) and np.all(length > 0.5 * r)
+        assert np.all(ly[ay < 0] > 0) and np.all(ly[ay > 0] < 0)
         # the settling window is never measured; the measured ones all hold records
         steady = ds["window_steady"].values
         assert steady[0] == 0 and ds.sizes["window"] == 1 + sim_windows(ds)
@@ -161,6 +170,7 @@ def test_profile_and_fit_run_unchanged_on_a_periodic_run(periodic_run, tmp_path)
     assert np.all(np.isfinite(u)) and u.max() > u[0] and u.max() > u[-1]   # walls slower
     tau = prof["tau"].values
     assert tau[0] < 0 < tau[-1]        # the walls hold the column up: tau antisymmetric
+    assert abs(tau[0] + tau[-1]) < 0.3 * (tau[-1] - tau[0])
     pp = tmp_path / "profile.nc"
     profile_stage.run([str(path)], {"profile": p}, str(pp), log=io.StringIO())
     out = tmp_path / "fit.nc"

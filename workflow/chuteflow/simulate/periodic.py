@@ -105,13 +105,14 @@ def column_spec(scene: Scene, physics_p: dict, sim: dict):
 
 def branch_vectors(st: dict, ct: dict, period: float) -> dict:
     """contact_geometry's dict for a periodic cell: branch vectors to the partner's nearest
-    image (or to the contact point, for a rod), every contact in the band."""
+    image (or to the contact point, for a rod), every contact in the band. The grains `st`
+    and the contact points `ct` must be in one frame (PeriodicRecorder.walls_frame)."""
     a, partner = ct["a"], ct["partner"]
     ax, ay = st["x"][a], st["y"][a]
     grain = partner >= 0
     p = np.maximum(partner, 0)
     lx = np.where(grain, ax - st["x"][p], ax - ct["cx"])
-    lx = np.where(grain, lx - period * np.round(lx / period), lx)
+    lx = lx - period * np.round(lx / period)      # x is wrapped into the period
     ly = np.where(grain, ay - st["y"][p], ay - ct["cy"])
     every = np.ones(len(a), bool)
     return {"ax": ax, "ay": ay, "lx": lx, "ly": ly, "in_band": every, "both_in_band": every}
@@ -136,18 +137,25 @@ class PeriodicRecorder:
 
     def start(self) -> None:
         """The state the first sample's displacements count from (the flow set up)."""
-        self.prev = self._walls_frame(self.run.grains())
+        self.prev = self.walls_frame(self.run.grains())
 
-    def _walls_frame(self, g: dict) -> dict:
+    def walls_frame(self, g: dict, ct: dict | None = None):
+        """The grains (and the contacts' points, given `ct`) in the walls' frame: y from the
+        midline between the rod rows, velocities relative to the rods. Grains and contact
+        points must move together: a rod contact's branch vector is the grain's centre
+        minus its contact point."""
         lo, hi = self.run.rod_rows_y()
-        return {**g, "y": g["y"] - 0.5 * (lo + hi), "vx": g["vx"] + self.c.plate_speed}
+        mid = 0.5 * (lo + hi)
+        st = {**g, "y": g["y"] - mid, "vx": g["vx"] + self.c.plate_speed}
+        if ct is None:
+            return st
+        return st, {**ct, "cy": ct["cy"] - mid}
 
     def __call__(self, i: int, window: int | None) -> None:
         c, run = self.c, self.run
-        st = self._walls_frame(run.grains())
+        st, ct = self.walls_frame(run.grains(), run.contacts())
         dx = st["x"] - self.prev["x"]
         dx = dx - c.length * np.round(dx / c.length) + c.plate_speed * self.dt_sample
-        ct = run.contacts()
         geo = branch_vectors(st, ct, c.length)
         m = self.mass
         ke = 0.5 * m * (st["vx"] ** 2 + st["vy"] ** 2)
