@@ -33,9 +33,8 @@ CAMPAIGN = ROOT / "studies" / "margins"
 FULL = ROOT / "studies" / "full_column"      # the free-surface column (2b = 28, 44)
 LAMMPS_LID = ROOT / "studies" / "lammps" / "preset" / "runs.csv"
 P_CHANCE = 0.01     # a width whose joint chi2 is this improbable by chance differs
-STUDY_SCALARS = ("beta", "delta_10", "u_wall", "u_inf", "sigma_x", "sigma_y", "tau_slope",
-                 "C_core")
-PIPELINE_SCALARS = STUDY_SCALARS + ("mu_wall",)
+STUDY_SCALARS = ("beta", "delta_10", "u_wall", "u_inf", "sigma_x", "sigma_y", "tau_slope")
+PIPELINE_SCALARS = STUDY_SCALARS + ("C_core", "mu_wall")
 N_PERMUTATIONS = 5000   # above this many relabellings, a random sample of them
 
 
@@ -162,6 +161,10 @@ def lid_values(width: float, folder: Path = CAMPAIGN, column: str = "lid") -> di
     for k in ("tau_slope", "C_core", "mu_wall"):
         out[k] = mean_se([s[k] for s in per_seed])
     out["per_seed"] = per_seed
+    # the reported errors of the fits hold for another realisation (the seed-level variance
+    # model): taken as known; a profile's seed-level standard error has seeds - 1 dof
+    out["dof"] = {k: math.inf for k in ("beta", "delta_10", "u_wall", "u_inf")} | {
+        k: seeds - 1 for k in ("sigma_x", "sigma_y", "tau_slope", "C_core", "mu_wall")}
     # one seed's scatter (the campaign's per-seed sd): a one-seed periodic value's error
     out["seed_sd"] = {k: float(np.std(f[f"{k}_per_seed"].values, ddof=1))
                       for k in ("beta", "delta_10", "u_wall", "u_inf") if f"{k}_per_seed" in f}
@@ -189,19 +192,39 @@ def lid_cost(width: float) -> dict:
     return out
 
 
+def welch_dof(va: float, na: float, vb: float, nb: float) -> float:
+    """Welch-Satterthwaite degrees of freedom of a difference whose two variances va, vb
+    have na, nb degrees of freedom (inf: known)."""
+    den = (va * va / na if np.isfinite(na) else 0.0) + (vb * vb / nb if np.isfinite(nb) else 0.0)
+    return (va + vb) ** 2 / den if den > 0 else math.inf
+
+
+def normal_equivalent(z: float, dof: float) -> float:
+    """The normal z with the same two-sided tail probability as Student's t = z at `dof`:
+    a difference over errors from few seeds enters the joint chi2 at its real weight."""
+    if not np.isfinite(z) or not np.isfinite(dof):
+        return z
+    return float(math.copysign(stats.norm.isf(stats.t.sf(abs(z), dof)), z))
+
+
 def z_rows(s: dict, lid: dict, keys=STUDY_SCALARS) -> tuple[list, float, int, float]:
-    """Each quantity's periodic and reference values with z; the joint chi2, k and p. s
-    and lid hold (value, error) pairs."""
+    """Each quantity's periodic and reference values, z and its degrees of freedom; the
+    joint chi2 of the normal-equivalent z's, k and p. s and lid hold (value, error) pairs
+    and their errors' degrees of freedom under "dof"."""
     rows, chi2 = [], 0.0
     for key in keys:
         a, ae = s[key]
+        na = s["dof"].get(key, math.inf)
         if s["seeds"] == 1:     # no scatter of its own: the lid campaign's one-seed sd
-            ae = lid["seed_sd"].get(key, math.nan)
+            ae, na = lid["seed_sd"].get(key, math.nan), lid["seeds"] - 1
         b, be = lid[key]
+        nb = lid["dof"].get(key, math.inf)
         z = (a - b) / math.hypot(ae, be) if np.isfinite(ae) else math.nan
-        rows.append((key, a, ae, b, be, z))
-        chi2 += z * z if np.isfinite(z) else 0.0
-    k = sum(np.isfinite(r[5]) for r in rows)
+        dof = welch_dof(ae * ae, na, be * be, nb)
+        zn = normal_equivalent(z, dof)
+        rows.append((key, a, ae, b, be, z, dof, zn))
+        chi2 += zn * zn if np.isfinite(zn) else 0.0
+    k = sum(np.isfinite(r[7]) for r in rows)
     return rows, chi2, k, float(stats.chi2.sf(chi2, k)) if k else math.nan
 
 
@@ -214,7 +237,8 @@ def study_values(runs: list[xr.Dataset]) -> dict:
     per = periodic_seeds(runs)
     for k in ("tau_slope", "C_core", "mu_wall"):
         out[k] = mean_se([x[k] for x in per])
-    return out | {"seeds": s["seeds"], "per_seed": per, "seed_sd": {}}
+    dof = {k: s["seeds"] - 1 for k in out}     # every error here is the seeds' scatter
+    return out | {"seeds": s["seeds"], "per_seed": per, "seed_sd": {}, "dof": dof}
 
 
 def compare_width(s: dict, width: float, y: np.ndarray, pipeline: bool) -> dict:
@@ -230,7 +254,7 @@ def compare_width(s: dict, width: float, y: np.ndarray, pipeline: bool) -> dict:
         ref = lid_values(width, folder, column)
         rows, chi2, k, p = z_rows(s, ref, keys)
         out["refs"][name] = {"rows": rows, "chi2": chi2, "k": k, "p": p, "seeds": ref["seeds"],
-                             "mu_wall": ref["mu_wall"],
+                             "mu_wall": ref["mu_wall"], "C_core": ref["C_core"],
                              "profiles": (profile_tests(s["per_seed"], ref["per_seed"], y, b)
                                           if pipeline else None)}
     return out
@@ -266,7 +290,11 @@ COMMON = (
     "in the saturated column, the weight the shear carries); C_core: the core's solid "
     "fraction (the pipeline's: the experiment's 1.5 d sliding box, averaged over 1 d "
     "bins); mu_wall: |τ|/P in the 1 d bin next to each wall. Rule for chance: the joint "
-    f"χ² of a width's z over its k quantities, p < {P_CHANCE:g} differs. A width with one "
+    "χ² of a width's z over its k quantities, each z taken at its real weight: its errors "
+    "from few seeds make it a Student's t with the Welch–Satterthwaite degrees of freedom "
+    "(dof; the fits' reported errors, which hold for another realisation, count as known), "
+    "and it enters as the normal z of the same tail probability ('normal z'); "
+    f"p < {P_CHANCE:g} differs. A width with one "
     "periodic seed takes the lid campaign's one-seed standard deviation as that seed's "
     "error (stresses: none, so no z).")
 PROFILE_RULE = (
@@ -289,18 +317,23 @@ def markdown(results: list[dict], pipeline: bool) -> str:
         lines += [f"## 2b = {r['width']:g} ({extra}{r['seeds']} periodic seeds)", ""]
         for name, f in r["refs"].items():
             lines += [f"Against the {name} ({f['seeds']} seeds):", "",
-                      f"| quantity | periodic | {name} | z |", "|---|---|---|---|"]
-            for key, a, ae, b, be, z in f["rows"]:
-                lines.append(f"| {key} | {a:.3f} ± {ae:.3f} | {b:.3f} ± {be:.3f} | {z:+.2f} |")
+                      f"| quantity | periodic | {name} | z | dof | normal z |",
+                      "|---|---|---|---|---|---|"]
+            for key, a, ae, b, be, z, dof, zn in f["rows"]:
+                lines.append(f"| {key} | {a:.3f} ± {ae:.3f} | {b:.3f} ± {be:.3f} | {z:+.2f} | "
+                             f"{'∞' if not np.isfinite(dof) else f'{dof:.1f}'} | {zn:+.2f} |")
             verdict = "differs" if f["p"] < P_CHANCE else "consistent with chance"
             text = (f"Joint χ² = {f['chi2']:.2f} over {f['k']} quantities, p = {f['p']:.3f}: "
                     f"{verdict}.")
             if f["profiles"]:
                 text += " " + profile_sentence(f["profiles"])
             else:
-                text += (f" The walls' stress ratio (not compared: the cell's wall bin is "
-                         f"binned by centre): {r['mu_wall'][0]:.3f} ± {r['mu_wall'][1]:.3f} "
-                         f"here, {f['mu_wall'][0]:.3f} ± {f['mu_wall'][1]:.3f} there.")
+                text += (" Not compared, because the cell bins grains by centre (a layered "
+                         "packing puts whole layers in or out of a bin): the core's solid "
+                         f"fraction {r['C_core'][0]:.3f} ± {r['C_core'][1]:.3f} here, "
+                         f"{f['C_core'][0]:.3f} ± {f['C_core'][1]:.3f} there; the walls' stress "
+                         f"ratio {r['mu_wall'][0]:.3f} ± {r['mu_wall'][1]:.3f} here, "
+                         f"{f['mu_wall'][0]:.3f} ± {f['mu_wall'][1]:.3f} there.")
             lines += ["", text, ""]
         if "drag" in r:
             lines += [(f"During the measurement (servo fixed) the rods carry {r['drag'][0]:.3f} "
@@ -323,7 +356,7 @@ def study_width(runs: list[xr.Dataset]) -> dict:
     out = compare_width(s, width, runs[0]["y"].values, pipeline=False)
     travel = [float(r["travel"].values[-1]) for r in runs]
     out |= {"length": float(runs[0].attrs["length"]), "grains": int(runs[0]["n_grains"]),
-            "mu_wall": s["mu_wall"], "drag": s["drag_over_weight"],
+            "mu_wall": s["mu_wall"], "C_core": s["C_core"], "drag": s["drag_over_weight"],
             "cost": float(np.mean([float(r.attrs["stepping_seconds"]) / t
                                    for r, t in zip(runs, travel)])), **lid_cost(width)}
     return out
