@@ -92,14 +92,19 @@ def mean_se(v) -> tuple[float, float]:
                              else math.nan)
 
 
-def permutation_p(a: np.ndarray, b: np.ndarray, mask: np.ndarray, seed: int = 0) -> float:
+def permutation_p(a: np.ndarray, b: np.ndarray, mask: np.ndarray,
+                  seed: int = 0) -> tuple[float, float]:
     """p of 'the two scenes' seed profiles (rows of a and b) come from one distribution':
     the statistic sum over the masked bins of (mean_a - mean_b)^2 / (var_a/n_a + var_b/n_b),
     its distribution from every relabelling of the seeds between the scenes (a random
-    N_PERMUTATIONS of them where there are more). Exact under the null whatever the bins'
-    correlations; with few seeds its smallest possible p is 1 / (number of relabellings)."""
+    N_PERMUTATIONS of them where there are more); exact under the null whatever the bins'
+    correlations. Also the smallest p the relabellings can give (with equal groups the
+    statistic is symmetric, so at least 2 / C(n, n_a)): a test whose smallest p is above
+    P_CHANCE cannot reject. NaN with fewer than two seeds on a side."""
     from itertools import combinations
 
+    if len(a) < 2 or len(b) < 2:
+        return math.nan, math.nan
     x = np.vstack([a, b])[:, mask]
     n, na = len(x), len(a)
 
@@ -112,23 +117,27 @@ def permutation_p(a: np.ndarray, b: np.ndarray, mask: np.ndarray, seed: int = 0)
 
     t0 = stat(range(na))
     if math.comb(n, na) <= N_PERMUTATIONS:
-        ts = [stat(c) for c in combinations(range(n), na)]
+        ts = np.asarray([stat(c) for c in combinations(range(n), na)])
+        p_min = float(np.mean(ts >= ts.max() - 1e-12))
     else:
         rng = np.random.default_rng(seed)
-        ts = [t0] + [stat(rng.choice(n, na, replace=False)) for _ in range(N_PERMUTATIONS - 1)]
-    return float(np.mean(np.asarray(ts) >= t0 - 1e-12))
+        ts = np.asarray([t0] + [stat(rng.choice(n, na, replace=False))
+                                for _ in range(N_PERMUTATIONS - 1)])
+        p_min = 1.0 / N_PERMUTATIONS
+    return float(np.mean(ts >= t0 - 1e-12)), p_min
 
 
 def profile_tests(per: list[dict], ref: list[dict], y: np.ndarray, b: float) -> dict:
-    """tau(y) and C(y), bin by bin on |y| < b - 1 (the walls' bins, where the cell's
-    centre-binned grains and the pipeline's kernels differ by construction, are the scalar
-    mu_wall's): the permutation p and the largest |difference| over the bins."""
+    """tau(y) and C(y), bin by bin on |y| < b - 1 (the walls' bins are the scalar
+    mu_wall's): the permutation p, the smallest p the seeds allow and the largest
+    |difference| over the bins."""
     mask = np.abs(y) < b - 1
     out = {}
     for k in ("tau", "C"):
         a = np.array([s[k] for s in per])
         r = np.array([s[k] for s in ref])
-        out[k] = {"p": permutation_p(a, r, mask), "bins": int(mask.sum()),
+        p, p_min = permutation_p(a, r, mask)
+        out[k] = {"p": p, "p_min": p_min, "bins": int(mask.sum()),
                   "max_diff": float(np.max(np.abs(a.mean(axis=0) - r.mean(axis=0))[mask]))}
     return out
 
@@ -163,7 +172,9 @@ def lid_values(width: float, folder: Path = CAMPAIGN, column: str = "lid") -> di
     out["per_seed"] = per_seed
     # the reported errors of the fits hold for another realisation (the seed-level variance
     # model): taken as known; a profile's seed-level standard error has seeds - 1 dof
-    out["dof"] = {k: math.inf for k in ("beta", "delta_10", "u_wall", "u_inf")} | {
+    out["dof"] = {k: (seeds - 1 if f"{k}_se_seeds" in f and np.isclose(
+        float(f[f"{k}_err"]), float(f[f"{k}_se_seeds"])) else math.inf)
+        for k in ("beta", "delta_10", "u_wall", "u_inf")} | {
         k: seeds - 1 for k in ("sigma_x", "sigma_y", "tau_slope", "C_core", "mu_wall")}
     # one seed's scatter (the campaign's per-seed sd): a one-seed periodic value's error
     out["seed_sd"] = {k: float(np.std(f[f"{k}_per_seed"].values, ddof=1))
@@ -237,7 +248,10 @@ def study_values(runs: list[xr.Dataset]) -> dict:
     per = periodic_seeds(runs)
     for k in ("tau_slope", "C_core", "mu_wall"):
         out[k] = mean_se([x[k] for x in per])
-    dof = {k: s["seeds"] - 1 for k in out}     # every error here is the seeds' scatter
+    # every error here is the seeds' scatter: the fits' over the seeds whose fit succeeded,
+    # the profile stats' over every run
+    dof = {k: s["seeds"] - 1 for k in out} | {k: len(per) - 1 for k in
+                                               ("tau_slope", "C_core", "mu_wall")}
     return out | {"seeds": s["seeds"], "per_seed": per, "seed_sd": {}, "dof": dof}
 
 
@@ -265,7 +279,15 @@ def profile_sentence(prof: dict) -> str:
     parts = []
     for k, name, unit in (("tau", "τ(y)", " ρ_s g d"), ("C", "C(y)", "")):
         q = prof[k]
-        verdict = "differs" if q["p"] < P_CHANCE else "consistent with chance"
+        if not np.isfinite(q["p"]):
+            verdict = "not tested (one seed on a side)"
+        elif q["p"] < P_CHANCE:
+            verdict = "differs"
+        elif q["p_min"] > P_CHANCE:
+            verdict = (f"consistent; cannot reject with these seeds (smallest possible p "
+                       f"{q['p_min']:.3f})")
+        else:
+            verdict = "consistent with chance"
         parts.append(f"{name} over its {q['bins']} inner bins: permutation p = {q['p']:.3f}, "
                      f"{verdict} (largest difference {q['max_diff']:.3f}{unit})")
     return "Profiles, bin by bin: " + "; ".join(parts) + "."
@@ -289,21 +311,23 @@ COMMON = (
     "Stresses in ρ_s g d, the core |y| < b/2. tau_slope: dτ/dy over |y| < b − 1 (ρ_s g; "
     "in the saturated column, the weight the shear carries); C_core: the core's solid "
     "fraction (the pipeline's: the experiment's 1.5 d sliding box, averaged over 1 d "
-    "bins); mu_wall: |τ|/P in the 1 d bin next to each wall. Rule for chance: the joint "
-    "χ² of a width's z over its k quantities, each z taken at its real weight: its errors "
-    "from few seeds make it a Student's t with the Welch–Satterthwaite degrees of freedom "
-    "(dof; the fits' reported errors, which hold for another realisation, count as known), "
-    "and it enters as the normal z of the same tail probability ('normal z'); "
-    f"p < {P_CHANCE:g} differs. A width with one "
+    "bins); mu_wall: |τ|/P in the 1 d bin next to each wall. Each z is taken at its real "
+    "weight: its errors from few seeds make it a Student's t with the Welch–Satterthwaite "
+    "degrees of freedom (dof; a fit's reported error counts as known unless it is the "
+    "between-seed one, seeds − 1), and it is read as the normal z of the same tail "
+    "probability ('normal z'). Rule for chance: a width differs if any of its k quantities "
+    f"has a two-sided p below {P_CHANCE:g}/k (Bonferroni: valid whatever the quantities' "
+    "correlations, and β, δ₁₀ and U∞ are correlated); the joint χ² of the normal z's is "
+    "shown beside it, but it assumes them independent. A width with one "
     "periodic seed takes the lid campaign's one-seed standard deviation as that seed's "
     "error (stresses: none, so no z).")
 PROFILE_RULE = (
     "The profiles τ(y) and C(y) bin by bin on |y| < b − 1: a permutation test over the "
     "seeds of both scenes (the statistic Σ Δ²/(s²_a/n_a + s²_b/n_b) over the bins, its "
     "distribution from every relabelling of the seeds), exact whatever the bins' "
-    f"correlations, the same threshold p < {P_CHANCE:g}; with 4 seeds against 2 the "
-    "smallest p it can give is 1/15, so against the free-surface column it cannot reject. "
-    "Per width and reference, three tests.")
+    f"correlations, the same threshold p < {P_CHANCE:g}; with few seeds the smallest p "
+    "the relabellings can give may lie above it (4 seeds against 2: 1/15; 4 against 4: "
+    "2/70), and such a test is said to be unable to reject.")
 
 
 def markdown(results: list[dict], pipeline: bool) -> str:
@@ -322,9 +346,13 @@ def markdown(results: list[dict], pipeline: bool) -> str:
             for key, a, ae, b, be, z, dof, zn in f["rows"]:
                 lines.append(f"| {key} | {a:.3f} ± {ae:.3f} | {b:.3f} ± {be:.3f} | {z:+.2f} | "
                              f"{'∞' if not np.isfinite(dof) else f'{dof:.1f}'} | {zn:+.2f} |")
-            verdict = "differs" if f["p"] < P_CHANCE else "consistent with chance"
-            text = (f"Joint χ² = {f['chi2']:.2f} over {f['k']} quantities, p = {f['p']:.3f}: "
-                    f"{verdict}.")
+            worst = max(f["rows"], key=lambda r: abs(r[7]) if np.isfinite(r[7]) else -1)
+            p_worst = float(2 * stats.norm.sf(abs(worst[7])))
+            verdict = ("differs" if p_worst < P_CHANCE / max(f["k"], 1)
+                       else "consistent with chance")
+            text = (f"Largest |normal z| {abs(worst[7]):.2f} ({worst[0]}), p = {p_worst:.3f} "
+                    f"against {P_CHANCE:g}/{f['k']}: {verdict}. Joint χ² = {f['chi2']:.2f} over "
+                    f"{f['k']} quantities, p = {f['p']:.3f} (if independent).")
             if f["profiles"]:
                 text += " " + profile_sentence(f["profiles"])
             else:
