@@ -54,21 +54,22 @@ def pair_correlation(x, y, q, length, row, dx_edges):
             np.bincount(k[ok], minlength=len(dx_edges) - 1))
 
 
-def row_fluctuation(y: np.ndarray, q: np.ndarray, y_edges: np.ndarray) -> tuple:
-    """q minus its mean over the grains of the same 1 d row in the same sample (the
-    field's structure along the flow at one instant), and the row means' own share."""
+def row_means(y: np.ndarray, q: np.ndarray, y_edges: np.ndarray) -> tuple:
+    """Each grain's row (1 d across the flow) mean of q in the same sample, and the number of
+    grains in its row."""
     k = np.clip(np.digitize(y, y_edges) - 1, 0, len(y_edges) - 2)
     nb = len(y_edges) - 1
-    mean = np.bincount(k, weights=q, minlength=nb) / np.maximum(np.bincount(k, minlength=nb), 1)
-    return q - mean[k], mean[k]
+    cnt = np.bincount(k, minlength=nb)
+    return (np.bincount(k, weights=q, minlength=nb) / np.maximum(cnt, 1))[k], cnt[k]
 
 
 def correlate_run(path: Path) -> xr.Dataset:
     """One run's normalised along-flow correlations R(dx) of the velocity (dx per sample
-    over the plate's travel) and of the per-grain shear moment, each taken relative to its
-    row's mean in the same sample, in the walls' layers and in the core; and the share of
-    each field's fluctuation that is uniform along a row (the row means' variance about the
-    run's profile, over the total)."""
+    over the plate's travel) and of the per-grain shear moment, each about the run's
+    time-mean profile (1 d bins), in the walls' layers and in the core; and the share of each
+    field's fluctuation in its row's mean (a row moving as a whole), beside the 1/N_row that
+    independent grains would give. (Fluctuations about the row mean of the same sample would
+    sum to zero along each row and bias R by about -1/N_row, a bias that moves with L.)"""
     run = open_dataset(path)
     L = float(run.attrs["periodic_length"])
     b = float(run.attrs["half_width"])
@@ -99,18 +100,22 @@ def correlate_run(path: Path) -> xr.Dataset:
         profile = np.bincount(k_all, weights=v, minlength=nb) / np.maximum(
             np.bincount(k_all, minlength=nb), 1)
         for zone, sel in zones.items():
-            acc, cnt, var, var_row, nvar = 0.0, 0.0, 0.0, 0.0, 0
+            acc, cnt, var, var_row, nvar, inv_n = 0.0, 0.0, 0.0, 0.0, 0, 0.0
             for x, yy, u, mom in per:
-                dq, row_mean = row_fluctuation(yy, u if name == "u" else mom, y_edges)
+                q = u if name == "u" else mom
                 k = np.clip(np.digitize(yy, y_edges) - 1, 0, nb - 1)
+                dq = q - profile[k]
+                rmean, n_row = row_means(yy, q, y_edges)
                 row = sel(yy)
                 a, c = pair_correlation(x, yy, dq, L, row, dx_edges)
                 acc, cnt = acc + a, cnt + c
                 var += float(np.sum(dq[row] ** 2))
-                var_row += float(np.sum((row_mean - profile[k])[row] ** 2))
+                var_row += float(np.sum((rmean - profile[k])[row] ** 2))
+                inv_n += float(np.sum(1.0 / n_row[row]))
                 nvar += int(row.sum())
             out[f"R_{name}_{zone}"] = ("dx", (acc / np.maximum(cnt, 1)) / (var / max(nvar, 1)))
-            out[f"uniform_{name}_{zone}"] = ((), var_row / (var + var_row))
+            out[f"uniform_{name}_{zone}"] = ((), var_row / var)
+            out[f"uniform_noise_{name}_{zone}"] = ((), inv_n / max(nvar, 1))
     centres = 0.5 * (dx_edges[1:] + dx_edges[:-1])
     ds = xr.Dataset(out, coords={"dx": centres})
     ds = ds.expand_dims(run=[path.stem])
@@ -132,11 +137,16 @@ def correlate(paths: list[Path], out: Path) -> None:
                     for p in parts], dim="run")
     assert ds.sizes["dx"] == dxmax
     for k in ds.data_vars:
-        if k.startswith("uniform_"):
+        if k.startswith("uniform_noise_"):
+            field, zone = k.split("_")[2:]
+            ds[k].attrs = {"units": "1", "long_name": (
+                f"the row-mean share independent grains would give (mean 1/N_row), "
+                f"{'velocity' if field == 'u' else 'shear moment'}, {zone} zone")}
+        elif k.startswith("uniform_"):
             field, zone = k.split("_")[1:]
             ds[k].attrs = {"units": "1", "long_name": (
                 f"share of the {'velocity' if field == 'u' else 'shear-moment'} fluctuation "
-                f"uniform along a row (row means about the profile), {zone} zone")}
+                f"in its row's mean in the same sample (a row moving as a whole), {zone} zone")}
         if k.startswith("R_"):
             field, zone = k.split("_")[1:]
             ds[k].attrs = {"units": "1", "long_name": (
@@ -194,9 +204,10 @@ def report(corr: Path = OUT / "correlation.nc") -> None:
                 ok = np.isfinite(r) & (dx > 0.6)
                 ax.plot(dx[ok], r[ok], style, color=colour,
                         label=f"L = {L:g} d, {zone} ({sel.sizes['run']} runs)")
+                at = {s: float(np.interp(s, dx[ok], r[ok])) for s in (2.0, 5.0, 9.75)}
                 rows.append((title, L, zone, sel.sizes["run"], crossing(dx, r, np.exp(-1)),
-                             crossing(dx, r, 0.0),
-                             float(sel[f"uniform_{field}_{zone}"].mean())))
+                             at, float(sel[f"uniform_{field}_{zone}"].mean()),
+                             float(sel[f"uniform_noise_{field}_{zone}"].mean())))
         ax.axhline(0, color="0.6", lw=0.8)
         ax.set_xlabel("separation along the flow Δx / d")
         ax.set_title(f"{title} fluctuation, 2b = 16")
@@ -211,18 +222,19 @@ def report(corr: Path = OUT / "correlation.nc") -> None:
               "pipeline's run files of `config/periodic.yaml` at 2b = 16, L = 20, and "
               "`studies/periodic/length.yaml`, L = 64) and the fits in "
               "`studies/periodic/pipeline/fits/` (L = 20) and `studies/periodic/length/fits/` "
-              "(L = 64). R(Δx): the normalised correlation of a field's fluctuation between "
-              "grains Δx apart along the flow (minimum image) and within 0.5 d across it, the "
-              "fluctuation taken about its row's mean in the same sample (so a row moving as a "
-              "whole is not counted as correlation; its share is the last column); 'wall': "
-              f"within {ZONE_WALL:g} d of a wall, 'core': |y| < b/2. The mean over a row is "
-              "zero by construction, so R must cross zero before Δx = L/2: where it crosses "
-              "says whether the structure is the material's (the same at both L) or the "
-              "period's (moving with L)."), "",
-             "| field | L (d) | zone | runs | R = 1/e at Δx (d) | R = 0 at Δx (d) | uniform share |",
-             "|---|---|---|---|---|---|---|"]
-    for title, L, zone, n, le, l0, un in rows:
-        lines.append(f"| {title} | {L:g} | {zone} | {n} | {le:.2f} | {l0:.2f} | {un:.3f} |")
+              "(L = 64). R(Δx): the normalised correlation of a field's fluctuation about the "
+              "run's time-mean profile between grains Δx apart along the flow (minimum image) "
+              "and within 0.5 d across it; 'wall': within "
+              f"{ZONE_WALL:g} d of a wall, 'core': |y| < b/2. If the period cut the flow's "
+              "structure, R at L = 20 would differ from R at L = 64 over the separations both "
+              "hold (Δx ≤ 10 d). 'Row share': the part of the fluctuation's variance in its "
+              "row's mean in the same sample (a row moving as a whole), beside the 1/N_row that "
+              "independent grains would give."), "",
+             ("| field | L (d) | zone | runs | R = 1/e at Δx (d) | R(2 d) | R(5 d) | R(9.75 d) "
+              "| row share | 1/N_row |"), "|---|---|---|---|---|---|---|---|---|---|"]
+    for title, L, zone, n, le, at, un, noise in rows:
+        lines.append(f"| {title} | {L:g} | {zone} | {n} | {le:.2f} | {at[2.0]:.3f} | "
+                     f"{at[5.0]:.3f} | {at[9.75]:.3f} | {un:.3f} | {noise:.3f} |")
     fits = [("L = 20 (pipeline, `config/periodic.yaml`)",
              HERE / "pipeline" / "fits" / "w16_t0_periodic_free.nc"),
             ("L = 64 (`length.yaml`)", OUT / "fits" / "w16_t0_periodic_free.nc")]
