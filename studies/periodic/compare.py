@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 from chuteflow.lab import periodic
+from chuteflow.lab.stats import normal_equivalent, welch_dof
 from scipy import stats
 
 HERE = Path(__file__).parent
@@ -201,21 +202,6 @@ def lid_cost(width: float) -> dict:
                                             * float(r["dt"]) * v) for r in rows]))
                              if rows else math.nan)
     return out
-
-
-def welch_dof(va: float, na: float, vb: float, nb: float) -> float:
-    """Welch-Satterthwaite degrees of freedom of a difference whose two variances va, vb
-    have na, nb degrees of freedom (inf: known)."""
-    den = (va * va / na if np.isfinite(na) else 0.0) + (vb * vb / nb if np.isfinite(nb) else 0.0)
-    return (va + vb) ** 2 / den if den > 0 else math.inf
-
-
-def normal_equivalent(z: float, dof: float) -> float:
-    """The normal z with the same two-sided tail probability as Student's t = z at `dof`:
-    a difference over errors from few seeds enters the joint chi2 at its real weight."""
-    if not np.isfinite(z) or not np.isfinite(dof):
-        return z
-    return float(math.copysign(stats.norm.isf(stats.t.sf(abs(z), dof)), z))
 
 
 def z_rows(s: dict, lid: dict, keys=STUDY_SCALARS) -> tuple[list, float, int, float]:

@@ -5,8 +5,8 @@ fits and draws as the stages do, through these names (docs/reference.md, "Study 
 lab's own modules hold the tools of particular kinds of study: `campaign` (a campaign's runs
 into committed small files, its seed-level variance and balance), `series` (resumable series
 of study cells), `periodic` and `rheology` (the periodic column and the material's cells),
-`scenes` (two scenes' fits side by side), `benchmarks` (the engines' and the driver's insides,
-for timing and replay studies).  A module of the pipeline can move without a study changing:
+`scenes` (two scenes' fits side by side), `stats` (differences over errors from few seeds),
+`benchmarks` (the engines' and the driver's insides, for timing and replay studies).  A module of the pipeline can move without a study changing:
 only this room follows it.
 """
 from __future__ import annotations
