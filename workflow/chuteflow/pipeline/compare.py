@@ -161,17 +161,20 @@ def figure(res: dict, out_png: Path, labels=("A", "B")) -> None:
     n = len(rows)
     ncol = min(n, 4)
     nrow = math.ceil(n / ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(2.4 * ncol, 2.3 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(2.6 * ncol, 2.7 * nrow), squeeze=False,
+                             constrained_layout=True)
     for ax, r in zip(axes.flat, rows):
         for (y, u, se), lab, c in zip(r["profiles"], labels, ("C0", "C3")):
             ax.plot(y, u, color=c, lw=1.2, label=lab)
             ax.fill_between(y, u - se, u + se, color=c, alpha=0.25, lw=0)
-        ax.set_title(f"{r['scene']}: β z = {r['z']['beta']:+.1f}", fontsize=8)
+        # a pair across columns names both scenes: one per line, so titles never overlap
+        name = r["scene"].replace(" vs ", "\nvs ")
+        ax.set_title(f"{name}\nβ z = {r['z']['beta']:+.1f}", fontsize=7)
         ax.set_xlabel("y / d")
         ax.set_ylabel("u / V")
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    axes.flat[0].legend(frameon=False)
+    axes.flat[0].legend(frameon=False, fontsize=6, loc="lower center")
     save(fig, [out_png], dpi=150)
 
 
