@@ -182,7 +182,7 @@ def fit_values(path: Path) -> dict:
     return {k: (float(f[k]), float(f[f"{k}_err"])) for k in ("beta", "delta_10", "u_inf")} | {
         "u_wall": (0.5 * (float(f["u_wall_lower"]) + float(f["u_wall_upper"])),
                    float(f["u_wall_err"])),
-        "seeds": len(str(f.attrs.get("seeds", "")).split(","))}
+        "seeds": int(f.attrs["n_seeds"])}
 
 
 def report(corr: Path = OUT / "correlation.nc") -> None:

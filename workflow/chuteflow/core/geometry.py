@@ -37,10 +37,10 @@ def measurement_margin(width: float, p: dict) -> float:
 def periodic_length(width: float, q: dict, rod_spacing: float = 1.0) -> float:
     """The period L of a periodic bin 2b = width (scenes.column: periodic):
     `simulate.periodic.length` (`q`), or by default max(2b, min_length) rounded up to whole
-    rods.  The along-flow correlations of the velocity and stress fields decay within the
-    zones' few d, and a period of 2b keeps the arches that span the channel uncut
-    (studies/periodic/README.md: L = 20 at 2b = 10 and 16, L = 2b at 28 and 44 give the lid
-    scene's answers)."""
+    rods.  A period of 2b keeps the arches that span the channel uncut, and min_length is
+    several correlation lengths of the velocity fluctuations along the flow; a longer period
+    leaves the widths unchanged (studies/periodic/length.md; the equivalence with the lid
+    scene at every width: studies/periodic/README.md)."""
     L = q.get("length")
     if L is None:
         L = max(float(width), float(q.get("min_length", 20.0)))
