@@ -4,4 +4,4 @@ Subpackages follow the pipeline, each importing only those below it: core, engin
 simulate, profile, fit, theory, claims, figures, and on top stages, pipeline, lab and
 tradeoff (docs/reference.md "Code map").
 """
-__version__ = "0.4.0"
+__version__ = "0.5.0"
