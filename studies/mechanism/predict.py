@@ -33,7 +33,7 @@ P = {"stresses": "measured", "grid_points": 801, "phi_deg": 18.0}
 
 def load(folder: Path) -> dict:
     out = {}
-    for f in sorted(folder.glob("w*_t0_lid_free.nc")):
+    for f in sorted(folder.glob("w*_t0_*_free.nc")):
         ds = xr.open_dataset(f, engine="netcdf4")
         out[float(ds.attrs["width"])] = ds
     return out
@@ -80,7 +80,7 @@ def predictions(profs: dict, A: float, mu_s: float, stresses: str = "measured") 
 def dem_errors(fits_dir: Path) -> dict:
     """The campaign's reported errors of beta and delta_10 per width (its fits files)."""
     out = {}
-    for f in sorted(Path(fits_dir).glob("w*_t0_lid_free.nc")):
+    for f in sorted(Path(fits_dir).glob("w*_t0_*_free.nc")):
         with xr.open_dataset(f, engine="netcdf4") as d:
             out[float(d.attrs.get("width", f.name[1:].split("_")[0]))] = {
                 "beta_err": float(d["beta_err"]), "delta_10_err": float(d["delta_10_err"])}
