@@ -187,7 +187,7 @@ properties:
           length: {type: [number, "null"], exclusiveMinimum: 0,
                    description: "the period L (d) along the flow, a whole number of rods; null: max(2b, min_length). Refused below 2b (the period would cut the arches spanning the channel)"}
           min_length: {type: number, minimum: 10,
-                       description: "the shortest default period (d): the lid scene's band length, which gave its answers at 2b = 10 and 16 (studies/periodic/)"}
+                       description: "the shortest default period (d): the lid scene's band length, several correlation lengths of the velocity fluctuations along the flow; a period of 64 d gives the same widths at 2b = 16 (studies/periodic/length.md)"}
           settle_travel: {type: number, exclusiveMinimum: 0,
                           description: "wall travel (d) with the servo on before the measured windows (simulate.measure_windows of simulate.window_travel, the servo fixed)"}
           servo_travel: {type: number, exclusiveMinimum: 0,
